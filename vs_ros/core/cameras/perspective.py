@@ -1,0 +1,53 @@
+"""Pinhole perspective camera: ξ = 0, φ = 1 of the unified model (thesis 1.4)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import CameraModel, Intrinsics
+
+#: points closer than this to the image plane (z, metres) are not imaged
+MIN_DEPTH = 1e-6
+
+
+class PerspectiveCamera(CameraModel):
+    """``x = X/Z``, ``y = Y/Z`` (thesis 1.4); lift ``(x, y, 1)/‖·‖`` (digest §1.6, ξ = 0)."""
+
+    name = 'perspective'
+    xi = 0.0
+
+    def __init__(self, intrinsics: Intrinsics):
+        super().__init__(intrinsics)
+
+    @classmethod
+    def from_focal(cls, f: float, width: int = 640, height: int = 480,
+                   u0: float | None = None, v0: float | None = None) -> 'PerspectiveCamera':
+        """Square pixels, principal point at the image centre unless given."""
+        u0 = (width - 1) / 2.0 if u0 is None else u0
+        v0 = (height - 1) / 2.0 if v0 is None else v0
+        return cls(Intrinsics(f, f, u0, v0, width, height))
+
+    def project_metric(self, P: np.ndarray) -> np.ndarray:
+        P = np.asarray(P, dtype=float)
+        z = P[..., 2]
+        with np.errstate(divide='ignore', invalid='ignore'):
+            return np.stack([P[..., 0] / z, P[..., 1] / z], axis=-1)
+
+    def lift_metric(self, m: np.ndarray) -> np.ndarray:
+        m = np.asarray(m, dtype=float)
+        p = np.concatenate([m, np.ones(m.shape[:-1] + (1,))], axis=-1)
+        return p / np.linalg.norm(p, axis=-1, keepdims=True)
+
+    def project_metric_jacobian(self, P: np.ndarray) -> np.ndarray:
+        P = np.asarray(P, dtype=float)
+        x, y, z = P[..., 0], P[..., 1], P[..., 2]
+        J = np.zeros(P.shape[:-1] + (2, 3))
+        J[..., 0, 0] = 1.0 / z
+        J[..., 0, 2] = -x / z ** 2
+        J[..., 1, 1] = 1.0 / z
+        J[..., 1, 2] = -y / z ** 2
+        return J
+
+    def sees(self, P: np.ndarray) -> np.ndarray:
+        P = np.asarray(P, dtype=float)
+        return np.isfinite(P).all(axis=-1) & (P[..., 2] > MIN_DEPTH)

@@ -1,0 +1,91 @@
+"""Classical visual-servoing control laws (thesis §1.2).
+
+``v_c = −λ L̂⁺ e`` (thesis 1.15/1.16) with ``L̂`` the current matrix, the
+desired one ``L̂_{s*}`` (1.26), the mean ``(L̂ + L̂*)/2`` (1.27) or the blend
+``k L̂ + (1 − k) L̂*`` (1.28).  The pseudo-inverse uses a relative
+singular-value threshold and reports the condition number.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+
+class InteractionChoice(str, Enum):
+    """Which interaction matrix the law inverts (thesis 1.15, 1.26–1.28)."""
+
+    CURRENT = 'current'
+    DESIRED = 'desired'
+    MEAN = 'mean'
+    BLEND = 'blend'
+
+
+@dataclass(frozen=True)
+class PinvResult:
+    """A pseudo-inverse with its diagnostics."""
+
+    pinv: np.ndarray
+    rank: int
+    cond: float
+    singular_values: np.ndarray
+
+
+def damped_pinv(L: np.ndarray, rel_threshold: float = 1e-6) -> PinvResult:
+    """Moore–Penrose pseudo-inverse, singular values below ``rel_threshold·σ_max`` dropped.
+
+    ``cond`` is ``σ_max/σ_min`` over *all* singular values (``inf`` when rank
+    deficient), so a caller can see how close to singular ``L`` is.
+    """
+    L = np.asarray(L, dtype=float)
+    if L.ndim != 2 or L.size == 0:
+        raise ValueError(f'interaction matrix must be a non-empty 2-D array, got {L.shape}')
+    if not np.isfinite(L).all():
+        raise ValueError('interaction matrix contains NaN or inf')
+    U, sv, Vt = np.linalg.svd(L, full_matrices=False)
+    smax = sv[0] if sv.size else 0.0
+    keep = sv > rel_threshold * smax if smax > 0 else np.zeros_like(sv, dtype=bool)
+    inv_sv = np.where(keep, 1.0 / np.where(keep, sv, 1.0), 0.0)
+    pinv = (Vt.T * inv_sv) @ U.T
+    smin = sv[-1] if sv.size else 0.0
+    cond = float(smax / smin) if smin > 0 else float('inf')
+    return PinvResult(pinv, int(keep.sum()), cond, sv)
+
+
+def select_interaction(choice: InteractionChoice | str, L: np.ndarray | None,
+                       L_star: np.ndarray | None, blend_k: float = 0.5) -> np.ndarray:
+    """``L̂`` for the chosen law: current, desired, mean (1.27) or blend (1.28)."""
+    choice = InteractionChoice(choice)
+    if choice is InteractionChoice.CURRENT:
+        if L is None:
+            raise ValueError('the current-L law needs the current interaction matrix')
+        return L
+    if L_star is None:
+        raise ValueError(f'the {choice.value} law needs the desired interaction matrix')
+    if choice is InteractionChoice.DESIRED:
+        return L_star
+    if L is None:
+        raise ValueError(f'the {choice.value} law needs the current interaction matrix')
+    if L.shape != L_star.shape:
+        raise ValueError(f'L {L.shape} and L* {L_star.shape} differ in shape')
+    if choice is InteractionChoice.MEAN:
+        return 0.5 * (L + L_star)
+    if not 0.0 < blend_k < 1.0:
+        raise ValueError(f'blend_k must be in (0, 1), got {blend_k}')
+    return blend_k * L + (1.0 - blend_k) * L_star
+
+
+def ibvs_twist(e: np.ndarray, L_hat: np.ndarray, lam: float,
+               rel_threshold: float = 1e-6) -> tuple[np.ndarray, PinvResult]:
+    """``v_c = −λ L̂⁺ e`` (thesis 1.16); returns the twist and the pseudo-inverse."""
+    e = np.asarray(e, dtype=float)
+    if e.ndim != 1 or e.shape[0] != np.shape(L_hat)[0]:
+        raise ValueError(f'error of shape {e.shape} does not match L of shape {np.shape(L_hat)}')
+    if not np.isfinite(e).all():
+        raise ValueError('error vector contains NaN or inf')
+    if not lam > 0:
+        raise ValueError(f'gain must be > 0, got {lam}')
+    p = damped_pinv(L_hat, rel_threshold)
+    return -lam * (p.pinv @ e), p
