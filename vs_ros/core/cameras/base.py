@@ -9,6 +9,16 @@ the thesis camera-agnostic.
 All methods are vectorised: points are ``(N, 3)`` arrays, image points
 ``(N, 2)``.  A single point ``(3,)`` / ``(2,)`` is accepted and returned with
 the same leading shape.
+
+Validity is split in two: :meth:`CameraModel.sees` (the ray is imaged by the
+optics: field of view, central dead zone) and :meth:`CameraModel.in_image`
+(the pixel lies on the sensor).  :meth:`CameraModel.can_lift_metric` is the
+image-side twin of :meth:`CameraModel.sees`.  Non-finite input raises
+``ValueError``; so does projecting a ray whose projection is undefined.
+
+Pixel units: the area weight :meth:`CameraModel.sphere_area_weight` is
+``dA_sphere / dA_image`` in *metric* image units; per pixel it is that value
+divided by ``fu·fv`` (:meth:`CameraModel.sphere_area_weight_pixels`).
 """
 
 from __future__ import annotations
@@ -17,6 +27,16 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
+
+
+def check_points(a, dim: int, what: str = 'points') -> np.ndarray:
+    """Return ``a`` as a float ``(..., dim)`` array; raise ``ValueError`` if not finite."""
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 0 or a.shape[-1] != dim:
+        raise ValueError(f'{what}: expected shape (..., {dim}), got {a.shape}')
+    if not np.isfinite(a).all():
+        raise ValueError(f'{what} contain NaN or inf')
+    return a
 
 
 @dataclass(frozen=True)
@@ -31,6 +51,7 @@ class Intrinsics:
     height: int = 480
 
     def __post_init__(self):
+        """Validate: finite values, positive focal lengths and image size."""
         vals = (self.fu, self.fv, self.u0, self.v0)
         if not all(np.isfinite(v) for v in vals):
             raise ValueError(f'intrinsics must be finite, got {vals}')
@@ -50,8 +71,13 @@ class CameraModel(ABC):
 
     #: name used in configs and CameraInfo (``distortion_model`` where standard)
     name: str = 'abstract'
+    #: unified-model mirror parameter ξ (thesis 1.3); ``None`` for non-unified models
+    xi: float | None = None
+    #: largest angle (rad) between an imaged ray and the optical axis ``+z``
+    max_angle: float = np.pi
 
     def __init__(self, intrinsics: Intrinsics):
+        """Keep the pixel intrinsics (thesis 1.9)."""
         self.intrinsics = intrinsics
 
     # --- pixels <-> metric image coordinates (thesis 1.9) -------------------
@@ -96,6 +122,37 @@ class CameraModel(ABC):
     def sees(self, P: np.ndarray) -> np.ndarray:
         """Boolean mask of points the model can image (ignoring image bounds)."""
 
+    def can_lift_metric(self, m: np.ndarray) -> np.ndarray:
+        """Mask of metric image points that are images of rays the model :meth:`sees`."""
+        m = check_points(m, 2, 'image points')
+        return np.ones(m.shape[:-1], dtype=bool)
+
+    def can_lift(self, uv: np.ndarray) -> np.ndarray:
+        """Pixel version of :meth:`can_lift_metric`."""
+        return self.can_lift_metric(self.pixel_to_metric(check_points(uv, 2, 'pixels')))
+
+    def sphere_area_weight(self, m: np.ndarray) -> np.ndarray:
+        """``dA_sphere / dA_image`` at metric image points ``m`` (thesis D.3).
+
+        Subclasses give the closed form; this fallback is the numeric one.
+        """
+        return self.numeric_sphere_area_weight(m)
+
+    def sphere_area_weight_pixels(self, uv: np.ndarray) -> np.ndarray:
+        """``dA_sphere / dA_pixel`` at pixels: :meth:`sphere_area_weight` over ``fu·fv``."""
+        k = self.intrinsics
+        return self.sphere_area_weight(self.pixel_to_metric(check_points(uv, 2, 'pixels'))) / (
+            k.fu * k.fv)
+
+    def numeric_sphere_area_weight(self, m: np.ndarray, h: float = 1e-6) -> np.ndarray:
+        """``‖∂ψ/∂x × ∂ψ/∂y‖`` of the lift ``ψ`` by central differences (thesis D.3)."""
+        m = check_points(m, 2, 'image points')
+        ex = np.array([h, 0.0])
+        ey = np.array([0.0, h])
+        dx = (self.lift_metric(m + ex) - self.lift_metric(m - ex)) / (2.0 * h)
+        dy = (self.lift_metric(m + ey) - self.lift_metric(m - ey)) / (2.0 * h)
+        return np.linalg.norm(np.cross(dx, dy), axis=-1)
+
     def project(self, P: np.ndarray) -> np.ndarray:
         """3D points in the camera frame → pixels."""
         return self.metric_to_pixel(self.project_metric(P))
@@ -128,6 +185,7 @@ class CameraModel(ABC):
         return ok & self.in_image(uv, margin)
 
     def __repr__(self) -> str:
+        """Model name and intrinsics."""
         k = self.intrinsics
         return (f'{type(self).__name__}(fu={k.fu:g}, fv={k.fv:g}, u0={k.u0:g}, '
                 f'v0={k.v0:g}, {k.width}x{k.height})')

@@ -4,19 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import CameraModel, Intrinsics
+from .base import CameraModel, Intrinsics, check_points
 
 #: points closer than this to the image plane (z, metres) are not imaged
 MIN_DEPTH = 1e-6
 
 
 class PerspectiveCamera(CameraModel):
-    """``x = X/Z``, ``y = Y/Z`` (thesis 1.4); lift ``(x, y, 1)/‖·‖`` (digest §1.6, ξ = 0)."""
+    """``x = X/Z``, ``y = Y/Z`` (thesis 1.4); lift ``(x, y, 1)/‖·‖`` (thesis A.1, ξ = 0)."""
 
     name = 'perspective'
     xi = 0.0
+    max_angle = np.pi / 2
 
     def __init__(self, intrinsics: Intrinsics):
+        """Build from pixel intrinsics (thesis 1.9 with ``fu = f·l_u``)."""
         super().__init__(intrinsics)
 
     @classmethod
@@ -28,19 +30,28 @@ class PerspectiveCamera(CameraModel):
         return cls(Intrinsics(f, f, u0, v0, width, height))
 
     def project_metric(self, P: np.ndarray) -> np.ndarray:
-        P = np.asarray(P, dtype=float)
+        """``(X/Z, Y/Z)`` (thesis 1.4); raises ``ValueError`` where ``Z = 0``.
+
+        Points behind the camera get the algebraic value; :meth:`sees` rejects them.
+        """
+        P = check_points(P, 3)
         z = P[..., 2]
-        with np.errstate(divide='ignore', invalid='ignore'):
-            return np.stack([P[..., 0] / z, P[..., 1] / z], axis=-1)
+        if np.any(z == 0.0):
+            raise ValueError('perspective projection undefined for Z = 0')
+        return P[..., :2] / z[..., None]
 
     def lift_metric(self, m: np.ndarray) -> np.ndarray:
-        m = np.asarray(m, dtype=float)
+        """``(x, y, 1)/√(1 + x² + y²)`` (thesis A.1 with ξ = 0)."""
+        m = check_points(m, 2, 'image points')
         p = np.concatenate([m, np.ones(m.shape[:-1] + (1,))], axis=-1)
         return p / np.linalg.norm(p, axis=-1, keepdims=True)
 
     def project_metric_jacobian(self, P: np.ndarray) -> np.ndarray:
-        P = np.asarray(P, dtype=float)
+        """``∂(x, y)/∂P`` of thesis 1.4, shape ``(N, 2, 3)``."""
+        P = check_points(P, 3)
         x, y, z = P[..., 0], P[..., 1], P[..., 2]
+        if np.any(z == 0.0):
+            raise ValueError('perspective projection Jacobian undefined for Z = 0')
         J = np.zeros(P.shape[:-1] + (2, 3))
         J[..., 0, 0] = 1.0 / z
         J[..., 0, 2] = -x / z ** 2
@@ -49,5 +60,10 @@ class PerspectiveCamera(CameraModel):
         return J
 
     def sees(self, P: np.ndarray) -> np.ndarray:
+        """Points in front of the camera, ``Z > MIN_DEPTH``."""
         P = np.asarray(P, dtype=float)
         return np.isfinite(P).all(axis=-1) & (P[..., 2] > MIN_DEPTH)
+
+    def sphere_area_weight(self, m: np.ndarray) -> np.ndarray:
+        """``dA_sphere/dA_image = p_sz³`` (thesis 2.64, D.8)."""
+        return self.lift_metric(m)[..., 2] ** 3

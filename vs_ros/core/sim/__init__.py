@@ -1,0 +1,1 @@
+"""Simulator: robots that carry a camera, scene objects, ray-casting renderer."""

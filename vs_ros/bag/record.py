@@ -1,0 +1,371 @@
+"""Record the vs_ros topics into a rosbag2 bag (MCAP or sqlite3), serialized, without loss.
+
+:class:`BagRecorder` subscribes with ``raw=True`` (the callback gets the CDR
+bytes, nothing is deserialised) and hands ``(topic, time, bytes)`` to a
+writer thread through an unbounded queue, so disk I/O never blocks the
+executor.  The bag is written with ``rosbags.rosbag2.Writer`` (format
+version 9, the one Jazzy's rosbag2 writes); every connection carries the
+message definition and RIHS01 type hash generated from rosbags' Jazzy
+typestore, so the bag is self-describing for ``ros2 bag``, Foxglove, the
+``mcap`` library and :func:`vs_ros.bag.reader.read_bag`.
+
+Timestamps (``timestamps=``):
+
+* ``'receive'`` (default, as ``ros2 bag record``): the recording node's
+  clock when the message was taken — ROS time, so ``use_sim_time`` applies;
+* ``'header'``: the message's ``header.stamp`` (read from the CDR bytes
+  without deserialising); types without a header fall back to receive time.
+
+The header stamps themselves are always inside the recorded messages.
+
+QoS: each subscription uses the topic's reliability and durability
+(sensor-data for images and camera_info, reliable otherwise, transient-local
+for ``features/desired``) but a deep history (``depth``) so bursts are not
+dropped at the recorder; the offered QoS written to the bag metadata is the
+publisher profile of :mod:`vs_ros.ros.qos`.  Topics whose type is not fixed
+(``cmd_twist``: TwistStamped or Twist) or not in the vs_ros table are
+subscribed when the graph shows a publisher.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import queue
+import sys
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.utilities import remove_ros_args
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
+                                QosTime)
+from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+from rosbags.typesys import Stores, get_typestore
+
+from ..ros.qos import LATCHED, RELIABLE, SENSOR
+from .cdr import header_stamp_ns
+from .topics import CMD, CMD_TYPES, TARGET_POINTS_KEY, TOPICS, TopicSpec
+
+STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+TIMESTAMPS = ('receive', 'header')
+_PROFILES = {'sensor': SENSOR, 'reliable': RELIABLE, 'latched': LATCHED}
+_TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+_DISCOVERY_PERIOD = 0.1  # s, graph polling for topics whose type comes from the graph
+
+
+class RecorderError(RuntimeError):
+    """The recorder cannot start or failed while writing."""
+
+
+def _bag_qos(profile: QoSProfile) -> Qos:
+    """rclpy profile → rosbags Qos for the ``offered_qos_profiles`` metadata."""
+    zero = QosTime(0, 0)  # RMW_DURATION_UNSPECIFIED: the rmw default
+    return Qos(history=QosHistory(int(profile.history)), depth=int(profile.depth),
+               reliability=QosReliability(int(profile.reliability)),
+               durability=QosDurability(int(profile.durability)),
+               deadline=zero, lifespan=zero, liveliness=QosLiveliness.AUTOMATIC,
+               liveliness_lease_duration=zero, avoid_ros_namespace_conventions=False)
+
+
+def _message_class(msgtype: str):
+    """Import the rclpy message class of ``pkg/msg/Name``."""
+    parts = msgtype.split('/')
+    if len(parts) != 3 or parts[1] != 'msg':
+        raise RecorderError(f'not a ROS 2 message type name: {msgtype!r}')
+    try:
+        return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
+    except (ImportError, AttributeError) as exc:
+        raise RecorderError(f'message type {msgtype} is not importable: {exc}') from None
+
+
+def _has_header(msgtype: str) -> bool:
+    fields = _TYPESTORE.fielddefs[msgtype][1]
+    return bool(fields) and fields[0][0] == 'header' and fields[0][1][1] == 'std_msgs/msg/Header'
+
+
+@dataclass
+class _Channel:
+    """One subscribed topic: what the writer thread needs, and its counters."""
+
+    topic: str
+    msgtype: str
+    offered: list
+    stamped: bool
+    received: int = 0
+    written: int = 0
+    connection: object = field(default=None, repr=False)
+
+
+class BagRecorder:
+    """Record vs_ros topics of ``node``'s namespace into a new bag at ``path``.
+
+    ``topics``: relative (or absolute) names, default all of
+    :data:`vs_ros.bag.topics.TOPICS`.  ``storage``: ``'mcap'`` or
+    ``'sqlite3'``.  ``metadata``: extra ``custom_data`` strings for the bag
+    (e.g. ``{TARGET_POINTS_KEY: json.dumps(points)}``).  The node must be
+    spun by the caller's executor; :meth:`close` finalises the bag.
+    """
+
+    def __init__(self, node: Node, path, topics: list[str] | None = None, storage: str = 'mcap',
+                 *, timestamps: str = 'receive', depth: int = 100,
+                 metadata: dict[str, str] | None = None):
+        if storage not in STORAGES:
+            raise ValueError(f'storage must be one of {sorted(STORAGES)}, got {storage!r}')
+        if timestamps not in TIMESTAMPS:
+            raise ValueError(f'timestamps must be one of {TIMESTAMPS}, got {timestamps!r}')
+        if int(depth) < 1:
+            raise ValueError(f'depth must be >= 1, got {depth}')
+        names = list(TOPICS) if topics is None else list(topics)
+        if not names:
+            raise ValueError('no topics to record')
+        self.node = node
+        self.path = Path(path)
+        self._timestamps = timestamps
+        self._depth = int(depth)
+        self._clock = node.get_clock()
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._channels: dict[str, _Channel] = {}
+        self._subs = []
+        self._pending: dict[str, TopicSpec] = {}
+        self._error: BaseException | None = None
+        self._closed = False
+        self._lock = threading.Lock()
+        specs = []
+        for name in names:
+            rel = name.lstrip('/') if name.lstrip('/') in TOPICS else name
+            spec = TOPICS.get(rel, TopicSpec(name, None, 'reliable'))
+            specs.append((node.resolve_topic_name(name), spec))
+        self._writer = Writer(self.path, version=Writer.VERSION_LATEST,
+                              storage_plugin=STORAGES[storage])
+        for key, value in (metadata or {}).items():
+            self._writer.set_custom_data(str(key), value)
+        try:
+            self._writer.open()
+        except WriterError as exc:
+            raise FileExistsError(f'cannot create bag {self.path}: {exc}') from None
+        self._thread = threading.Thread(target=self._write_loop, name='vs_ros_bag_writer',
+                                        daemon=True)
+        self._thread.start()
+        for topic, spec in specs:
+            if spec.msgtype is None:
+                self._pending[topic] = spec
+            else:
+                self._subscribe(topic, spec.msgtype, spec)
+        self._timer = (node.create_timer(_DISCOVERY_PERIOD, self._discover)
+                       if self._pending else None)
+
+    # -- subscriptions ---------------------------------------------------
+
+    def _subscribe(self, topic: str, msgtype: str, spec: TopicSpec, offered=None) -> None:
+        if msgtype not in _TYPESTORE.fielddefs:
+            raise RecorderError(f'{topic}: type {msgtype} is unknown to the rosbags Jazzy '
+                                'typestore, cannot write its definition')
+        cls = _message_class(msgtype)
+        profile = offered if offered is not None else _PROFILES[spec.qos]
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._depth,
+                         reliability=profile.reliability, durability=profile.durability)
+        chan = _Channel(topic, msgtype, [_bag_qos(profile)],
+                        self._timestamps == 'header' and _has_header(msgtype))
+        self._channels[topic] = chan
+        clock, put = self._clock, self._queue.put
+
+        def on_message(data: bytes) -> None:
+            chan.received += 1
+            put((chan, clock.now().nanoseconds, data))
+
+        self._subs.append(self.node.create_subscription(cls, topic, on_message, qos, raw=True))
+
+    def _discover(self) -> None:
+        """Subscribe pending topics once the graph shows their type."""
+        if not self._pending or self._closed:
+            return
+        graph = dict(self.node.get_topic_names_and_types())
+        for topic in [t for t in self._pending if t in graph]:
+            spec = self._pending[topic]
+            types = graph[topic]
+            allowed = CMD_TYPES if spec.name == CMD else None
+            usable = [t for t in types if (allowed is None or t in allowed)
+                      and t in _TYPESTORE.fielddefs]
+            if len(usable) != 1:
+                self.node.get_logger().warn(
+                    f'not recording {topic}: advertised types {types}', once=True)
+                continue
+            del self._pending[topic]
+            offered = None
+            if spec.name not in TOPICS:
+                offered = self._offered_profile(topic)
+            self._subscribe(topic, usable[0], spec, offered)
+        if not self._pending and self._timer is not None:
+            self._timer.cancel()
+
+    def _offered_profile(self, topic: str) -> QoSProfile:
+        """QoS for a topic outside the vs_ros table: what all its publishers offer."""
+        infos = self.node.get_publishers_info_by_topic(topic)
+        best_effort = any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+                          for i in infos)
+        latched = bool(infos) and all(
+            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        return SENSOR if best_effort else (LATCHED if latched else RELIABLE)
+
+    # -- writing ---------------------------------------------------------
+
+    def _write_loop(self) -> None:
+        writer, get = self._writer, self._queue.get
+        while True:
+            item = get()
+            if item is None:
+                return
+            if self._error is not None:
+                continue
+            chan, t_ns, data = item
+            try:
+                if chan.stamped:
+                    t_ns = header_stamp_ns(data)
+                if chan.connection is None:
+                    chan.connection = writer.add_connection(
+                        chan.topic, chan.msgtype, typestore=_TYPESTORE,
+                        offered_qos_profiles=chan.offered)
+                writer.write(chan.connection, t_ns, data)
+                chan.written += 1
+            except Exception as exc:  # noqa: BLE001 - reported by close()
+                self._error = exc
+
+    # -- state -----------------------------------------------------------
+
+    @property
+    def topics(self) -> list[str]:
+        """Absolute names subscribed so far (pending discovery excluded)."""
+        return list(self._channels)
+
+    @property
+    def pending(self) -> list[str]:
+        """Absolute names still waiting for a publisher to reveal their type."""
+        return list(self._pending)
+
+    def received(self) -> dict[str, int]:
+        """Messages taken per absolute topic name."""
+        return {t: c.received for t, c in self._channels.items()}
+
+    def counts(self) -> dict[str, int]:
+        """Messages written to the bag per absolute topic name."""
+        return {t: c.written for t, c in self._channels.items()}
+
+    def backlog(self) -> int:
+        """Messages received but not yet written (queue depth)."""
+        return sum(c.received - c.written for c in self._channels.values())
+
+    def close(self) -> dict[str, int]:
+        """Stop subscribing, write what is queued, finalise the bag; return :meth:`counts`.
+
+        Safe to call twice.  Raises :class:`RecorderError` if writing failed
+        (the bag is then aborted).
+        """
+        with self._lock:
+            if self._closed:
+                return self.counts()
+            self._closed = True
+        if self._timer is not None:
+            self._timer.cancel()
+            try:
+                self.node.destroy_timer(self._timer)
+            except Exception:  # noqa: BLE001 - context may already be shut down
+                pass
+        for sub in self._subs:
+            try:
+                self.node.destroy_subscription(sub)
+            except Exception:  # noqa: BLE001 - context may already be shut down
+                pass
+        self._subs.clear()
+        self._queue.put(None)
+        self._thread.join()
+        if self._error is not None:
+            self._writer.abort()
+            raise RecorderError(f'writing {self.path} failed: {self._error}') from self._error
+        self._writer.close()
+        return self.counts()
+
+    def __enter__(self) -> 'BagRecorder':
+        """Use as a context manager: the bag is closed on exit."""
+        return self
+
+    def __exit__(self, *exc) -> None:
+        """Close the bag."""
+        self.close()
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='vs-ros record',
+                                description='Record the vs_ros topics into a rosbag2 bag '
+                                            'until SIGINT/SIGTERM.')
+    p.add_argument('bag', help='new bag directory (must not exist)')
+    p.add_argument('--topics', nargs='+', metavar='TOPIC',
+                   help=f'topics relative to the node namespace (default: {" ".join(TOPICS)})')
+    p.add_argument('--storage', choices=sorted(STORAGES), default='mcap')
+    p.add_argument('--timestamps', choices=TIMESTAMPS, default='receive')
+    p.add_argument('--target-points', metavar='JSON',
+                   help='target points [[x,y,z],...] stored in the bag metadata for plots')
+    p.add_argument('--node-name', default='vs_ros_recorder')
+    return p
+
+
+def record_main(argv: list[str] | None = None) -> int:
+    """Entry point ``vs-ros record <bag> [options] [--ros-args ...]``; ``argv`` excludes the program.
+
+    Spins a recorder node until SIGINT/SIGTERM, then finalises the bag and
+    prints the per-topic counts on stderr.  Returns the process exit code.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = _parser().parse_args(remove_ros_args(['vs-ros'] + argv)[1:])
+    meta = {}
+    if args.target_points:
+        try:
+            pts = json.loads(args.target_points)
+            if not all(len(p) == 3 for p in pts):
+                raise ValueError('each point needs 3 coordinates')
+        except (ValueError, TypeError) as exc:
+            print(f'[vs_ros] --target-points: {exc}', file=sys.stderr)
+            return 2
+        meta[TARGET_POINTS_KEY] = json.dumps([[float(c) for c in p] for p in pts])
+    if Path(args.bag).exists():
+        print(f'[vs_ros] {args.bag} exists already, not overwriting', file=sys.stderr)
+        return 2
+    rclpy.init(args=['vs-ros'] + argv)
+    node = recorder = None
+    code = 0
+    try:
+        node = Node(args.node_name)
+        recorder = BagRecorder(node, args.bag, args.topics, args.storage,
+                               timestamps=args.timestamps, metadata=meta)
+        node.get_logger().info(f'recording {len(args.topics or TOPICS)} topics to {args.bag}')
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (RecorderError, ValueError, FileExistsError) as exc:
+        print(f'[vs_ros] record: {exc}', file=sys.stderr)
+        code = 2
+    finally:
+        if recorder is not None:
+            try:
+                counts = recorder.close()
+                print(f'[vs_ros] wrote {args.bag}: ' + ', '.join(
+                    f'{t} {n}' for t, n in counts.items()), file=sys.stderr)
+            except RecorderError as exc:
+                print(f'[vs_ros] record: {exc}', file=sys.stderr)
+                code = 1
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(record_main())

@@ -1,0 +1,1 @@
+"""Deterministic closed-loop experiments on pure geometry (no rendering, no ROS)."""

@@ -1,0 +1,182 @@
+"""The scenario / parameter schema: one format for the core runner and the nodes.
+
+A scenario is a ROS 2 parameter file (``<node>: ros__parameters:``).  Values
+every node needs (the target model, the desired pose, frame names) sit under
+the ``/**`` wildcard section; the rest under each node's name.  The core
+runner merges all sections, so the very same file drives both.
+
+Poses are given as ``cTo`` — the object (target) frame in the camera optical
+frame, ``[tx, ty, tz, θux, θuy, θuz]`` in metres and radians, the thesis's
+``(ct_o, θu)`` (thesis §1.1.2, digest §1.1).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from ..params import ParamSchema, ParameterError, ParamSpec, flatten
+
+NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
+
+POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame in the camera frame'
+
+SHARED = ParamSchema([
+    ParamSpec('target.type', 'square', 'target model: the paper\'s planar square of 4 points, '
+              'or custom points', choices=('square', 'points')),
+    ParamSpec('target.side', 1.0, 'side of the square target (m)', min=0.0, min_exclusive=True),
+    ParamSpec('target.points', [0.0], 'custom target points in the object frame, flat '
+              '[x0, y0, z0, x1, …] (m); used when target.type = points'),
+    ParamSpec('desired_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.0], 'desired pose ' + POSE_HELP,
+              length=6),
+    ParamSpec('frames.camera', 'camera_optical_frame', 'frame id of the camera optical '
+              'frame (z forward, x right, y down)'),
+    ParamSpec('frames.world', 'world', 'frame id of the world / target frame'),
+])
+
+SIM_ROBOT = ParamSchema([
+    ParamSpec('camera.model', 'perspective', 'camera model', choices=('perspective',)),
+    ParamSpec('camera.fu', 500.0, 'focal length along u (px)', min=0.0, min_exclusive=True),
+    ParamSpec('camera.fv', 500.0, 'focal length along v (px)', min=0.0, min_exclusive=True),
+    ParamSpec('camera.u0', -1.0, 'principal point u (px); -1 = image centre', min=-1.0),
+    ParamSpec('camera.v0', -1.0, 'principal point v (px); -1 = image centre', min=-1.0),
+    ParamSpec('camera.width', 640, 'image width (px)', min=16, max=8192),
+    ParamSpec('camera.height', 480, 'image height (px)', min=16, max=8192),
+    ParamSpec('initial_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.7853981633974483],
+              'initial pose ' + POSE_HELP, length=6),
+    ParamSpec('mode', 'lockstep', 'lockstep: one frame per command (deterministic, as fast as '
+              'the loop); realtime: frames at rate_hz, latest command integrated',
+              choices=('lockstep', 'realtime')),
+    ParamSpec('rate_hz', 30.0, 'frame rate in realtime mode; lockstep resend rate when no '
+              'command arrives', min=0.1, max=2000.0, dynamic=True),
+    ParamSpec('dt', 1.0, 'simulated seconds per frame in lockstep mode (the paper iterates '
+              'with dt = 1)', min=0.0, min_exclusive=True, max=10.0, dynamic=True),
+    ParamSpec('time_scale', 1.0, 'simulated seconds per wall second in realtime mode',
+              min=0.0, min_exclusive=True, max=100.0, dynamic=True),
+    ParamSpec('cmd_timeout', 0.5, 'a command older than this (wall s) is treated as zero '
+              'velocity', min=0.0, min_exclusive=True, dynamic=True),
+    ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command',
+              choices=('twist_stamped', 'twist')),
+    ParamSpec('render.dot_radius_px', 4.0, 'radius of a rendered dot (px)', min=0.5, max=100.0),
+    ParamSpec('render.mark_radius_px', 6.0, 'radius of target point 0, drawn larger as a mark '
+              'that makes the first assignment unambiguous (px); 0 = not marked', min=0.0,
+              max=100.0),
+    ParamSpec('render.supersample', 4, 'supersampling factor per axis', min=1, max=16),
+    ParamSpec('render.noise_sigma', 0.0, 'Gaussian image noise (grey levels)', min=0.0,
+              max=128.0, dynamic=True),
+    ParamSpec('render.seed', 0, 'noise seed', min=0),
+    ParamSpec('limits.max_linear', 0.0, 'max linear speed (m/s), 0 = unlimited', min=0.0,
+              dynamic=True),
+    ParamSpec('limits.max_angular', 0.0, 'max angular speed (rad/s), 0 = unlimited', min=0.0,
+              dynamic=True),
+])
+
+FEATURE_EXTRACTOR = ParamSchema([
+    ParamSpec('extractor', 'dots', 'which extractor runs', choices=('dots',)),
+    ParamSpec('dots.threshold', -1.0, 'binarisation threshold (grey level); -1 = Otsu',
+              min=-1.0, max=65535.0, dynamic=True),
+    ParamSpec('dots.min_area', 3, 'smallest blob kept (px)', min=1, dynamic=True),
+    ParamSpec('dots.max_area', 0, 'largest blob kept (px), 0 = no limit', min=0, dynamic=True),
+    ParamSpec('tracker.initial', 'marked', 'first assignment of blobs to target points: '
+              'marked (largest blob is point 0, then the desired angular order), nearest '
+              'desired projection, given order, or best rigid (similarity) fit',
+              choices=('marked', 'nearest', 'order', 'rigid')),
+    ParamSpec('tracker.max_jump_px', 40.0, 'largest motion of a dot between frames after '
+              'prediction (px)', min=0.0, min_exclusive=True, dynamic=True),
+])
+
+SPHERICAL_FEATURES = ParamSchema([
+    ParamSpec('feature', 'point_xy', 'control feature family', choices=('point_xy',)),
+    ParamSpec('depth.source', 'ground_truth', 'depth used in the current interaction '
+              'matrix: ground truth from the simulator pose, a constant, or the desired depth',
+              choices=('ground_truth', 'constant', 'desired'), dynamic=True),
+    ParamSpec('depth.constant', 3.0, 'constant depth estimate (m)', min=0.0,
+              min_exclusive=True, dynamic=True),
+])
+
+CONTROLLER = ParamSchema([
+    ParamSpec('law', 'current', 'interaction matrix inverted by the law (thesis 1.15, '
+              '1.26–1.28)', choices=('current', 'desired', 'mean', 'blend'), dynamic=True),
+    ParamSpec('lambda', 0.2, 'control gain λ (1/s)', min=0.0, min_exclusive=True, max=100.0,
+              dynamic=True),
+    ParamSpec('blend_k', 0.5, 'weight k of the current matrix in the blend law (1.28)',
+              min=0.0, min_exclusive=True, max=1.0, dynamic=True),
+    ParamSpec('sv_threshold', 1e-6, 'relative singular-value threshold of the pseudo-inverse',
+              min=0.0, min_exclusive=True, max=1.0, dynamic=True),
+    ParamSpec('max_linear', 0.0, 'norm-preserving linear speed limit (m/s), 0 = none',
+              min=0.0, dynamic=True),
+    ParamSpec('max_angular', 0.0, 'norm-preserving angular speed limit (rad/s), 0 = none',
+              min=0.0, dynamic=True),
+    ParamSpec('feature_timeout', 0.5, 'features older than this (s) → zero twist', min=0.0,
+              min_exclusive=True, max=60.0, dynamic=True),
+    ParamSpec('watchdog_rate_hz', 20.0, 'rate of the staleness check that publishes zero '
+              'twists', min=0.1, max=1000.0),
+    ParamSpec('convergence_tolerance', 1e-5, '‖e‖ below which the task is converged',
+              min=0.0, min_exclusive=True, dynamic=True),
+    ParamSpec('stop_on_convergence', False, 'command zero twist once converged', dynamic=True),
+    ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command',
+              choices=('twist_stamped', 'twist')),
+])
+
+NODE_SCHEMAS: dict[str, ParamSchema] = {
+    'sim_robot': SIM_ROBOT,
+    'feature_extractor': FEATURE_EXTRACTOR,
+    'spherical_features': SPHERICAL_FEATURES,
+    'controller': CONTROLLER,
+}
+
+
+def node_schema(node: str) -> ParamSchema:
+    """Shared specs plus the node's own (what a node declares)."""
+    own = NODE_SCHEMAS[node]
+    return ParamSchema(list(SHARED) + list(own))
+
+
+def load_parameter_file(path: str | Path) -> dict[str, dict[str, Any]]:
+    """Read a ROS parameter YAML into ``{section: {dotted.name: value}}``."""
+    with open(path, 'r', encoding='utf-8') as f:
+        doc = yaml.safe_load(f) or {}
+    if not isinstance(doc, Mapping):
+        raise ParameterError(f'{path}: top level must be a mapping of node names')
+    out: dict[str, dict[str, Any]] = {}
+    for section, body in doc.items():
+        if not isinstance(body, Mapping) or 'ros__parameters' not in body:
+            raise ParameterError(f'{path}: section {section!r} has no ros__parameters')
+        out[str(section).lstrip('/')] = flatten(body['ros__parameters'] or {})
+    return out
+
+
+def scenario_parameters(sections: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Validated parameters of every node: ``{node: {name: value}}``.
+
+    ``/**`` entries apply to every node, a node's own section overrides them;
+    an entry no node declares is an error (a typo in a scenario file must not
+    pass silently).
+    """
+    shared = dict(sections.get('**', {}))
+    unknown_sections = set(sections) - set(NODES) - {'**'}
+    if unknown_sections:
+        raise ParameterError(f'unknown node section(s): {", ".join(sorted(unknown_sections))}')
+    declared = set(SHARED.specs)
+    for s in NODE_SCHEMAS.values():
+        declared |= set(s.specs)
+    typos = [k for k in shared if k not in declared]
+    for node in NODES:
+        schema = node_schema(node)
+        typos += [f'{node}.{k}' for k in sections.get(node, {}) if k not in schema]
+    if typos:
+        raise ParameterError(f'unknown parameter(s): {", ".join(sorted(typos))}')
+    out = {}
+    for node in NODES:
+        schema = node_schema(node)
+        vals = {k: v for k, v in shared.items() if k in schema}
+        vals.update(sections.get(node, {}))
+        out[node] = schema.resolve(vals)
+    return out
+
+
+def load_scenario(path: str | Path) -> dict[str, dict[str, Any]]:
+    """Load and validate a scenario file: ``{node: {name: value}}``."""
+    return scenario_parameters(load_parameter_file(path))

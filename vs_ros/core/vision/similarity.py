@@ -1,0 +1,62 @@
+"""Least-squares 2-D similarity transforms (rotation, uniform scale, translation).
+
+A similarity is stored as two complex numbers ``(a, t)`` acting on image
+points written ``z = u + i v``: ``z' = a z + t`` (``|a|`` = scale,
+``arg a`` = rotation).  Reflections are excluded, so the cyclic order of
+points about their centroid is preserved.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ['IDENTITY', 'fit_similarity', 'apply_similarity', 'compose', 'to_complex',
+           'similarity_angle']
+
+IDENTITY = (1.0 + 0.0j, 0.0 + 0.0j)
+
+
+def to_complex(uv: np.ndarray) -> np.ndarray:
+    """Return ``u + i v`` for ``(N, 2)`` points."""
+    uv = np.asarray(uv, dtype=float).reshape(-1, 2)
+    return uv[:, 0] + 1j * uv[:, 1]
+
+
+def fit_similarity(src: np.ndarray, dst: np.ndarray) -> tuple[complex, complex]:
+    """Least-squares similarity mapping ``src`` onto ``dst`` (both ``(M, 2)``).
+
+    ``M = 0`` gives the identity and ``M = 1`` (or coincident points) a pure
+    translation.  Closed form: with centred ``z``, ``w``,
+    ``a = Σ conj(z) w / Σ |z|²``, ``t = w̄ − a z̄``.
+    """
+    zs, zd = to_complex(src), to_complex(dst)
+    if zs.shape != zd.shape:
+        raise ValueError(f'src and dst must have the same shape, got {zs.shape}, {zd.shape}')
+    if zs.size == 0:
+        return IDENTITY
+    ms, md = zs.mean(), zd.mean()
+    z, w = zs - ms, zd - md
+    den = float(np.sum(np.abs(z) ** 2))
+    if den < 1e-12:
+        return 1.0 + 0.0j, complex(md - ms)
+    a = complex(np.sum(np.conj(z) * w) / den)
+    if abs(a) < 1e-12:
+        return 1.0 + 0.0j, complex(md - ms)
+    return a, complex(md - a * ms)
+
+
+def apply_similarity(sim: tuple[complex, complex], uv: np.ndarray) -> np.ndarray:
+    """Apply ``z' = a z + t`` to ``(N, 2)`` points."""
+    a, t = sim
+    z = a * to_complex(uv) + t
+    return np.stack([z.real, z.imag], axis=-1)
+
+
+def compose(s2: tuple[complex, complex], s1: tuple[complex, complex]) -> tuple[complex, complex]:
+    """Return ``s2 ∘ s1`` (apply ``s1`` first)."""
+    return s2[0] * s1[0], s2[0] * s1[1] + s2[1]
+
+
+def similarity_angle(sim: tuple[complex, complex]) -> float:
+    """Rotation angle of a similarity, in radians, in (−π, π]."""
+    return float(np.angle(sim[0]))

@@ -1,0 +1,167 @@
+"""Start the four vs_ros nodes as separate processes and watch the loop converge.
+
+What ``vs-ros run <config>`` does on machines without ``ros2 launch``: each
+node is its own OS process (its own process group, so a stop signal reaches
+everything it started), all given the same parameter file; a small monitor
+node in this process subscribes to the controller's ``status`` and the
+simulator's ground-truth ``camera/pose``, prints progress, and decides the
+outcome.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .core.geometry.se3 import inv, pose_error
+from .core.pipeline.simulation import pose_param
+from .core.scenarios.runner import ROTATION_TOL, TRANSLATION_TOL
+from .core.scenarios.schema import NODES, load_scenario
+
+NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES}
+
+
+def node_command(node: str, params_file: str | Path, extra: list[str] | None = None) -> list:
+    """Command line that runs one node with a parameter file."""
+    return [sys.executable, '-m', NODE_MODULES[node], '--ros-args', '--params-file',
+            str(params_file)] + list(extra or [])
+
+
+class NodeProcesses:
+    """The node processes of one run; stops them by process group."""
+
+    def __init__(self):
+        self.procs: dict[str, subprocess.Popen] = {}
+
+    def start(self, node: str, params_file, log_dir: Path | None = None, extra=None):
+        """Start ``node`` in its own session; stdout/stderr to a log file when given."""
+        out = subprocess.DEVNULL
+        if log_dir is not None:
+            log_dir.mkdir(parents=True, exist_ok=True)
+            out = open(log_dir / f'{node}.log', 'w')
+        self.procs[node] = subprocess.Popen(node_command(node, params_file, extra),
+                                            stdout=out, stderr=subprocess.STDOUT,
+                                            env=os.environ.copy(), start_new_session=True)
+        return self.procs[node]
+
+    def stop(self, node: str, timeout: float = 10.0) -> None:
+        """SIGINT the node's process group, then SIGKILL if it does not exit."""
+        p = self.procs.pop(node, None)
+        if p is None or p.poll() is not None:
+            return
+        try:
+            os.killpg(p.pid, signal.SIGINT)
+            p.wait(timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+        except ProcessLookupError:
+            pass
+
+    def stop_all(self) -> None:
+        """Stop every node."""
+        for n in list(self.procs):
+            self.stop(n)
+
+    def dead(self) -> list[str]:
+        """Names of nodes that exited."""
+        return [n for n, p in self.procs.items() if p.poll() is not None]
+
+
+@dataclass
+class RunOutcome:
+    """What the monitor saw."""
+
+    converged: bool
+    iterations: int
+    translation_error: float
+    rotation_error: float
+    reason: str
+
+    def summary(self) -> str:
+        """One line: converged yes/no, iterations, final pose error."""
+        return (f'converged: {"yes" if self.converged else "no"}, iterations: {self.iterations}, '
+                f'final pose error: {self.translation_error * 1e3:.3f} mm, '
+                f'{np.rad2deg(self.rotation_error):.4f} deg ({self.reason})')
+
+
+def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | None = None,
+                 quiet: bool = False, record: str | None = None) -> RunOutcome:
+    """Run the four nodes on ``config`` until the camera reaches the desired pose."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseStamped
+    from rclpy.executors import SingleThreadedExecutor
+
+    from .ros.conversions import msg_to_pose
+    from .ros.qos import RELIABLE
+
+    params = load_scenario(config)  # validate before starting anything
+    oTc_star = inv(pose_param(params['controller']['desired_pose']))
+    procs = NodeProcesses()
+    rclpy.init(args=[])
+    node = rclpy.create_node('vs_ros_monitor')
+    state = {'pose': None, 'status': None, 'err': float('nan'), 'frames': 0, 'commands': 0}
+
+    def on_pose(msg):
+        state['pose'] = msg_to_pose(msg)
+        state['frames'] += 1
+
+    def on_status(msg):
+        if msg.status:
+            vals = {kv.key: kv.value for kv in msg.status[0].values}
+            state['status'] = vals.get('status')
+            state['err'] = float(vals.get('error_norm', 'nan'))
+            state['commands'] += 1
+
+    node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
+    node.create_subscription(DiagnosticArray, 'status', on_status, RELIABLE)
+    recorder = None
+    if record:
+        from .bag.record import BagRecorder
+        recorder = BagRecorder(node, record)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    outcome = RunOutcome(False, 0, float('nan'), float('nan'), 'timeout')
+    try:
+        for n in ('controller', 'spherical_features', 'feature_extractor', 'sim_robot'):
+            procs.start(n, config, log_dir)
+        t0 = time.monotonic()
+        last_print = 0.0
+        while time.monotonic() - t0 < timeout:
+            executor.spin_once(timeout_sec=0.05)
+            dead = procs.dead()
+            if dead:
+                outcome.reason = f'node(s) exited: {", ".join(dead)}'
+                break
+            if state['pose'] is None:
+                continue
+            t_err, r_err = pose_error(state['pose'], oTc_star)
+            outcome = RunOutcome(False, state['commands'], t_err, r_err, 'running')
+            now = time.monotonic()
+            if not quiet and now - last_print > 1.0:
+                last_print = now
+                rate = state['frames'] / max(now - t0, 1e-9)
+                print(f'[vs-ros] t={now - t0:5.1f}s commands={state["commands"]:5d} '
+                      f'|e|={state["err"]:.3e} pose error {t_err * 1e3:8.3f} mm '
+                      f'{np.rad2deg(r_err):7.3f} deg  {rate:6.1f} frames/s', flush=True)
+            if (state['status'] == 'converged' and t_err < TRANSLATION_TOL
+                    and r_err < ROTATION_TOL):
+                outcome = RunOutcome(True, state['commands'], t_err, r_err, 'converged')
+                break
+        else:
+            outcome.reason = f'no convergence within {timeout:g} s'
+    finally:
+        procs.stop_all()
+        if recorder is not None:
+            recorder.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return outcome

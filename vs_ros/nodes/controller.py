@@ -1,0 +1,178 @@
+"""``controller`` node: control features → camera twist (wraps :mod:`core.pipeline.servo`).
+
+Subscribes ``features`` and ``features/desired`` (JointState: labels,
+values, ``effort`` = L row-major), publishes ``cmd_twist``
+(``geometry_msgs/TwistStamped`` in the camera optical frame, or plain
+``Twist``) stamped with the image stamp the features came from, and
+``status`` (``diagnostic_msgs/DiagnosticArray``).
+
+Safety: no motion before valid desired and current features; a zero twist
+for every lost/invalid sample; a watchdog publishes zero twists while the
+last valid features are older than ``feature_timeout``; messages older than
+the newest accepted one are dropped (never override newer data).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from ..core.control.status import ServoStatus
+from ..core.pipeline.control_features import FeatureSample
+from ..core.pipeline.servo import ServoOutput, ServoStage
+from ..core.scenarios.schema import node_schema
+from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
+from ..ros.params import DeclaredParameters
+from ..ros.qos import LATCHED, RELIABLE
+from .runtime import TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_STATUS, main_for
+
+
+def sample_from_msg(msg: JointState) -> FeatureSample:
+    """Decode a control-features message; raises ValueError when malformed."""
+    labels, s, _, eff = msg_to_features(msg)
+    if s.size == 0 or len(labels) != s.size:
+        raise ValueError(f'{len(labels)} labels for {s.size} values')
+    if not np.isfinite(s).all():
+        raise ValueError('features lost (non-finite values)')
+    if eff is None or eff.size != 6 * s.size:
+        raise ValueError(f'interaction matrix has {0 if eff is None else eff.size} entries, '
+                         f'expected {6 * s.size}')
+    L = eff.reshape(s.size, 6)
+    if not np.isfinite(L).all():
+        raise ValueError('interaction matrix has non-finite entries')
+    return FeatureSample(labels, s.copy(), L.copy())
+
+
+class ControllerNode(Node):
+    """Thin ROS shell around :class:`ServoStage`."""
+
+    def __init__(self, **kwargs):
+        super().__init__('controller', **kwargs)
+        self.params = DeclaredParameters(self, node_schema('controller'),
+                                         on_change=self._on_params)
+        p = self.params
+        self.stage = ServoStage()
+        self._configure_stage()
+        stamped = p['cmd_type'] == 'twist_stamped'
+        self._stamped = stamped
+        self.pub_cmd = self.create_publisher(TwistStamped if stamped else Twist, TOPIC_CMD,
+                                             RELIABLE)
+        self.pub_status = self.create_publisher(DiagnosticArray, TOPIC_STATUS, RELIABLE)
+        self.create_subscription(JointState, TOPIC_FEATURES, self._on_features, RELIABLE)
+        self.create_subscription(JointState, TOPIC_DESIRED, self._on_desired, LATCHED)
+        self._last_valid = None          # monotonic time of the last valid features
+        self._last_stamp = -np.inf       # newest accepted feature stamp (s)
+        self._stale_reported = False
+        self._warned: set[str] = set()
+        self.last_output: ServoOutput | None = None
+        self.create_timer(1.0 / p['watchdog_rate_hz'], self._watchdog)
+        self.get_logger().info(f'controller ready: law={p["law"]} λ={p["lambda"]}')
+
+    # ----------------------------------------------------------------- params
+    def _configure_stage(self) -> None:
+        p = self.params
+        self.stage.configure(law=p['law'], lam=p['lambda'], blend_k=p['blend_k'],
+                             sv_threshold=p['sv_threshold'], max_linear=p['max_linear'],
+                             max_angular=p['max_angular'],
+                             convergence_tolerance=p['convergence_tolerance'],
+                             stop_on_convergence=p['stop_on_convergence'])
+
+    def _on_params(self, changed: dict) -> None:
+        self._configure_stage()
+        self.get_logger().info(f'parameters changed: {changed}')
+
+    # --------------------------------------------------------------- messages
+    def _warn_once(self, key: str, text: str) -> None:
+        if key not in self._warned:
+            self._warned.add(key)
+            self.get_logger().warning(text)
+
+    def _on_desired(self, msg: JointState) -> None:
+        try:
+            sample = sample_from_msg(msg)
+            self.stage.set_desired(sample)
+        except ValueError as exc:
+            self._warn_once('desired:' + str(exc)[:40], f'rejected desired features: {exc}')
+            return
+        self.get_logger().info(f'desired features set ({len(sample.labels)} components)')
+
+    def _on_features(self, msg: JointState) -> None:
+        stamp = stamp_to_sec(msg.header.stamp)
+        if stamp < self._last_stamp:
+            self._warn_once('order', 'dropping features older than the newest accepted ones')
+            return
+        self._last_stamp = stamp
+        try:
+            sample = sample_from_msg(msg)
+        except ValueError as exc:
+            sample = None
+            reason = str(exc)
+        out = self.stage.step(sample)
+        if sample is None and self.stage.desired is not None:
+            out = ServoOutput(out.twist, out.status, out.error_norm, out.cond, out.rank, reason)
+        if out.status is not ServoStatus.FEATURES_LOST:
+            self._last_valid = time.monotonic()
+            self._stale_reported = False
+        self._publish(out, msg.header)
+
+    def _watchdog(self) -> None:
+        timeout = self.params['feature_timeout']
+        if self._last_valid is not None and time.monotonic() - self._last_valid <= timeout:
+            return
+        if self._last_valid is None and self.last_output is None:
+            return  # nothing ever commanded: stay silent until features arrive
+        header = None
+        out = ServoOutput(np.zeros(6), ServoStatus.FEATURES_LOST, float('nan'), float('nan'), 0,
+                          f'no valid features for more than {timeout:g} s')
+        if not self._stale_reported:
+            self.get_logger().warning(out.reason + ': commanding zero twist')
+            self._stale_reported = True
+        self._publish(out, header)
+
+    def _publish(self, out: ServoOutput, header) -> None:
+        self.last_output = out
+        if self._stamped:
+            msg = twist_to_msg(out.twist, stamped=True)
+            if header is not None:
+                msg.header.stamp = header.stamp
+            else:
+                msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.frame_id = (header.frame_id if header is not None and header.frame_id
+                                   else self.params['frames.camera'])
+        else:
+            msg = twist_to_msg(out.twist, stamped=False)
+        self.pub_cmd.publish(msg)
+        self._publish_status(out, msg.header.stamp if self._stamped else None)
+
+    def _publish_status(self, out: ServoOutput, stamp) -> None:
+        arr = DiagnosticArray()
+        arr.header.stamp = stamp if stamp is not None else self.get_clock().now().to_msg()
+        st = DiagnosticStatus()
+        st.name = 'vs_ros/controller'
+        st.hardware_id = 'visual_servo'
+        ok = out.status in (ServoStatus.RUNNING, ServoStatus.CONVERGED)
+        st.level = DiagnosticStatus.OK if ok else DiagnosticStatus.WARN
+        st.message = out.reason or out.status.value
+        st.values = [KeyValue(key='status', value=out.status.value),
+                     KeyValue(key='converged', value=str(out.status is ServoStatus.CONVERGED)),
+                     KeyValue(key='error_norm', value=repr(out.error_norm)),
+                     KeyValue(key='condition_number', value=repr(out.cond)),
+                     KeyValue(key='rank', value=str(out.rank)),
+                     KeyValue(key='law', value=self.params['law']),
+                     KeyValue(key='lambda', value=repr(self.params['lambda']))]
+        arr.status = [st]
+        self.pub_status.publish(arr)
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run vs_ros controller``."""
+    return main_for(ControllerNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

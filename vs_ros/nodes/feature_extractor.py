@@ -1,0 +1,103 @@
+"""``feature_extractor`` node: image → tracked measurements (:mod:`core.pipeline.extraction`).
+
+Subscribes ``camera/image_raw`` and ``camera/camera_info`` (sensor-data QoS);
+publishes ``measurements`` (JointState: ``p{i}.u``/``p{i}.v`` in pixels, NaN
+when lost; ``velocity`` = quality, 0 when lost) with the image's header.  A
+malformed image (unknown encoding, bad ``step``, empty) is logged once per
+cause and answered with a lost measurement, so the controller stops.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import CameraInfo, Image, JointState
+
+from ..core.pipeline.extraction import ExtractionStage
+from ..core.pipeline.measurement import Measurement
+from ..core.pipeline.simulation import pose_param
+from ..core.scenarios.schema import node_schema
+from ..core.scenarios.target import target_points
+from ..core.vision.image_input import as_gray
+from ..ros.camera_info import model_from_camera_info
+from ..ros.conversions import features_to_msg, image_to_numpy
+from ..ros.params import DeclaredParameters
+from ..ros.qos import RELIABLE, SENSOR
+from .runtime import TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS, main_for
+
+
+class FeatureExtractorNode(Node):
+    """Thin ROS shell around :class:`ExtractionStage`."""
+
+    def __init__(self, **kwargs):
+        super().__init__('feature_extractor', **kwargs)
+        self.params = DeclaredParameters(self, node_schema('feature_extractor'),
+                                         on_change=self._on_params)
+        self.points_o = target_points(self.params)
+        self.stage: ExtractionStage | None = None
+        self._camera_info_key = None
+        self._warned: set[str] = set()
+        self.pub = self.create_publisher(JointState, TOPIC_MEASUREMENTS, RELIABLE)
+        self.create_subscription(Image, TOPIC_IMAGE, self._on_image, SENSOR)
+        self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_camera_info, SENSOR)
+
+    def _warn_once(self, key: str, text: str) -> None:
+        if key not in self._warned:
+            self._warned.add(key)
+            self.get_logger().warning(text)
+
+    def _stage_options(self) -> dict:
+        p = self.params
+        return dict(threshold=p['dots.threshold'], min_area=p['dots.min_area'],
+                    max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+
+    def _on_params(self, changed: dict) -> None:
+        if self.stage is not None:
+            self.stage.configure(**self._stage_options())
+
+    def _on_camera_info(self, msg: CameraInfo) -> None:
+        key = (msg.width, msg.height, msg.distortion_model, tuple(msg.d), tuple(msg.k))
+        if key == self._camera_info_key:
+            return
+        try:
+            camera = model_from_camera_info(msg)
+            cTo = pose_param(self.params['desired_pose'])
+            ref = camera.project(self.points_o @ cTo[:3, :3].T + cTo[:3, 3])
+            if not np.isfinite(ref).all():
+                raise ValueError('the desired pose does not image every target point')
+            self.stage = ExtractionStage(len(self.points_o), ref, self.params['tracker.initial'],
+                                         **self._stage_options())
+        except ValueError as exc:
+            self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')
+            return
+        self._camera_info_key = key
+        self.get_logger().info('camera_info received; tracker ready')
+
+    def _lost(self) -> Measurement:
+        n = len(self.points_o)
+        return Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool))
+
+    def _on_image(self, msg: Image) -> None:
+        meas = None
+        if self.stage is None:
+            self._warn_once('noinfo', 'image before camera_info: publishing lost measurements')
+        else:
+            try:
+                gray = as_gray(image_to_numpy(msg), msg.encoding)
+                meas = self.stage.process(gray)
+            except ValueError as exc:
+                self._warn_once('img:' + str(exc)[:40], f'image rejected: {exc}')
+        if meas is None:
+            meas = self._lost()
+        out = features_to_msg(meas.labels, meas.values, velocity=meas.quality)
+        out.header = msg.header
+        self.pub.publish(out)
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run vs_ros feature_extractor``."""
+    return main_for(FeatureExtractorNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,50 @@
+"""Start-up and shutdown shared by every vs_ros node (``ros2 run`` entry points)."""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from ..core.params import ParameterError
+
+#: topic names (relative, so a namespace or a remap moves them)
+TOPIC_IMAGE = 'camera/image_raw'
+TOPIC_CAMERA_INFO = 'camera/camera_info'
+TOPIC_POSE = 'camera/pose'
+TOPIC_MEASUREMENTS = 'measurements'
+TOPIC_FEATURES = 'features'
+TOPIC_DESIRED = 'features/desired'
+TOPIC_CMD = 'cmd_twist'
+TOPIC_STATUS = 'status'
+
+
+def main_for(factory: Callable[[], Node], args=None) -> int:
+    """Init rclpy, build the node, spin until Ctrl-C / SIGTERM, shut down cleanly."""
+    rclpy.init(args=args if args is not None else sys.argv)
+    node = None
+    try:
+        node = factory()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except ParameterError as exc:
+        print(f'[vs_ros] parameter error: {exc}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            stop = getattr(node, 'on_shutdown', None)
+            if stop is not None:
+                try:
+                    stop()
+                except Exception:  # noqa: BLE001 - shutting down anyway
+                    pass
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,129 @@
+"""``sim_robot`` node: a kinematic camera robot that renders what it sees.
+
+Publishes ``camera/image_raw`` (mono8) and ``camera/camera_info``
+(sensor-data QoS) and the ground-truth ``camera/pose``
+(``geometry_msgs/PoseStamped``, the camera optical frame in the world/target
+frame), all with the same stamp; subscribes ``cmd_twist`` (TwistStamped in the
+camera optical frame, or plain Twist).
+
+Modes: ``lockstep`` integrates each command answering the current frame over
+``dt`` simulated seconds and renders the next frame at once (deterministic,
+as fast as the loop; a frame is re-sent at ``rate_hz`` when no answer comes);
+``realtime`` renders at ``rate_hz`` and integrates the latest command over the
+elapsed wall time × ``time_scale``.  A command older than ``cmd_timeout``
+counts as zero velocity: the robot stops when its command stream stops.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from rclpy.node import Node
+from sensor_msgs.msg import CameraInfo, Image
+
+from ..core.pipeline.simulation import SimulationStage
+from ..core.scenarios.schema import node_schema
+from ..ros.camera_info import camera_info_from_model
+from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg
+from ..ros.params import DeclaredParameters
+from ..ros.qos import RELIABLE, SENSOR
+from .runtime import TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE, main_for
+
+
+class SimRobotNode(Node):
+    """Thin ROS shell around :class:`SimulationStage`."""
+
+    def __init__(self, **kwargs):
+        super().__init__('sim_robot', **kwargs)
+        self.params = DeclaredParameters(self, node_schema('sim_robot'),
+                                         on_change=self._on_params)
+        p = self.params
+        self.stage = SimulationStage(p.values)
+        self.camera_info = camera_info_from_model(self.stage.camera, p['frames.camera'])
+        self.pub_image = self.create_publisher(Image, TOPIC_IMAGE, SENSOR)
+        self.pub_info = self.create_publisher(CameraInfo, TOPIC_CAMERA_INFO, SENSOR)
+        self.pub_pose = self.create_publisher(PoseStamped, TOPIC_POSE, RELIABLE)
+        stamped = p['cmd_type'] == 'twist_stamped'
+        self.create_subscription(TwistStamped if stamped else Twist, TOPIC_CMD, self._on_cmd,
+                                 RELIABLE)
+        self._lockstep = p['mode'] == 'lockstep'
+        self._frame_stamp = None      # builtin_interfaces/Time of the current frame
+        self._frame_wall = 0.0
+        self._cmd = np.zeros(6)
+        self._cmd_wall = -np.inf
+        self._last_tick = time.monotonic()
+        self.frames = 0
+        self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
+        self.get_logger().info(f'sim_robot ready: {self.stage.camera!r}, mode={p["mode"]}')
+
+    def _on_params(self, changed: dict) -> None:
+        p = self.params
+        if 'rate_hz' in changed:
+            self._timer.cancel()
+            self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
+        if 'render.noise_sigma' in changed:
+            self.stage.renderer.noise_sigma = p['render.noise_sigma']
+        if {'limits.max_linear', 'limits.max_angular'} & set(changed):
+            self.stage.robot.max_linear = p['limits.max_linear'] or None
+            self.stage.robot.max_angular = p['limits.max_angular'] or None
+
+    # ---------------------------------------------------------------- frames
+    def publish_frame(self) -> None:
+        """Render the current pose and publish image, camera_info and pose (one stamp)."""
+        stamp = self.get_clock().now().to_msg()
+        img = self.stage.render()
+        msg = numpy_to_image(img, 'mono8')
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.params['frames.camera']
+        self.camera_info.header.stamp = stamp
+        pose = pose_to_msg(self.stage.pose)
+        pose.header.stamp = stamp
+        pose.header.frame_id = self.params['frames.world']
+        self._frame_stamp = stamp
+        self._frame_wall = time.monotonic()
+        self.pub_pose.publish(pose)
+        self.pub_info.publish(self.camera_info)
+        self.pub_image.publish(msg)
+        self.frames += 1
+
+    def _on_cmd(self, msg) -> None:
+        try:
+            twist = msg_to_twist(msg)
+            if not np.isfinite(twist).all():
+                raise ValueError('command contains NaN or inf')
+        except ValueError as exc:
+            self.get_logger().warning(f'ignoring command: {exc}', throttle_duration_sec=5.0)
+            return
+        if self._lockstep:
+            stale = self._frame_stamp is None or msg.header.stamp != self._frame_stamp
+            if isinstance(msg, TwistStamped) and stale:
+                return  # answers an older frame (or a watchdog zero): not this step
+            self.stage.step(twist, self.params['dt'])
+            self.publish_frame()
+            return
+        self._cmd = twist
+        self._cmd_wall = time.monotonic()
+
+    def _on_timer(self) -> None:
+        now = time.monotonic()
+        if self._lockstep:
+            if self._frame_stamp is None or now - self._frame_wall >= 0.9 / self.params['rate_hz']:
+                self.publish_frame()    # first frame, or the answer was lost: re-send
+            return
+        dt = (now - self._last_tick) * self.params['time_scale']
+        self._last_tick = now
+        twist = self._cmd if now - self._cmd_wall <= self.params['cmd_timeout'] else np.zeros(6)
+        if self.frames:
+            self.stage.step(twist, dt)
+        self.publish_frame()
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run vs_ros sim_robot``."""
+    return main_for(SimRobotNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

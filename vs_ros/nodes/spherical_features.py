@@ -1,0 +1,127 @@
+"""``spherical_features`` node: measurements → control features.
+
+A thin shell around :mod:`vs_ros.core.pipeline.control_features`.
+
+Subscribes ``measurements`` (JointState from the extractor), the camera's
+``camera/camera_info`` and, for ground-truth depth, ``camera/pose``.
+Publishes ``features`` (JointState: ``name`` = labels, ``position`` = s,
+``effort`` = L row-major k×6) with the image's header, and the latched
+``features/desired`` (s*, L*) computed from the target model and the desired
+pose.  A lost or malformed measurement is forwarded as lost features (NaN
+values, no L), so the controller commands zero velocity.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from rclpy.node import Node
+from sensor_msgs.msg import CameraInfo, JointState
+
+from ..core.features.base import FeatureError
+from ..core.geometry.se3 import pose_from_tu
+from ..core.pipeline.control_features import ControlFeatureStage
+from ..core.pipeline.measurement import Measurement
+from ..core.scenarios.schema import node_schema
+from ..core.scenarios.target import target_points
+from ..ros.camera_info import model_from_camera_info
+from ..ros.conversions import features_to_msg, msg_to_features, msg_to_pose, stamp_to_sec
+from ..ros.params import DeclaredParameters
+from ..ros.qos import LATCHED, RELIABLE, SENSOR
+from .runtime import (TOPIC_CAMERA_INFO, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_MEASUREMENTS,
+                      TOPIC_POSE, main_for)
+
+
+class SphericalFeaturesNode(Node):
+    """Thin ROS shell around :class:`ControlFeatureStage`."""
+
+    def __init__(self, **kwargs):
+        super().__init__('spherical_features', **kwargs)
+        self.params = DeclaredParameters(self, node_schema('spherical_features'),
+                                         on_change=self._on_params)
+        p = self.params
+        self.stage = ControlFeatureStage(p['feature'], target_points(p), p['depth.source'],
+                                         p['depth.constant'])
+        self.camera = None
+        self._camera_info_key = None
+        self._poses: OrderedDict[float, np.ndarray] = OrderedDict()
+        self._warned: set[str] = set()
+        self.pub_features = self.create_publisher(JointState, TOPIC_FEATURES, RELIABLE)
+        self.pub_desired = self.create_publisher(JointState, TOPIC_DESIRED, LATCHED)
+        self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, RELIABLE)
+        self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_camera_info, SENSOR)
+        self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose, RELIABLE)
+        self._publish_desired()
+
+    def _warn_once(self, key: str, text: str) -> None:
+        if key not in self._warned:
+            self._warned.add(key)
+            self.get_logger().warning(text)
+
+    def _on_params(self, changed: dict) -> None:
+        self.stage.configure(self.params['depth.source'], self.params['depth.constant'])
+
+    def _publish_desired(self) -> None:
+        d = self.stage.desired(pose_from_tu(self.params['desired_pose'][:3],
+                                            self.params['desired_pose'][3:]))
+        msg = features_to_msg(d.labels, d.s, effort=d.L)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = self.params['frames.camera']
+        self.pub_desired.publish(msg)
+
+    def _on_camera_info(self, msg: CameraInfo) -> None:
+        key = (msg.width, msg.height, msg.distortion_model, tuple(msg.d), tuple(msg.k))
+        if key == self._camera_info_key:
+            return
+        try:
+            self.camera = model_from_camera_info(msg)
+        except ValueError as exc:
+            self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')
+            self.camera = None
+            return
+        self._camera_info_key = key
+        self.get_logger().info(f'camera: {self.camera!r}')
+
+    def _on_pose(self, msg: PoseStamped) -> None:
+        try:
+            T = msg_to_pose(msg)
+        except ValueError as exc:
+            self._warn_once('pose', f'rejected pose: {exc}')
+            return
+        self._poses[stamp_to_sec(msg.header.stamp)] = T
+        while len(self._poses) > 50:
+            self._poses.popitem(last=False)
+
+    def _pose_for(self, stamp: float):
+        if stamp in self._poses:
+            return self._poses[stamp]
+        return next(reversed(self._poses.values())) if self._poses else None
+
+    def _on_measurement(self, msg: JointState) -> None:
+        labels, values, quality, _ = msg_to_features(msg)
+        lost_labels = self.stage.family.labels()
+        try:
+            if self.camera is None:
+                raise FeatureError('no camera_info received yet')
+            meas = Measurement(labels, values, quality if quality is not None
+                               else np.ones_like(values))
+            sample = self.stage.compute(meas, self.camera,
+                                        self._pose_for(stamp_to_sec(msg.header.stamp)))
+        except (FeatureError, ValueError) as exc:
+            self._warn_once('m:' + str(exc)[:30], f'features not computed: {exc}')
+            out = features_to_msg(lost_labels, np.full(len(lost_labels), np.nan))
+        else:
+            out = features_to_msg(sample.labels, sample.s, effort=sample.L)
+        out.header = msg.header
+        self.pub_features.publish(out)
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run vs_ros spherical_features``."""
+    return main_for(SphericalFeaturesNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
