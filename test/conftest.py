@@ -1,7 +1,7 @@
 """Test-wide settings: deterministic hypothesis runs in CI, DDS tests only in a private netns."""
 
 import os
-from pathlib import Path
+import socket
 
 from hypothesis import HealthCheck, settings
 import pytest
@@ -15,7 +15,7 @@ if os.environ.get('CI'):
 def network_is_private() -> bool:
     """True when the only network interface is loopback (inside `unshare -n`)."""
     try:
-        return {p.name for p in Path('/sys/class/net').iterdir()} <= {'lo'}
+        return {name for _, name in socket.if_nameindex()} <= {'lo'}
     except OSError:
         return False
 

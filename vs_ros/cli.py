@@ -13,8 +13,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
+import sys
 
 
 def _cmd_run(a) -> int:

@@ -10,20 +10,20 @@ outcome.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from .core.geometry.se3 import inv, pose_error
 from .core.pipeline.simulation import pose_param
 from .core.scenarios.runner import ROTATION_TOL, TRANSLATION_TOL
-from .core.scenarios.schema import NODES, load_scenario
+from .core.scenarios.schema import load_scenario, NODES
 
 NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES}
 

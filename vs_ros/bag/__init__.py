@@ -1,6 +1,7 @@
 """Recording, reading, plotting and replay of rosbag2 bags of the vs_ros topics.
 
 * :mod:`.topics` — which topics a bag holds, their types and QoS roles;
+* :mod:`.cdr` — the header stamp of a serialized message, without decoding it;
 * :mod:`.record` — :class:`~.record.BagRecorder` (serialized subscriptions →
   rosbags writer) and the ``record`` entry point;
 * :mod:`.reader` — :func:`~.reader.read_bag`, numpy time series per topic

@@ -21,20 +21,22 @@ and last frame; :func:`iter_images` decodes frames on demand.
 
 from __future__ import annotations
 
-import json
-import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+import json
 from pathlib import Path
 from typing import Iterator
+import warnings
 
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import get_typestore, Stores
 
 from . import topics as T
 from .cdr import header_stamp_ns
 
 _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+_STORAGE_SUFFIXES = ('.mcap', '.db3')
 
 #: image encoding → (dtype, channels); decoding honours ``step`` and ``is_bigendian``
 _ENCODINGS = {'mono8': ('u1', 1), '8UC1': ('u1', 1), 'mono16': ('u2', 1), '16UC1': ('u2', 1),
@@ -141,7 +143,7 @@ class StatusSeries(_Series):
         return out
 
     def text(self, key: str) -> list[str | None]:
-        """String values of ``key`` (None where missing)."""
+        """Return the string values of ``key`` (None where missing)."""
         return [kv.get(key) for kv in self.values]
 
 
@@ -214,8 +216,11 @@ class BagData:
 # -- opening ---------------------------------------------------------------
 
 def bag_dir(path) -> Path:
-    """The bag directory for ``path`` (the directory, or the storage file inside it).
+    """Return what rosbags should open for ``path``.
 
+    A bag directory (with ``metadata.yaml``); the ``.mcap``/``.db3`` file
+    inside one (→ its directory); a bare storage file; or a directory of an
+    unfinalised recording holding exactly one storage file (→ that file).
     Raises :class:`FileNotFoundError` when nothing exists there and
     :class:`BagError` when it is not a rosbag2 bag.
     """
@@ -225,26 +230,36 @@ def bag_dir(path) -> Path:
     if p.is_file():
         if (p.parent / 'metadata.yaml').is_file():
             return p.parent
-        raise BagError(f'{p} is a file without a metadata.yaml next to it: not a rosbag2 bag '
-                       '(give the bag directory)')
-    if not (p / 'metadata.yaml').is_file():
-        raise BagError(f'{p} is not a rosbag2 bag directory (no metadata.yaml)')
-    return p
+        if p.suffix in _STORAGE_SUFFIXES:
+            return p
+        raise BagError(f'{p} is neither a bag directory nor a .mcap/.db3 storage file')
+    if (p / 'metadata.yaml').is_file():
+        return p
+    files = [f for f in p.iterdir() if f.suffix in _STORAGE_SUFFIXES]
+    if len(files) == 1:
+        return files[0]
+    raise BagError(f'{p} is not a rosbag2 bag directory (no metadata.yaml'
+                   + (f', several storage files {sorted(f.name for f in files)})' if files
+                      else ', no .mcap/.db3 file)'))
 
 
-def open_reader(path) -> AnyReader:
-    """An opened rosbags ``AnyReader`` for the bag at ``path`` (close it, or use ``with``)."""
+@contextmanager
+def open_reader(path) -> Iterator[AnyReader]:
+    """Context manager: an opened rosbags ``AnyReader`` on the bag at ``path``."""
     p = bag_dir(path)
     reader = AnyReader([p], default_typestore=_TYPESTORE)
     try:
         reader.open()
     except (AnyReaderError, OSError, ValueError, KeyError) as exc:
         raise BagError(f'cannot read bag {p}: {exc}') from None
-    return reader
+    try:
+        yield reader
+    finally:
+        reader.close()
 
 
 def find_topic(names, rel: str, namespace: str | None = None) -> str | None:
-    """The bag topic for the relative vs_ros name ``rel`` (see module doc), or None."""
+    """Return the bag topic for the relative vs_ros name ``rel`` (see module doc), or None."""
     names = list(names)
     if namespace is not None:
         want = T.resolve(rel, namespace)
@@ -265,7 +280,7 @@ def _stamp(msg) -> int:
 
 
 def image_array(msg) -> np.ndarray:
-    """A decoded ``sensor_msgs/Image`` (rosbags object) as ``(H, W)`` or ``(H, W, C)`` array."""
+    """Decode a ``sensor_msgs/Image`` (rosbags object) to an ``(H, W)`` / ``(H, W, C)`` array."""
     if msg.encoding not in _ENCODINGS:
         raise BagError(f'unsupported image encoding {msg.encoding!r}')
     code, ch = _ENCODINGS[msg.encoding]
@@ -339,9 +354,10 @@ def read_bag(path, namespace: str | None = None, images: bool = True) -> BagData
     bag or holds malformed messages.
     """
     with open_reader(path) as reader:
-        meta = reader.readers[0].metadata
-        storage = reader.readers[0].storages[0].__class__.__name__.replace('Reader', '').lower() \
-            if reader.readers[0].storages else ''
+        store = reader.readers[0].storage
+        meta = store.metadata
+        inner = getattr(store, 'storages', None) or [store]
+        storage = type(inner[0]).__name__.replace('Reader', '').lower()
         topics = {}
         for conn in reader.connections:
             info = topics.setdefault(conn.topic, TopicInfo(conn.msgtype, 0))
@@ -352,11 +368,12 @@ def read_bag(path, namespace: str | None = None, images: bool = True) -> BagData
             if name is not None:
                 roles[name] = rel
         data = BagData(bag_dir(path), storage, int(meta.start_time) if meta.message_count else 0,
-                       int(meta.duration), dict(meta.custom or {}), topics)
+                       int(meta.duration), dict(getattr(meta, 'custom', None) or {}), topics)
         cols = {rel: _Collector(name) for name, rel in roles.items()}
         conns = [c for c in reader.connections if c.topic in roles]
         img_first = img_last = None
-        for conn, t_ns, raw in reader.messages(connections=conns):
+        # (an empty connection list would mean 'all topics' to rosbags)
+        for conn, t_ns, raw in reader.messages(connections=conns) if conns else ():
             rel = roles[conn.topic]
             col = cols[rel]
             try:

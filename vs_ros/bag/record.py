@@ -25,18 +25,27 @@ dropped at the recorder; the offered QoS written to the bag metadata is the
 publisher profile of :mod:`vs_ros.ros.qos`.  Topics whose type is not fixed
 (``cmd_twist``: TwistStamped or Twist) or not in the vs_ros table are
 subscribed when the graph shows a publisher.
+
+Measured (recorder and publisher in separate processes, Fast DDS, this
+package's test machine): 640×480 mono8 at 90 Hz, or at 30 Hz together with
+two 1 kHz JointState topics, recorded without loss; above ~2500 messages/s
+in total the Python callbacks fall behind and reliable KEEP_LAST(10)
+publishers overwrite samples.  Best-effort frames above ~1 MB (1280×960)
+are dropped by the DDS transport itself (a plain rclpy subscriber loses
+more).  Messages published in the first tens of milliseconds after the
+publisher sees the recorder can be lost while discovery completes on the
+recorder's side; start the recorder before the run.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
+from dataclasses import dataclass, field
 import json
+from pathlib import Path
 import queue
 import sys
 import threading
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -46,11 +55,11 @@ from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import get_typestore, Stores
 
-from ..ros.qos import LATCHED, RELIABLE, SENSOR
 from .cdr import header_stamp_ns
-from .topics import CMD, CMD_TYPES, TARGET_POINTS_KEY, TOPICS, TopicSpec
+from .topics import CMD, CMD_TYPES, message_class, TARGET_POINTS_KEY, TOPICS, TopicSpec
+from ..ros.qos import LATCHED, RELIABLE, SENSOR
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 TIMESTAMPS = ('receive', 'header')
@@ -64,24 +73,13 @@ class RecorderError(RuntimeError):
 
 
 def _bag_qos(profile: QoSProfile) -> Qos:
-    """rclpy profile → rosbags Qos for the ``offered_qos_profiles`` metadata."""
+    """Convert an rclpy profile to rosbags Qos for the ``offered_qos_profiles`` metadata."""
     zero = QosTime(0, 0)  # RMW_DURATION_UNSPECIFIED: the rmw default
     return Qos(history=QosHistory(int(profile.history)), depth=int(profile.depth),
                reliability=QosReliability(int(profile.reliability)),
                durability=QosDurability(int(profile.durability)),
                deadline=zero, lifespan=zero, liveliness=QosLiveliness.AUTOMATIC,
                liveliness_lease_duration=zero, avoid_ros_namespace_conventions=False)
-
-
-def _message_class(msgtype: str):
-    """Import the rclpy message class of ``pkg/msg/Name``."""
-    parts = msgtype.split('/')
-    if len(parts) != 3 or parts[1] != 'msg':
-        raise RecorderError(f'not a ROS 2 message type name: {msgtype!r}')
-    try:
-        return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
-    except (ImportError, AttributeError) as exc:
-        raise RecorderError(f'message type {msgtype} is not importable: {exc}') from None
 
 
 def _has_header(msgtype: str) -> bool:
@@ -115,6 +113,7 @@ class BagRecorder:
     def __init__(self, node: Node, path, topics: list[str] | None = None, storage: str = 'mcap',
                  *, timestamps: str = 'receive', depth: int = 100,
                  metadata: dict[str, str] | None = None):
+        """Open the bag, start the writer thread and subscribe (see the class doc)."""
         if storage not in STORAGES:
             raise ValueError(f'storage must be one of {sorted(STORAGES)}, got {storage!r}')
         if timestamps not in TIMESTAMPS:
@@ -141,17 +140,21 @@ class BagRecorder:
             rel = name.lstrip('/') if name.lstrip('/') in TOPICS else name
             spec = TOPICS.get(rel, TopicSpec(name, None, 'reliable'))
             specs.append((node.resolve_topic_name(name), spec))
-        self._writer = Writer(self.path, version=Writer.VERSION_LATEST,
-                              storage_plugin=STORAGES[storage])
+        writer = Writer(self.path, version=Writer.VERSION_LATEST,
+                        storage_plugin=STORAGES[storage])
         for key, value in (metadata or {}).items():
-            self._writer.set_custom_data(str(key), value)
-        try:
-            self._writer.open()
-        except WriterError as exc:
-            raise FileExistsError(f'cannot create bag {self.path}: {exc}') from None
-        self._thread = threading.Thread(target=self._write_loop, name='vs_ros_bag_writer',
-                                        daemon=True)
+            writer.set_custom_data(str(key), value)
+        # the storage (sqlite3 in particular) must live on one thread: the writer thread
+        opened: queue.SimpleQueue = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._write_loop, args=(writer, opened),
+                                        name='vs_ros_bag_writer', daemon=True)
         self._thread.start()
+        failure = opened.get()
+        if failure is not None:
+            self._thread.join()
+            self._closed = True
+            raise FileExistsError(f'cannot create bag {self.path}: {failure}') \
+                if isinstance(failure, WriterError) else failure
         for topic, spec in specs:
             if spec.msgtype is None:
                 self._pending[topic] = spec
@@ -166,7 +169,10 @@ class BagRecorder:
         if msgtype not in _TYPESTORE.fielddefs:
             raise RecorderError(f'{topic}: type {msgtype} is unknown to the rosbags Jazzy '
                                 'typestore, cannot write its definition')
-        cls = _message_class(msgtype)
+        try:
+            cls = message_class(msgtype)
+        except ValueError as exc:
+            raise RecorderError(f'{topic}: {exc}') from None
         profile = offered if offered is not None else _PROFILES[spec.qos]
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._depth,
                          reliability=profile.reliability, durability=profile.durability)
@@ -179,7 +185,8 @@ class BagRecorder:
             chan.received += 1
             put((chan, clock.now().nanoseconds, data))
 
-        self._subs.append(self.node.create_subscription(cls, topic, on_message, qos, raw=True))
+        sub = self.node.create_subscription(cls, topic, on_message, qos, raw=True)
+        self._subs.append((sub, on_message))
 
     def _discover(self) -> None:
         """Subscribe pending topics once the graph shows their type."""
@@ -205,7 +212,7 @@ class BagRecorder:
             self._timer.cancel()
 
     def _offered_profile(self, topic: str) -> QoSProfile:
-        """QoS for a topic outside the vs_ros table: what all its publishers offer."""
+        """Choose QoS for a topic outside the vs_ros table from what its publishers offer."""
         infos = self.node.get_publishers_info_by_topic(topic)
         best_effort = any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
                           for i in infos)
@@ -215,12 +222,18 @@ class BagRecorder:
 
     # -- writing ---------------------------------------------------------
 
-    def _write_loop(self) -> None:
-        writer, get = self._writer, self._queue.get
+    def _write_loop(self, writer: Writer, opened: queue.SimpleQueue) -> None:
+        try:
+            writer.open()
+        except Exception as exc:  # noqa: BLE001 - re-raised by __init__
+            opened.put(exc)
+            return
+        opened.put(None)
+        get = self._queue.get
         while True:
             item = get()
             if item is None:
-                return
+                break
             if self._error is not None:
                 continue
             chan, t_ns, data = item
@@ -235,6 +248,13 @@ class BagRecorder:
                 chan.written += 1
             except Exception as exc:  # noqa: BLE001 - reported by close()
                 self._error = exc
+        try:
+            if self._error is None:
+                writer.close()
+            else:
+                writer.abort()
+        except Exception as exc:  # noqa: BLE001 - reported by close()
+            self._error = self._error or exc
 
     # -- state -----------------------------------------------------------
 
@@ -260,6 +280,19 @@ class BagRecorder:
         """Messages received but not yet written (queue depth)."""
         return sum(c.received - c.written for c in self._channels.values())
 
+    @staticmethod
+    def _drain(sub, on_message) -> None:
+        """Take what DDS delivered but no executor ran yet (e.g. after a SIGINT shutdown)."""
+        while True:
+            try:
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, True)
+            except Exception:  # noqa: BLE001 - handle already gone: nothing more to take
+                return
+            if taken is None:
+                return
+            on_message(taken[0])
+
     def close(self) -> dict[str, int]:
         """Stop subscribing, write what is queued, finalise the bag; return :meth:`counts`.
 
@@ -276,7 +309,8 @@ class BagRecorder:
                 self.node.destroy_timer(self._timer)
             except Exception:  # noqa: BLE001 - context may already be shut down
                 pass
-        for sub in self._subs:
+        for sub, on_message in self._subs:
+            self._drain(sub, on_message)
             try:
                 self.node.destroy_subscription(sub)
             except Exception:  # noqa: BLE001 - context may already be shut down
@@ -285,9 +319,7 @@ class BagRecorder:
         self._queue.put(None)
         self._thread.join()
         if self._error is not None:
-            self._writer.abort()
             raise RecorderError(f'writing {self.path} failed: {self._error}') from self._error
-        self._writer.close()
         return self.counts()
 
     def __enter__(self) -> 'BagRecorder':
@@ -315,7 +347,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def record_main(argv: list[str] | None = None) -> int:
-    """Entry point ``vs-ros record <bag> [options] [--ros-args ...]``; ``argv`` excludes the program.
+    """Run ``vs-ros record <bag> [options] [--ros-args ...]``; ``argv`` excludes the program.
 
     Spins a recorder node until SIGINT/SIGTERM, then finalises the bag and
     prints the per-topic counts on stderr.  Returns the process exit code.

@@ -11,6 +11,7 @@ QoS roles: ``sensor`` (best effort, volatile — images, camera_info),
 
 from __future__ import annotations
 
+import importlib
 from typing import NamedTuple
 
 
@@ -57,3 +58,14 @@ def resolve(name: str, namespace: str = '/') -> str:
         return name
     ns = namespace if namespace.startswith('/') else '/' + namespace
     return ns.rstrip('/') + '/' + name
+
+
+def message_class(msgtype: str):
+    """Import the rclpy message class of ``pkg/msg/Name`` (ValueError if impossible)."""
+    parts = msgtype.split('/')
+    if len(parts) != 3 or parts[1] != 'msg' or not all(parts):
+        raise ValueError(f'not a ROS 2 message type name: {msgtype!r}')
+    try:
+        return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f'message type {msgtype} is not importable: {exc}') from None

@@ -8,8 +8,8 @@ files, and the README table is generated (``vs-ros params``).  No ROS import.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 

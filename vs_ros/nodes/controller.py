@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist, TwistStamped
+import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from .runtime import main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_STATUS
 from ..core.control.status import ServoStatus
 from ..core.pipeline.control_features import FeatureSample
 from ..core.pipeline.servo import ServoOutput, ServoStage
@@ -29,7 +30,6 @@ from ..core.scenarios.schema import node_schema
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATCHED, RELIABLE
-from .runtime import TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_STATUS, main_for
 
 
 def sample_from_msg(msg: JointState) -> FeatureSample:

@@ -13,6 +13,7 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
+from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS
 from ..core.pipeline.extraction import ExtractionStage
 from ..core.pipeline.measurement import Measurement
 from ..core.pipeline.simulation import pose_param
@@ -23,7 +24,6 @@ from ..ros.camera_info import model_from_camera_info
 from ..ros.conversions import features_to_msg, image_to_numpy
 from ..ros.params import DeclaredParameters
 from ..ros.qos import RELIABLE, SENSOR
-from .runtime import TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS, main_for
 
 
 class FeatureExtractorNode(Node):

@@ -18,18 +18,18 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
+from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
 from ..core.pipeline.simulation import SimulationStage
 from ..core.scenarios.schema import node_schema
 from ..ros.camera_info import camera_info_from_model
 from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg
 from ..ros.params import DeclaredParameters
 from ..ros.qos import RELIABLE, SENSOR
-from .runtime import TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE, main_for
 
 
 class SimRobotNode(Node):

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 from collections import OrderedDict
 
-import numpy as np
 from geometry_msgs.msg import PoseStamped
+import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, JointState
 
+from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_DESIRED, TOPIC_FEATURES,
+                      TOPIC_MEASUREMENTS, TOPIC_POSE)
 from ..core.features.base import FeatureError
 from ..core.geometry.se3 import pose_from_tu
 from ..core.pipeline.control_features import ControlFeatureStage
@@ -30,8 +32,6 @@ from ..ros.camera_info import model_from_camera_info
 from ..ros.conversions import features_to_msg, msg_to_features, msg_to_pose, stamp_to_sec
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATCHED, RELIABLE, SENSOR
-from .runtime import (TOPIC_CAMERA_INFO, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_MEASUREMENTS,
-                      TOPIC_POSE, main_for)
 
 
 class SphericalFeaturesNode(Node):

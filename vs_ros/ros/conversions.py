@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
 from geometry_msgs.msg import Pose, PoseStamped, Twist, TwistStamped
+import numpy as np
 from sensor_msgs.msg import Image, JointState
 
 from ..core.geometry.se3 import exp_so3, make_pose

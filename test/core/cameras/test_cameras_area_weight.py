@@ -1,9 +1,9 @@
 """Image → sphere area element (thesis 2.63, 2.64, D.2, D.7)."""
 
+from camera_cases import IDS, INTR, MODELS, rays
 import numpy as np
 import pytest
 
-from camera_cases import INTR, MODELS, IDS, rays
 from vs_ros.core.cameras.fisheye import FisheyeCamera
 from vs_ros.core.cameras.perspective import PerspectiveCamera
 from vs_ros.core.cameras.unified import UnifiedCamera

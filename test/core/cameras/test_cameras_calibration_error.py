@@ -1,9 +1,9 @@
 """Estimated (miscalibrated) models built from true ones (thesis §3.1.2, §3.3, §3.4)."""
 
+from camera_cases import IDS, INTR, MODELS, rays
 import numpy as np
 import pytest
 
-from camera_cases import INTR, MODELS, IDS, rays
 from vs_ros.core.cameras.calibration_error import (THESIS_CALIBRATION_ERRORS,
                                                    with_calibration_error)
 from vs_ros.core.cameras.factory import camera_spec

@@ -1,11 +1,11 @@
 """CameraInfo field encoding of every model (pure part; no ROS import)."""
 
+from camera_cases import IDS, INTR, MODELS, rays
 import numpy as np
 import pytest
 
-from camera_cases import INTR, MODELS, IDS, rays
-from vs_ros.core.cameras.camera_info import (UnsupportedDistortion, from_camera_info_fields,
-                                             to_camera_info_fields)
+from vs_ros.core.cameras.camera_info import (from_camera_info_fields, to_camera_info_fields,
+                                             UnsupportedDistortion)
 from vs_ros.core.cameras.factory import camera_spec
 from vs_ros.core.cameras.fisheye import FisheyeCamera
 from vs_ros.core.cameras.unified import UnifiedCamera

@@ -2,10 +2,10 @@
 
 import math
 
+from camera_cases import IDS, MODELS, rays
 import numpy as np
 import pytest
 
-from camera_cases import MODELS, IDS, rays
 from vs_ros.core.cameras.factory import camera_spec, make_camera
 from vs_ros.core.cameras.fisheye import FisheyeCamera
 from vs_ros.core.cameras.perspective import PerspectiveCamera

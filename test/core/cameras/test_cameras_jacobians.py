@@ -1,11 +1,11 @@
 """Projection Jacobians ∂(x, y)/∂P against central differences, per model."""
 
-import numpy as np
-import pytest
+from camera_cases import IDS, MODELS, numeric_projection_jacobian, rays
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
-from camera_cases import MODELS, IDS, numeric_projection_jacobian, rays
 from vs_ros.core.features.finite_difference import numeric_interaction_matrix
 from vs_ros.core.geometry.se3 import exp_se3, inv, skew
 

@@ -1,11 +1,11 @@
 """Projection ↔ lift round trips for every model (thesis 1.3, 1.6, A.1, D.7)."""
 
-import numpy as np
-import pytest
+from camera_cases import IDS, INTR, MODELS, rays
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
-from camera_cases import INTR, MODELS, IDS, rays
 from vs_ros.core.cameras.fisheye import FisheyeCamera
 from vs_ros.core.cameras.perspective import PerspectiveCamera
 from vs_ros.core.cameras.unified import UnifiedCamera

@@ -1,9 +1,9 @@
 """Field of view, central dead zone, image bounds and bad input."""
 
+from camera_cases import IDS, INTR, MODELS, rays
 import numpy as np
 import pytest
 
-from camera_cases import INTR, MODELS, IDS, rays
 from vs_ros.core.cameras.fisheye import FisheyeCamera, monotonic_limit
 from vs_ros.core.cameras.perspective import PerspectiveCamera
 from vs_ros.core.cameras.unified import UnifiedCamera

@@ -5,9 +5,8 @@ import pytest
 
 from vs_ros.core.control.status import ServoStatus
 from vs_ros.core.experiments.closed_loop import InteractionLaw, run_closed_loop
-from vs_ros.core.experiments.four_points import (CylindricalPoints, PixelPoints,
-                                                 camera_points, desired_pose,
-                                                 initial_params, square_points)
+from vs_ros.core.experiments.four_points import (camera_points, CylindricalPoints, desired_pose,
+                                                 initial_params, PixelPoints, square_points)
 from vs_ros.core.learning.pose_params import pose_from_params
 
 OP = square_points()

@@ -1,15 +1,14 @@
 """The thesis's decoupled laws (3.2), (3.5), (3.9), (3.14), (3.18) on L̂ and e arrays."""
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
-from vs_ros.core.control.decoupled import (SingularLaw, lower_triangular_twist,
-                                           marked_sphere_3d_twist, marked_sphere_interaction,
-                                           marked_sphere_twist, point_cloud_twist,
-                                           sphere_twist, unicycle_point_twist,
-                                           upper_triangular_twist)
+from vs_ros.core.control.decoupled import (lower_triangular_twist, marked_sphere_3d_twist,
+                                           marked_sphere_interaction, marked_sphere_twist,
+                                           point_cloud_twist, SingularLaw, sphere_twist,
+                                           unicycle_point_twist, upper_triangular_twist)
 from vs_ros.core.control.estimates import point_distance_estimate, scaled_depths
 from vs_ros.core.control.task import VisualServoTask
 from vs_ros.core.geometry.se3 import exp_se3, log_so3, make_pose, pose_from_tu, skew

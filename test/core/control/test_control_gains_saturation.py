@@ -2,14 +2,14 @@
 
 import math
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
-from vs_ros.core.control.gains import AdaptiveGain, ConstantGain, as_gain
-from vs_ros.core.control.saturation import (SmoothStart, TwistLimits, saturate_twist,
-                                            saturation_factor)
+from vs_ros.core.control.gains import AdaptiveGain, as_gain, ConstantGain
+from vs_ros.core.control.saturation import (saturate_twist, saturation_factor, SmoothStart,
+                                            TwistLimits)
 
 
 def test_adaptive_gain_endpoints_and_slope():

@@ -7,7 +7,7 @@ from vs_ros.core.control.gains import AdaptiveGain
 from vs_ros.core.control.monitor import MonitorConfig
 from vs_ros.core.control.saturation import TwistLimits
 from vs_ros.core.control.status import ServoStatus
-from vs_ros.core.control.task import VisualServoTask, parse_dof
+from vs_ros.core.control.task import parse_dof, VisualServoTask
 from vs_ros.core.features.points import PointsXY
 
 P = np.array([[-.5, -.5, 3], [.5, -.5, 3], [.5, .5, 3], [-.5, .5, 3.]])

@@ -11,9 +11,8 @@ from vs_ros.core.experiments.closed_loop import (InteractionLaw, LearnedParamsLa
                                                  LearnedTwistLaw, run_closed_loop)
 from vs_ros.core.experiments.designed_laws import (MultiScaleParamsLaw, MultiScaleTwistLaw,
                                                    SwitchingLaw)
-from vs_ros.core.experiments.four_points import (CylindricalPoints, PixelPoints,
-                                                 camera_points, desired_pose,
-                                                 initial_params, square_points)
+from vs_ros.core.experiments.four_points import (camera_points, CylindricalPoints, desired_pose,
+                                                 initial_params, PixelPoints, square_points)
 from vs_ros.core.experiments.paper_table import format_table, run_table
 from vs_ros.core.geometry.se3 import exp_se3, pose_from_tu
 from vs_ros.core.learning.jplus import (learn_from_samples, learn_pose_inverse,

@@ -8,12 +8,12 @@ import pytest
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration
 from vs_ros.core.features.circles import (
-    Circle3D, CircleEllipseMoments, CircleSphericalMoments, circle_ellipse_moments,
-    circle_image_conic, circle_plane, circle_sphere_quadric, circle_spherical_moments)
+    Circle3D, circle_ellipse_moments, circle_image_conic, circle_plane, circle_sphere_quadric,
+    circle_spherical_moments, CircleEllipseMoments, CircleSphericalMoments)
 from vs_ros.core.features.spheres import EllipseMomentEstimates
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fd_helpers_b import (N_POSES, angle_difference, assert_matches_fd, camera_pose,  # noqa: E402
+from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose, N_POSES,  # noqa: E402
                           random_cTo)
 
 CIRCLE = Circle3D([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.12)   # object frame

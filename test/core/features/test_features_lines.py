@@ -3,17 +3,17 @@
 import os
 import sys
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 
 sys.path.insert(0, os.path.dirname(__file__))
 import fd_helpers_a as H  # noqa: E402
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration  # noqa: E402
 from vs_ros.core.features.lines import (  # noqa: E402
-    LineK3K4, LineRhoTheta, LineSpherical, LineSphericalCartesian, line_cartesian_to_spherical,
-    line_conic, line_planes, line_spherical_to_cartesian, normal_from_moments)
+    line_cartesian_to_spherical, line_conic, line_planes, line_spherical_to_cartesian, LineK3K4,
+    LineRhoTheta, LineSpherical, LineSphericalCartesian, normal_from_moments)
 from vs_ros.core.geometry.se3 import skew  # noqa: E402
 
 N_POSES = 50

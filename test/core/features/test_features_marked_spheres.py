@@ -3,22 +3,22 @@
 import os
 import sys
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration
 from vs_ros.core.features.marked_spheres import (
-    MarkedSphere, MarkedSphereCowan, MarkedSphereImage, MarkedSphereSn, MarkedSphereTranslation,
-    cowan_frame, marked_sphere_frame, marked_sphere_pose, marked_sphere_rotation,
+    cowan_frame, marked_sphere_frame, marked_sphere_pose, marked_sphere_rotation, MarkedSphere,
+    MarkedSphereCowan, MarkedSphereImage, MarkedSphereSn, MarkedSphereTranslation,
     surface_point_scale, theorem_3_5_bounds, theorem_3_5_eigenvalues, theorem_3_5_matrix)
 from vs_ros.core.features.spheres import sphere_centre_from_ellipse_moments, \
     sphere_ellipse_moments
 from vs_ros.core.geometry.se3 import inv, log_so3, rotation_angle, skew
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fd_helpers_b import (N_POSES, assert_matches_fd, camera_pose, random_cTo,  # noqa: E402
+from fd_helpers_b import (assert_matches_fd, camera_pose, N_POSES, random_cTo,  # noqa: E402
                           unified_lift, unified_project)
 
 R = 0.095

@@ -3,23 +3,23 @@
 import os
 import sys
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
 from vs_ros.core.features.base import FeatureError
 from vs_ros.core.features.moments import (
-    SphericalMomentInvariants, central_spherical_moments, centroid, centroid_interaction_matrix,
-    moment_exponents, moment_interaction_matrix, moments_interaction,
-    point_cloud_moments_interaction, rotation_angles, rotation_angles_interaction_matrix,
-    rotation_invariants, rotation_invariants_interaction_matrix, sphere_centre_from_centroid,
+    central_spherical_moments, centroid, centroid_interaction_matrix, moment_exponents,
+    moment_interaction_matrix, moments_interaction, point_cloud_moments_interaction,
+    rotation_angles, rotation_angles_interaction_matrix, rotation_invariants,
+    rotation_invariants_interaction_matrix, sphere_centre_from_centroid,
     sphere_centre_from_centroid_jacobian, sphere_dome_moments, sphere_dome_moments_quadrature,
-    spherical_moments)
+    spherical_moments, SphericalMomentInvariants)
 from vs_ros.core.features.spheres import SphereCentre
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fd_helpers_b import (N_POSES, angle_difference, assert_matches_fd, camera_pose,  # noqa: E402
+from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose, N_POSES,  # noqa: E402
                           random_cTo, random_rotation)
 
 #: thesis Table 3.1, coplanar asymmetric set (object frame, m)

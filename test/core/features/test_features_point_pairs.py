@@ -3,17 +3,17 @@
 import os
 import sys
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 
 sys.path.insert(0, os.path.dirname(__file__))
 import fd_helpers_a as H  # noqa: E402
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration  # noqa: E402
 from vs_ros.core.features.point_pairs import (  # noqa: E402
-    PointPairDistance, PointPairOrientation, PointPairSegment, PointPairSegmentNormalised,
-    PointPairXY, orientation_translation_matrix)
+    orientation_translation_matrix, PointPairDistance, PointPairOrientation, PointPairSegment,
+    PointPairSegmentNormalised, PointPairXY)
 from vs_ros.core.features.points import PointsXY  # noqa: E402
 from vs_ros.core.geometry.se3 import exp_so3, log_so3  # noqa: E402
 

@@ -3,18 +3,18 @@
 import os
 import sys
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 
 sys.path.insert(0, os.path.dirname(__file__))
 import fd_helpers_a as H  # noqa: E402
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration  # noqa: E402
 from vs_ros.core.features.points import (  # noqa: E402
-    PointsCatadioptric, PointsCylindrical, PointsSphere, PointsSpherical,
-    PointsSphericalCartesian, PointsXY, distance_from_depth_guess, estimated_points,
-    lift_unified, points_cartesian_to_spherical, points_spherical_to_cartesian)
+    distance_from_depth_guess, estimated_points, lift_unified, points_cartesian_to_spherical,
+    points_spherical_to_cartesian, PointsCatadioptric, PointsCylindrical, PointsSphere,
+    PointsSpherical, PointsSphericalCartesian, PointsXY)
 
 N_POSES = 50
 CAMS = H.cameras()

@@ -3,22 +3,22 @@
 import os
 import sys
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration
 from vs_ros.core.features.moments import sphere_dome_moments
 from vs_ros.core.features.spheres import (
-    EllipseMomentEstimates, Sphere, SphereCentre, SphereCylindrical, SphereDome,
-    SphereEllipseMoments, check_rim_imaged, ellipse_moments_from_conic, limb_plane,
-    sphere_centre_from_ellipse_moments, sphere_ellipse_moments, sphere_image_conic,
-    theorem_3_2_eigenvalues, theorem_3_2_matrix)
+    check_rim_imaged, ellipse_moments_from_conic, EllipseMomentEstimates, limb_plane, Sphere,
+    sphere_centre_from_ellipse_moments, sphere_ellipse_moments, sphere_image_conic, SphereCentre,
+    SphereCylindrical, SphereDome, SphereEllipseMoments, theorem_3_2_eigenvalues,
+    theorem_3_2_matrix)
 from vs_ros.core.geometry.se3 import skew
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fd_helpers_b import (N_POSES, angle_difference, assert_matches_fd, camera_pose,  # noqa: E402
+from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose, N_POSES,  # noqa: E402
                           random_cTo, unified_lift)
 
 R = 0.1

@@ -1,7 +1,7 @@
 """SE(3) conventions: exp/log round trips, θu near π, exact twist integration."""
 
-import numpy as np
 from hypothesis import given, settings, strategies as st
+import numpy as np
 import pytest
 
 from vs_ros.core.geometry import se3

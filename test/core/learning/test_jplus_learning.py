@@ -2,17 +2,16 @@
 
 import math
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
-from vs_ros.core.experiments.four_points import (PixelPoints, camera_points, desired_pose,
+from vs_ros.core.experiments.four_points import (camera_points, desired_pose, PixelPoints,
                                                  square_points)
-from vs_ros.core.learning.jplus import (LearnedInverse, Parameterisation, learn_from_samples,
-                                        learn_pose_inverse, perturbed_pose,
-                                        sample_perturbations)
-from vs_ros.core.learning.multiscale import MultiScaleInverse, learn_multiscale
+from vs_ros.core.learning.jplus import (learn_from_samples, learn_pose_inverse, LearnedInverse,
+                                        Parameterisation, perturbed_pose, sample_perturbations)
+from vs_ros.core.learning.multiscale import learn_multiscale, MultiScaleInverse
 from vs_ros.core.learning.pose_params import (params_difference, params_from_pose,
                                               pose_from_params)
 

@@ -1,11 +1,11 @@
 """Tests of sub-pixel dot detection against synthetic images with exact centroids."""
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+import numpy as np
+import pytest
 
-from vs_ros.core.vision.dots import DotDetections, detect_dots
+from vs_ros.core.vision.dots import detect_dots, DotDetections
 from vs_ros.core.vision.synthetic import dots_image
 from vs_ros.core.vision.threshold import otsu_threshold
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from vs_ros.core.vision.dots import DotDetections, detect_dots
+from vs_ros.core.vision.dots import detect_dots, DotDetections
 from vs_ros.core.vision.synthetic import dots_image, draw_ellipse, quantize
-from vs_ros.core.vision.tracking import DotTracker, angular_order, rigid_assignment
+from vs_ros.core.vision.tracking import angular_order, DotTracker, rigid_assignment
 
 # an asymmetric quadrilateral (no rotational symmetry), centred at the origin
 SHAPE = np.array([[-60.0, -50.0], [70.0, -40.0], [55.0, 60.0], [-40.0, 45.0]])

@@ -1,10 +1,9 @@
 """Central camera models: project, lift to the unit sphere, Jacobians, validity (thesis §1.1)."""
 
-from .base import CameraModel, Intrinsics, check_points
+from .base import CameraModel, check_points, Intrinsics
 from .calibration_error import THESIS_CALIBRATION_ERRORS, with_calibration_error
-from .camera_info import (UnsupportedDistortion, from_camera_info_fields,
-                          to_camera_info_fields)
-from .factory import MODELS, camera_spec, make_camera
+from .camera_info import from_camera_info_fields, to_camera_info_fields, UnsupportedDistortion
+from .factory import camera_spec, make_camera, MODELS
 from .fisheye import FisheyeCamera
 from .mirrors import generalised_focal, mirror_parameters, mirror_shape
 from .perspective import PerspectiveCamera

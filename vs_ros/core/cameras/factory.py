@@ -27,7 +27,7 @@ import numpy as np
 
 from .base import CameraModel, Intrinsics
 from .fisheye import FisheyeCamera
-from .mirrors import MIRRORS, generalised_focal, mirror_parameters
+from .mirrors import generalised_focal, mirror_parameters, MIRRORS
 from .perspective import PerspectiveCamera
 from .unified import UnifiedCamera
 

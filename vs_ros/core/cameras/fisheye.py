@@ -19,7 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .base import CameraModel, Intrinsics, check_points
+from .base import CameraModel, check_points, Intrinsics
 
 #: odd powers of the radial polynomial (thesis 1.5)
 POWERS = np.array([1, 3, 5, 7, 9])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import CameraModel, Intrinsics, check_points
+from .base import CameraModel, check_points, Intrinsics
 
 #: points closer than this to the image plane (z, metres) are not imaged
 MIN_DEPTH = 1e-6

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .base import CameraModel, Intrinsics, check_points
+from .base import CameraModel, check_points, Intrinsics
 from .mirrors import generalised_focal, mirror_parameters
 
 #: rays with ``p_sz + ξ`` below this are not imaged (the projection blows up)

@@ -4,14 +4,29 @@
 desired one ``L̂_{s*}`` (1.26), the mean ``(L̂ + L̂*)/2`` (1.27) or the blend
 ``k L̂ + (1 − k) L̂*`` (1.28).  The pseudo-inverse uses a relative
 singular-value threshold and reports the condition number.
+
+Cost (docs/PERFORMANCE.md): the matrices are tiny (``8 × 6`` for four
+points), so the time goes into call overheads, not flops.  The SVDs are
+therefore single direct LAPACK calls: ``dgesdd`` for :func:`damped_pinv`
+and ``dgelss`` for :func:`pinv_solve`, which applies the truncated
+pseudo-inverse to one error vector without forming it and returns the
+singular values as well — the same threshold rule, the exact 2-norm
+condition number, one call.  The normal equations ``LᵀL`` (Cholesky) were
+measured too: with a condition number that is honest (the eigenvalues of
+``LᵀL``) they cost more than ``dgelss`` and lose half the digits.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
+from scipy.linalg import lapack as _lapack
+
+_gesdd = _lapack.dgesdd
+_gelss = _lapack.dgelss
 
 
 class InteractionChoice(str, Enum):
@@ -44,14 +59,41 @@ def damped_pinv(L: np.ndarray, rel_threshold: float = 1e-6) -> PinvResult:
         raise ValueError(f'interaction matrix must be a non-empty 2-D array, got {L.shape}')
     if not np.isfinite(L).all():
         raise ValueError('interaction matrix contains NaN or inf')
-    U, sv, Vt = np.linalg.svd(L, full_matrices=False)
-    smax = sv[0] if sv.size else 0.0
+    U, sv, Vt, info = _gesdd(L, compute_uv=1, full_matrices=0)
+    if info != 0:
+        raise np.linalg.LinAlgError('SVD did not converge')
+    smax = sv[0]
     keep = sv > rel_threshold * smax if smax > 0 else np.zeros_like(sv, dtype=bool)
     inv_sv = np.where(keep, 1.0 / np.where(keep, sv, 1.0), 0.0)
     pinv = (Vt.T * inv_sv) @ U.T
-    smin = sv[-1] if sv.size else 0.0
+    smin = sv[-1]
     cond = float(smax / smin) if smin > 0 else float('inf')
     return PinvResult(pinv, int(keep.sum()), cond, sv)
+
+
+def pinv_solve(L: np.ndarray, e: np.ndarray,
+               rel_threshold: float = 1e-6) -> tuple[np.ndarray, int, float]:
+    """``(L⁺ e, rank, cond)`` with the truncation rule of :func:`damped_pinv`, in one SVD.
+
+    One LAPACK ``dgelss`` call: singular values ``≤ rel_threshold·σ_max`` are
+    treated as zero (exactly the rule of :func:`damped_pinv`), ``rank`` counts
+    the others and ``cond = σ_max/σ_min`` over all of them (``inf`` when
+    ``σ_min = 0``).  The hot path of the servo step: ``L`` (``k × n``) and
+    ``e`` (``k``) must be finite float arrays (the caller validates them).
+    ``L⁺ e`` is a new array.
+    """
+    k, n = L.shape
+    if k >= n:
+        b = e
+    else:                       # dgelss wants room for the n unknowns in b
+        b = np.zeros(n)
+        b[:k] = e
+    _, x, sv, rank, _, info = _gelss(L, b, rel_threshold)
+    if info != 0:
+        raise np.linalg.LinAlgError('SVD did not converge')
+    smin = float(sv[-1])
+    cond = float(sv[0]) / smin if smin > 0 else math.inf
+    return x[:n], int(rank), cond
 
 
 def select_interaction(choice: InteractionChoice | str, L: np.ndarray | None,

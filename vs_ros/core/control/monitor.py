@@ -21,8 +21,8 @@ Checks, in this order, the first that fires wins:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 

@@ -17,15 +17,15 @@ current, mean and blend laws need one small SVD per call.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
-from .gains import Gain, as_gain
-from .laws import InteractionChoice, damped_pinv, select_interaction
+from .gains import as_gain, Gain
+from .laws import damped_pinv, InteractionChoice, select_interaction
 from .monitor import MonitorConfig, ServoMonitor
-from .saturation import SmoothStart, TwistLimits, saturation_factor
+from .saturation import saturation_factor, SmoothStart, TwistLimits
 from .status import ServoStatus
 
 TWIST_LABELS = ('vx', 'vy', 'vz', 'wx', 'wy', 'wz')

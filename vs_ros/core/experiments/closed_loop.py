@@ -15,18 +15,18 @@ Controllers:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
 import numpy as np
 
+from .four_points import camera_points
 from ..control.monitor import MonitorConfig, ServoMonitor
 from ..control.status import ServoStatus
 from ..control.task import VisualServoTask
 from ..geometry.se3 import exp_se3, inv, rotation_angle
 from ..learning.jplus import LearnedInverse, Parameterisation
 from ..learning.pose_params import params_from_pose, pose_from_params
-from .four_points import camera_points
 
 
 class Controller:

@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .closed_loop import Controller, TwistController
 from ..control.gains import as_gain
 from ..geometry.se3 import inv
 from ..learning.jplus import Parameterisation
 from ..learning.multiscale import MultiScaleInverse
 from ..learning.pose_params import params_from_pose, pose_from_params
-from .closed_loop import Controller, TwistController
 
 
 class MultiScaleTwistLaw(TwistController):

@@ -13,15 +13,15 @@ from typing import Iterable
 
 import numpy as np
 
+from .closed_loop import (InteractionLaw, LearnedParamsLaw, LearnedTwistLaw, run_closed_loop,
+                          RunResult)
+from .designed_laws import MultiScaleParamsLaw, MultiScaleTwistLaw, SwitchingLaw
+from .four_points import (camera_points, desired_pose, FEATURES, initial_params, PAPER_GAIN,
+                          SCENARIOS, square_points)
 from ..control.monitor import MonitorConfig
 from ..learning.jplus import learn_pose_inverse
 from ..learning.multiscale import learn_multiscale
 from ..learning.pose_params import pose_from_params
-from .closed_loop import (InteractionLaw, LearnedParamsLaw, LearnedTwistLaw, RunResult,
-                          run_closed_loop)
-from .designed_laws import MultiScaleParamsLaw, MultiScaleTwistLaw, SwitchingLaw
-from .four_points import (FEATURES, PAPER_GAIN, SCENARIOS, camera_points, desired_pose,
-                          initial_params, square_points)
 
 
 def build_laws(feature, n_samples: int = 1000, seed: int = 0, gain: float = PAPER_GAIN,

@@ -21,12 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
-from .moments import (REGION, Moments, centroid, centroid_interaction_matrix,
-                      moments_interaction, rotation_angles, rotation_angles_interaction_matrix,
+from .moments import (centroid, centroid_interaction_matrix, Moments, moments_interaction, REGION,
+                      rotation_angles, rotation_angles_interaction_matrix,
                       sphere_centre_from_centroid, sphere_centre_from_centroid_jacobian,
                       spherical_moments)
-from .spheres import EllipseMomentEstimates, ellipse_moments_from_conic, \
-    ellipse_moments_interaction_matrix
+from .spheres import (ellipse_moments_from_conic, ellipse_moments_interaction_matrix,
+                      EllipseMomentEstimates)
 
 #: |n̂_P · O| / ‖O‖ below this: the camera is (nearly) in the circle's plane
 MIN_PLANE_OFFSET = 1e-9

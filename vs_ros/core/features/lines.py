@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
-from .points import SINGULAR_TOLERANCE, as_points, as_unit_vectors, chart_inverse_cartesian
+from .points import as_points, as_unit_vectors, chart_inverse_cartesian, SINGULAR_TOLERANCE
 
 
 def line_planes(P: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

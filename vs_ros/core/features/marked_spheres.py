@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.se3 import L_omega, L_omega_minus, exp_so3, log_so3, skew
 from .base import Feature, FeatureError, SingularConfiguration
-from .spheres import ALL_CAMERAS, _as_centre, _check_radius
+from .spheres import _as_centre, _check_radius, ALL_CAMERAS
+from ..geometry.se3 import exp_so3, L_omega, L_omega_minus, log_so3, skew
 
 CC, SPECIAL = 'cc', 'special'
 #: unit-vector separation below which two marks are treated as coincident

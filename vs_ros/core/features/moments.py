@@ -28,8 +28,8 @@ from itertools import product
 
 import numpy as np
 
-from ..geometry.se3 import skew
 from .base import Feature, FeatureError, SingularConfiguration
+from ..geometry.se3 import skew
 
 REGION, CLOUD = 'region', 'cloud'
 

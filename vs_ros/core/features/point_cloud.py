@@ -30,11 +30,11 @@ from typing import Sequence
 
 import numpy as np
 
-from ..geometry.se3 import L_omega_minus, log_so3
 from .base import Feature, FeatureError, SingularConfiguration
 from .point_pairs import (_split_estimates, distance_translation_rows, orientation_frame,
                           orientation_translation_matrix, projector)
-from .points import SINGULAR_TOLERANCE, as_unit_vectors, spherical_projection
+from .points import as_unit_vectors, SINGULAR_TOLERANCE, spherical_projection
+from ..geometry.se3 import L_omega_minus, log_so3
 
 
 def _check_pair(pair, n: int) -> tuple[int, int]:

@@ -19,10 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry.se3 import L_omega_minus, log_so3
 from .base import Feature, FeatureError, SingularConfiguration
-from .points import (SINGULAR_TOLERANCE, PointsXY, as_points, as_distances, as_unit_vectors,
+from .points import (as_distances, as_points, as_unit_vectors, PointsXY, SINGULAR_TOLERANCE,
                      spherical_projection)
+from ..geometry.se3 import L_omega_minus, log_so3
 
 _EYE = np.eye(3)
 

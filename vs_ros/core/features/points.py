@@ -65,30 +65,51 @@ class PointsXY(Feature):
             raise FeatureError('image points contain NaN or inf')
         return m.reshape(-1).copy()
 
+    #: Thesis eq. 2.1 as a constant map: with ``b = (1, x, y, 1/Z, 1)`` per point, the
+    #: products ``T = b[:3] ⊗ b[1:]`` = (x, y, 1/Z, 1, x², xy, x/Z, x, yx, y², y/Z, y)
+    #: give the point's two rows of ``L`` (12 entries) as ``T @ _L_MAP`` — every entry is
+    #: ±one product or ``±(1 + x²)``, ``1 + y²``, so the result is bit-for-bit that of
+    #: the formula, in a few numpy calls whatever the number of points.
+    _L_MAP = np.zeros((12, 12))
+    for _src, _dst, _sign in ((2, 0, -1), (6, 2, 1), (5, 3, 1), (3, 4, -1), (4, 4, -1),
+                              (11, 5, 1), (2, 7, -1), (10, 8, 1), (3, 9, 1), (9, 9, 1),
+                              (5, 10, -1), (0, 11, -1)):
+        _L_MAP[_src, _dst] = _sign
+    del _src, _dst, _sign
+
     def interaction_matrix(self, s: np.ndarray, Z) -> np.ndarray:
-        """Thesis eq. 2.1 stacked over the points; ``Z`` a scalar or (N,) depths."""
+        """Thesis eq. 2.1 stacked over the points; ``Z`` a scalar or (N,) depths.
+
+        ``s`` is expected finite (as :meth:`from_image` and :meth:`from_geometry`
+        give it): a NaN or inf in ``s`` makes that point's two rows NaN.
+        """
         s = np.asarray(s, dtype=float)
-        if s.shape != (2 * self.n_points,):
-            raise FeatureError(f'expected s of shape ({2 * self.n_points},), got {s.shape}')
-        Z = np.broadcast_to(np.asarray(Z, dtype=float), (self.n_points,))
-        if not np.all(np.isfinite(Z)) or np.any(Z <= 0):
-            raise FeatureError(f'depths must be finite and > 0, got {Z}')
-        x, y = s[0::2], s[1::2]
-        iz = 1.0 / Z
-        L = np.empty((self.n_points, 2, 6))
-        L[:, 0, 0] = -iz
-        L[:, 0, 1] = 0.0
-        L[:, 0, 2] = x * iz
-        L[:, 0, 3] = x * y
-        L[:, 0, 4] = -(1.0 + x * x)
-        L[:, 0, 5] = y
-        L[:, 1, 0] = 0.0
-        L[:, 1, 1] = -iz
-        L[:, 1, 2] = y * iz
-        L[:, 1, 3] = 1.0 + y * y
-        L[:, 1, 4] = -x * y
-        L[:, 1, 5] = -x
-        return L.reshape(2 * self.n_points, 6)
+        n = self.n_points
+        if s.shape != (2 * n,):
+            raise FeatureError(f'expected s of shape ({2 * n},), got {s.shape}')
+        Z = np.asarray(Z, dtype=float)
+        tpl = self.__dict__.get('_xy_template')
+        if tpl is None or tpl.shape[0] != n:
+            tpl = self._xy_template = np.ones((n, 5))
+        b = tpl.copy()
+        if Z.ndim == 0:
+            z = float(Z)
+            if not 0.0 < z < np.inf:
+                raise FeatureError(f'depths must be finite and > 0, got '
+                                   f'{np.broadcast_to(Z, (n,))}')
+            b[:, 3] = 1.0 / z
+        else:
+            if Z.shape != (n,):
+                Z = np.broadcast_to(Z, (n,))
+            # exact check (NaN fails both comparisons); plain Python is cheaper for few points
+            ok = (all(0.0 < z < np.inf for z in Z.tolist()) if n <= 16
+                  else bool(np.all((Z > 0.0) & (Z < np.inf))))
+            if not ok:
+                raise FeatureError(f'depths must be finite and > 0, got {Z}')
+            np.divide(1.0, Z, out=b[:, 3])
+        b[:, 1:3] = s.reshape(n, 2)
+        T = (b[:, :3, None] * b[:, None, 1:]).reshape(n, 12)
+        return np.dot(T, self._L_MAP).reshape(2 * n, 6)
 
 
 # --------------------------------------------------------------------------

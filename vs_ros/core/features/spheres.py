@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.se3 import skew
 from .base import Feature, FeatureError, SingularConfiguration
+from ..geometry.se3 import skew
 
 #: a sphere whose image radius r = R/‖O‖ exceeds this is treated as containing the camera
 MAX_IMAGE_RADIUS = 1.0 - 1e-9

@@ -19,17 +19,17 @@ For camera poses (paper §3.2) two parameterisations are offered:
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import dataclass, field
 from enum import Enum
+import json
+import math
 from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
 
-from ..geometry.se3 import exp_se3
 from .pose_params import PARAM_LABELS, params_from_pose, pose_from_params
+from ..geometry.se3 import exp_se3
 
 TWIST_LABELS = ('vx', 'vy', 'vz', 'wx', 'wy', 'wz')
 DISTRIBUTIONS = ('uniform', 'normal')

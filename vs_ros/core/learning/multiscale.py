@@ -16,7 +16,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .jplus import LearnedInverse, learn_pose_inverse
+from .jplus import learn_pose_inverse, LearnedInverse
 
 
 class MultiScaleInverse:

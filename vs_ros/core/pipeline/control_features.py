@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .measurement import Measurement
 from ..cameras.base import CameraModel
 from ..features.base import Feature, FeatureError
 from ..features.points import PointsXY
 from ..geometry.se3 import inv
-from .measurement import Measurement
 
 DEPTH_SOURCES = ('ground_truth', 'constant', 'desired')
 

@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..vision.dots import detect_dots
-from ..vision.tracking import DotTracker, TrackResult, angular_order
 from .measurement import Measurement
+from ..vision.dots import detect_dots
+from ..vision.tracking import angular_order, DotTracker, TrackResult
 
 INITIAL_MODES = ('marked', 'nearest', 'order', 'rigid')
 

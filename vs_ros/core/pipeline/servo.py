@@ -5,20 +5,38 @@ mean or blend (1.26–1.28), norm-preserving saturation, and a status.  Any
 problem with the input (lost features, wrong size, NaN, labels that differ
 from the desired ones) yields a **zero twist** and a status saying why; the
 stage never raises on bad data and never keeps state from a bad sample.
+
+Cost (``bench/bench_control_step.py``): the desired law's pseudo-inverse is
+computed once per ``s*``/threshold; the other laws make one LAPACK SVD call
+per step (:func:`~..control.laws.pinv_solve`), and the checks are arranged so
+that a valid sample costs a handful of numpy calls (results are identical to
+checking everything up front).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..control.laws import InteractionChoice, ibvs_twist, select_interaction
+from ..control.laws import InteractionChoice, damped_pinv, pinv_solve
 from ..control.saturation import saturate_twist
 from ..control.status import ServoStatus
 from .control_features import FeatureSample
 
 ZERO = np.zeros(6)
+_isfinite = math.isfinite
+
+
+def _all_finite(a: np.ndarray, zeros: np.ndarray) -> bool:
+    """``np.isfinite(a).all()`` for a float array in one BLAS dot (``zeros``: ``a.size`` zeros).
+
+    ``0·x`` is ``±0`` for every finite ``x`` and NaN for NaN and ±inf, so
+    ``a·0`` is NaN exactly when ``a`` has a non-finite entry (no overflow is
+    possible: every product is zero).
+    """
+    return not math.isnan(float(a.reshape(-1) @ zeros))
 
 
 @dataclass(frozen=True)
@@ -39,7 +57,9 @@ class ServoStage:
     def __init__(self, law: str = 'current', lam: float = 0.2, blend_k: float = 0.5,
                  sv_threshold: float = 1e-6, max_linear: float = 0.0, max_angular: float = 0.0,
                  convergence_tolerance: float = 1e-5, stop_on_convergence: bool = False):
+        """Configure the law (see :meth:`configure`); no desired features yet."""
         self.desired: FeatureSample | None = None
+        self._desired_inv = None        # (sv_threshold, L*⁺, rank, cond) of self.desired
         self.configure(law=law, lam=lam, blend_k=blend_k, sv_threshold=sv_threshold,
                        max_linear=max_linear, max_angular=max_angular,
                        convergence_tolerance=convergence_tolerance,
@@ -60,9 +80,11 @@ class ServoStage:
                 raise ValueError(f'{name} must be >= 0, got {cur[name]}')
         cur['law'] = law
         self._opts = cur
+        self._limited = bool(cur['max_linear'] or cur['max_angular'])
+        self._blend_star = None         # (1 − k) L* of the blend law, per desired/k
 
     def set_desired(self, sample: FeatureSample) -> None:
-        """Set ``s*`` (and ``L*``), validated."""
+        """Set ``s*`` (and ``L*``), validated; the desired law's ``L*⁺`` is computed here."""
         s = np.asarray(sample.s, dtype=float)
         L = np.asarray(sample.L, dtype=float)
         if s.ndim != 1 or s.size == 0 or L.shape != (s.size, 6):
@@ -70,6 +92,19 @@ class ServoStage:
         if not (np.isfinite(s).all() and np.isfinite(L).all()):
             raise ValueError('desired features contain NaN or inf')
         self.desired = FeatureSample(tuple(sample.labels), s.copy(), L.copy())
+        self._zeros_L = np.zeros(L.size)
+        self._desired_inv = None
+        self._blend_star = None
+        self._desired_inverse()
+
+    def _desired_inverse(self):
+        """``(L*⁺, rank, cond)`` for the current threshold, computed once."""
+        thr = self._opts['sv_threshold']
+        c = self._desired_inv
+        if c is None or c[0] != thr:
+            p = damped_pinv(self.desired.L, thr)
+            c = self._desired_inv = (thr, p.pinv, p.rank, p.cond)
+        return c[1], c[2], c[3]
 
     def _zero(self, status: ServoStatus, reason: str, err: float = float('nan')) -> ServoOutput:
         return ServoOutput(ZERO.copy(), status, err, float('nan'), 0, reason)
@@ -77,32 +112,51 @@ class ServoStage:
     def step(self, sample: FeatureSample | None) -> ServoOutput:
         """Twist for the current features (zero twist with a reason on any problem)."""
         o = self._opts
-        if self.desired is None:
+        d = self.desired
+        if d is None:
             return self._zero(ServoStatus.FEATURES_LOST, 'no desired features yet')
         if sample is None:
             return self._zero(ServoStatus.FEATURES_LOST, 'features lost')
-        d = self.desired
         s = np.asarray(sample.s, dtype=float)
         L = np.asarray(sample.L, dtype=float)
-        if tuple(sample.labels) != d.labels:
+        labels = sample.labels
+        if (labels if type(labels) is tuple else tuple(labels)) != d.labels:
             return self._zero(ServoStatus.FEATURES_LOST,
                               'feature labels differ from the desired features')
         if s.shape != d.s.shape or L.shape != d.L.shape:
             return self._zero(ServoStatus.FEATURES_LOST,
                               f'features of shape {s.shape}/{L.shape}, expected {d.s.shape}')
-        if not (np.isfinite(s).all() and np.isfinite(L).all()):
+        # s is checked through ‖e‖: with s* finite, a NaN/inf in s makes ‖e‖ non-finite
+        # (the exact check then decides, so an overflowing ‖e‖ is not mistaken for one).
+        if not _all_finite(L, self._zeros_L):
             return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
         e = s - d.s
-        err = float(np.linalg.norm(e))
+        err = math.sqrt(float(e @ e))
+        if not _isfinite(err) and not np.isfinite(s).all():
+            return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
         if err < o['convergence_tolerance'] and o['stop_on_convergence']:
             return ServoOutput(ZERO.copy(), ServoStatus.CONVERGED, err, float('nan'), 0,
                                'converged')
-        L_hat = select_interaction(o['law'], L, d.L, o['blend_k'])
-        v, p = ibvs_twist(e, L_hat, o['lam'], o['sv_threshold'])
-        if not np.isfinite(v).all():
+        law = o['law']
+        if law is InteractionChoice.DESIRED:
+            C, rank, cond = self._desired_inverse()
+            u = C @ e
+        elif law is InteractionChoice.CURRENT:
+            u, rank, cond = pinv_solve(L, e, o['sv_threshold'])
+        elif law is InteractionChoice.MEAN:
+            u, rank, cond = pinv_solve(0.5 * (L + d.L), e, o['sv_threshold'])
+        else:
+            k = o['blend_k']
+            if self._blend_star is None or self._blend_star[0] != k:
+                self._blend_star = (k, (1.0 - k) * d.L)
+            u, rank, cond = pinv_solve(k * L + self._blend_star[1], e, o['sv_threshold'])
+        u *= -o['lam']              # u is a fresh array in every branch
+        v = u
+        if not all(map(_isfinite, v.tolist())):
             return self._zero(ServoStatus.NUMERICAL_ERROR, 'non-finite twist', err)
-        v = saturate_twist(v, o['max_linear'] or None, o['max_angular'] or None)
+        if self._limited:
+            v = saturate_twist(v, o['max_linear'] or None, o['max_angular'] or None)
         status = ServoStatus.CONVERGED if err < o['convergence_tolerance'] else ServoStatus.RUNNING
-        if p.rank < min(L_hat.shape):
+        if rank < min(L.shape):
             status = ServoStatus.SINGULAR if status is ServoStatus.RUNNING else status
-        return ServoOutput(v, status, err, p.cond, p.rank, status.value)
+        return ServoOutput(v, status, err, cond, rank, status.value)

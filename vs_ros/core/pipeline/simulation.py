@@ -14,10 +14,10 @@ import numpy as np
 from ..cameras.base import CameraModel
 from ..cameras.factory import make_camera
 from ..geometry.se3 import inv, pose_error, pose_from_tu
+from ..scenarios.target import target_point_set
 from ..sim.render import Renderer
 from ..sim.robots import FreeFlyingCamera
 from ..sim.scene import PointSet
-from ..scenarios.target import target_point_set
 
 
 def camera_from_params(p: Mapping[str, Any]) -> CameraModel:

@@ -17,7 +17,7 @@ from ..features.base import FeatureError
 from ..pipeline.control_features import ControlFeatureStage
 from ..pipeline.extraction import ExtractionStage
 from ..pipeline.servo import ServoStage
-from ..pipeline.simulation import SimulationStage, pose_param
+from ..pipeline.simulation import pose_param, SimulationStage
 
 #: pose tolerance of a converged run (issue: < 1 mm and < 0.1°)
 TRANSLATION_TOL = 1e-3

@@ -17,7 +17,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from ..params import ParamSchema, ParameterError, ParamSpec, flatten
+from ..params import flatten, ParameterError, ParamSchema, ParamSpec
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 

@@ -47,7 +47,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .dots import DotDetections
-from .similarity import IDENTITY, apply_similarity, fit_similarity, similarity_angle
+from .similarity import apply_similarity, fit_similarity, IDENTITY, similarity_angle
 
 __all__ = ['TrackResult', 'DotTracker', 'angular_order', 'rigid_assignment']
 

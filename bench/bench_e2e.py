@@ -1,0 +1,296 @@
+"""End-to-end benchmark over DDS: the four nodes as separate processes, a monitor here.
+
+Run (every process that calls ``rclpy.init`` must be in a private network namespace):
+``/work/shared/bin/rosns python bench/bench_e2e.py [--seconds S] [--quick]`` (3–5 min).
+
+For each configuration (image size, ``sim_robot`` mode and rate, Fast DDS profile) the
+benchmark writes a temporary copy of ``config/four_points_45deg.yaml`` with
+``camera.width/height`` (principal point at the centre), ``mode`` and ``rate_hz``
+changed, starts ``controller``, ``spherical_features``, ``feature_extractor`` and
+``sim_robot`` with :class:`vs_ros.launcher.NodeProcesses` (each its own process and
+process group), and runs a monitor node in a child process of this script that
+subscribes to ``camera/pose`` (published by ``sim_robot`` with every frame, same stamp
+as the image) and ``cmd_twist``.  Once the first command has arrived it measures, for
+``--seconds``:
+
+* **latency** of every command that answers a frame: monitor reception time −
+  ``header.stamp`` of the twist, which the pipeline copies from the image header
+  (so: render → publish image → extract → features → control → twist received);
+* **rate**: frames published (pose messages) and commands received per second, and
+  the fraction of frames that got no command (drops, incl. best-effort image losses);
+* **CPU** per node: ``utime + stime`` from ``/proc/<pid>/stat`` over the window, summed
+  over the node's process group, in % of one core; **memory**: ``VmRSS`` at the end.
+
+Realtime mode renders at ``rate_hz`` whatever the loop does; lockstep renders the
+next frame as soon as the command for the current one arrives, i.e. the loop's
+maximum rate.  The shared-memory profile of ``shared/design/performance-notes.md``
+(a 32 MB Fast DDS SHM segment) is set through ``FASTRTPS_DEFAULT_PROFILES_FILE`` in
+the environment of the node and monitor processes when a row says ``shm``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / 'bench'))
+
+from machine import machine_info  # noqa: E402
+
+CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
+NODE_ORDER = ('controller', 'spherical_features', 'feature_extractor', 'sim_robot')
+CLK_TCK = os.sysconf('SC_CLK_TCK')
+
+SHM_PROFILE = """<?xml version="1.0" encoding="UTF-8"?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>shm_big</transport_id>
+      <type>SHM</type>
+      <segment_size>33554432</segment_size>
+      <maxMessageSize>16777216</maxMessageSize>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="shm_big_participant" is_default_profile="true">
+    <rtps>
+      <userTransports><transport_id>shm_big</transport_id></userTransports>
+      <useBuiltinTransports>true</useBuiltinTransports>
+    </rtps>
+  </participant>
+</profiles>
+"""
+
+
+# ------------------------------------------------------------------ /proc readings
+def group_pids(pgid: int) -> list[int]:
+    """Return the PIDs in process group ``pgid`` (a node and anything it re-exec'd/spawned)."""
+    out = []
+    for d in os.listdir('/proc'):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f'/proc/{d}/stat') as f:
+                fields = f.read().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid:       # field 5 (pgrp); fields[0] is field 3 (state)
+            out.append(int(d))
+    return out
+
+
+def cpu_seconds(pgid: int) -> float:
+    """Return utime + stime of the process group, in seconds."""
+    total = 0
+    for pid in group_pids(pgid):
+        try:
+            with open(f'/proc/{pid}/stat') as f:
+                fields = f.read().rsplit(')', 1)[1].split()
+            total += int(fields[11]) + int(fields[12])   # fields 14, 15: utime, stime
+        except OSError:
+            pass
+    return total / CLK_TCK
+
+
+def rss_mb(pgid: int) -> float:
+    """Sum of ``VmRSS`` over the process group, MB."""
+    total = 0
+    for pid in group_pids(pgid):
+        try:
+            with open(f'/proc/{pid}/status') as f:
+                for line in f:
+                    if line.startswith('VmRSS:'):
+                        total += int(line.split()[1])
+        except OSError:
+            pass
+    return total / 1024.0
+
+
+# ------------------------------------------------------------------ one configuration
+def write_scenario(path: Path, width: int, height: int, mode: str, rate_hz: float) -> None:
+    """Write the 45° scenario at another image size / mode / rate."""
+    doc = yaml.safe_load(CONFIG.read_text())
+    sp = doc['sim_robot']['ros__parameters']
+    scale = width / 640.0
+    sp.update({'camera.width': width, 'camera.height': height,
+               'camera.u0': (width - 1) / 2.0, 'camera.v0': (height - 1) / 2.0,
+               'camera.fu': 500.0 * scale, 'camera.fv': 500.0 * scale,
+               'mode': mode, 'rate_hz': float(rate_hz),
+               'render.dot_radius_px': 4.0 * scale, 'render.mark_radius_px': 6.0 * scale})
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+
+
+def run_one(cfg: dict) -> dict:
+    """Child process: start the nodes, monitor, measure, stop; return the figures."""
+    import rclpy
+    from geometry_msgs.msg import PoseStamped, TwistStamped
+    from rclpy.executors import SingleThreadedExecutor
+
+    from vs_ros.launcher import NodeProcesses
+    from vs_ros.ros.qos import RELIABLE
+
+    tmp = Path(cfg['tmp'])
+    scen = tmp / f'scenario_{cfg["name"]}.yaml'
+    write_scenario(scen, cfg['width'], cfg['height'], cfg['mode'], cfg['rate_hz'])
+    rclpy.init(args=[])
+    node = rclpy.create_node('bench_e2e_monitor')
+    clock = node.get_clock()
+    frames: dict[int, float] = {}
+    lat: list[float] = []
+    state = {'measuring': False, 'first_cmd': None, 'frames': 0, 'cmds': 0, 'other': 0}
+
+    def key(stamp) -> int:
+        return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+    def on_pose(msg):
+        if state['measuring']:
+            frames[key(msg.header.stamp)] = 1.0
+            state['frames'] += 1
+
+    def on_cmd(msg):
+        now = clock.now().nanoseconds
+        if state['first_cmd'] is None:
+            state['first_cmd'] = time.monotonic()
+        if not state['measuring']:
+            return
+        k = key(msg.header.stamp)
+        if k in frames:
+            lat.append((now - k) * 1e-9)
+            state['cmds'] += 1
+        else:
+            state['other'] += 1       # answers a frame from before the window, or watchdog
+
+    node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
+    node.create_subscription(TwistStamped, 'cmd_twist', on_cmd, RELIABLE)
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    procs = NodeProcesses()
+    out = dict(cfg)
+    try:
+        for n in NODE_ORDER:
+            procs.start(n, scen, tmp / f'logs_{cfg["name"]}')
+        t0 = time.monotonic()
+        while state['first_cmd'] is None and time.monotonic() - t0 < cfg['startup_timeout']:
+            ex.spin_once(timeout_sec=0.05)
+            if procs.dead():
+                raise RuntimeError(f'node(s) exited: {procs.dead()}')
+        if state['first_cmd'] is None:
+            raise RuntimeError('no command within the start-up timeout')
+        t_settle = time.monotonic()
+        while time.monotonic() - t_settle < 1.0:      # let the loop settle
+            ex.spin_once(timeout_sec=0.01)
+        pg = {n: p.pid for n, p in procs.procs.items()}
+        cpu0 = {n: cpu_seconds(pid) for n, pid in pg.items()}
+        mon0 = time.process_time()
+        state['measuring'] = True
+        tw0 = time.monotonic()
+        while time.monotonic() - tw0 < cfg['seconds']:
+            ex.spin_once(timeout_sec=0.01)
+        wall = time.monotonic() - tw0
+        state['measuring'] = False
+        cpu1 = {n: cpu_seconds(pid) for n, pid in pg.items()}
+        out['cpu_pct'] = {n: 100.0 * (cpu1[n] - cpu0[n]) / wall for n in pg}
+        out['cpu_pct']['monitor'] = 100.0 * (time.process_time() - mon0) / wall
+        out['rss_mb'] = {n: rss_mb(pid) for n, pid in pg.items()}
+        out['wall'] = wall
+        out['frames'] = state['frames']
+        out['cmds'] = state['cmds']
+        out['other_cmds'] = state['other']
+        a = np.array(lat) * 1e3
+        out['lat_ms'] = ({'p50': float(np.percentile(a, 50)), 'p99': float(np.percentile(a, 99)),
+                          'min': float(a.min()), 'max': float(a.max())} if a.size else None)
+    except Exception as exc:  # noqa: BLE001 - reported in the table
+        out['error'] = f'{type(exc).__name__}: {exc}'
+    finally:
+        procs.stop_all()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return out
+
+
+# ------------------------------------------------------------------ the table
+def configurations(quick: bool) -> list[dict]:
+    """Image size × mode × rate × DDS profile rows."""
+    rows = []
+    vga_rates = (30, 100, 200) if quick else (30, 100, 200, 300)
+    for r in vga_rates:
+        rows.append({'width': 640, 'height': 480, 'mode': 'realtime', 'rate_hz': r,
+                     'profile': 'default'})
+    for prof in ('default', 'shm'):
+        rows.append({'width': 640, 'height': 480, 'mode': 'lockstep', 'rate_hz': 10,
+                     'profile': prof})
+    for prof in ('default', 'shm'):
+        rows.append({'width': 1280, 'height': 720, 'mode': 'realtime', 'rate_hz': 30,
+                     'profile': prof})
+        rows.append({'width': 1280, 'height': 720, 'mode': 'lockstep', 'rate_hz': 5,
+                     'profile': prof})
+    for i, r in enumerate(rows):
+        r['name'] = (f'{i:02d}_{r["width"]}x{r["height"]}_{r["mode"]}_{r["rate_hz"]:g}_'
+                     f'{r["profile"]}')
+    return rows
+
+
+def fmt_row(r: dict) -> str:
+    """One result line."""
+    head = (f'{r["width"]}x{r["height"]} {r["mode"]:8s} '
+            f'{(str(r["rate_hz"]) + " Hz") if r["mode"] == "realtime" else "max":7s} '
+            f'{r["profile"]:7s}')
+    if 'error' in r:
+        return f'{head} ERROR {r["error"]}'
+    fr, cm, w = r['frames'], r['cmds'], r['wall']
+    drop = 100.0 * (1.0 - cm / fr) if fr else float('nan')
+    lat = r['lat_ms']
+    lat_s = (f'p50 {lat["p50"]:6.2f} p99 {lat["p99"]:7.2f} min {lat["min"]:5.2f} '
+             f'max {lat["max"]:7.2f} ms' if lat else 'no latency samples')
+    cpu = ' '.join(f'{n[:4]} {v:4.0f}%' for n, v in r['cpu_pct'].items())
+    rss = ' '.join(f'{n[:4]} {v:4.0f}' for n, v in r['rss_mb'].items())
+    return (f'{head} frames {fr / w:6.1f}/s cmds {cm / w:6.1f}/s drop {drop:5.1f}% | '
+            f'{lat_s} | CPU {cpu} | RSS MB {rss}')
+
+
+def main(argv=None) -> int:
+    """Run every configuration in its own child process and print the table."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--seconds', type=float, default=8.0, help='measurement window per row')
+    ap.add_argument('--quick', action='store_true', help='fewer realtime rates')
+    ap.add_argument('--only', default='', help='run rows whose name contains this')
+    ap.add_argument('--one', help=argparse.SUPPRESS)
+    a = ap.parse_args(argv)
+    if a.one:
+        print(json.dumps(run_one(json.loads(a.one))))
+        return 0
+    print(machine_info())
+    tmp = Path(tempfile.mkdtemp(prefix='vs_ros_bench_e2e_'))
+    shm = tmp / 'fastdds_shm_big.xml'
+    shm.write_text(SHM_PROFILE)
+    print(f'window {a.seconds:g} s per row after the first command + 1 s; logs in {tmp}')
+    rows = [r for r in configurations(a.quick) if a.only in r['name']]
+    for cfg in rows:
+        cfg.update(tmp=str(tmp), seconds=a.seconds, startup_timeout=60.0)
+        env = os.environ.copy()
+        env.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
+        if cfg['profile'] == 'shm':
+            env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(shm)
+        p = subprocess.run([sys.executable, __file__, '--one', json.dumps(cfg)], env=env,
+                           capture_output=True, text=True, timeout=a.seconds + 120)
+        try:
+            res = json.loads(p.stdout.strip().splitlines()[-1])
+        except (IndexError, json.JSONDecodeError):
+            res = dict(cfg, error=f'child failed rc={p.returncode}: {p.stderr[-300:]}')
+        print(fmt_row(res), flush=True)
+    print(f'load average after the run: {os.getloadavg()}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Set up a Python environment for vs_ros (idempotent; needs network only when something changes).
+#   * with ROS 2 Jazzy sourced (rclpy importable): a venv that sees the system packages, and
+#     only the non-ROS requirements are installed (rclpy is never pip-installed over ROS);
+#   * without ROS: a venv with the pinned Jazzy wheels from PyPI (requirements.txt).
+# Usage: scripts/setup.sh [--test]      (VS_ROS_VENV overrides the venv path, default .venv)
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="${VS_ROS_VENV:-$here/.venv}"
+want_test=0
+[ "${1:-}" = "--test" ] && want_test=1
+
+python="${PYTHON:-python3}"
+ros_sourced=0
+if [ -n "${ROS_DISTRO:-}" ] && "$python" -c 'import rclpy' >/dev/null 2>&1; then
+  ros_sourced=1
+fi
+
+reqs=("$here/requirements.txt")
+[ $want_test = 1 ] && reqs+=("$here/requirements-test.txt")
+stamp_src="$(cat "${reqs[@]}" "$here/setup.py" "$here/setup.cfg" "$here/package.xml"; echo "ros=$ros_sourced")"
+stamp_hash="$(printf '%s' "$stamp_src" | sha256sum | cut -c1-16)"
+stamp="$venv/.vs_ros_setup_$stamp_hash"
+if [ -f "$stamp" ]; then
+  exit 0   # already set up for exactly these requirements
+fi
+
+echo "[vs_ros setup] creating/updating $venv (ROS sourced: $ros_sourced)"
+if [ ! -x "$venv/bin/python" ]; then
+  if [ $ros_sourced = 1 ]; then
+    "$python" -m venv --system-site-packages "$venv"
+  else
+    "$python" -m venv "$venv"
+  fi
+fi
+pip=("$venv/bin/python" -m pip install --disable-pip-version-check -q)
+"${pip[@]}" --upgrade pip setuptools wheel >/dev/null
+for r in "${reqs[@]}"; do
+  if [ $ros_sourced = 1 ]; then
+    # keep the system ROS: drop the ros-jazzy-* wheels (and the -r include line)
+    grep -v -E '^(ros-jazzy-|-r )' "$r" > "$venv/.reqs-no-ros.txt"
+    "${pip[@]}" -r "$venv/.reqs-no-ros.txt"
+  else
+    "${pip[@]}" -r "$r"
+  fi
+done
+"${pip[@]}" --no-deps --no-build-isolation -e "$here"
+
+# `ros2 run vs_ros <node>` looks in <prefix>/lib/vs_ros (colcon puts the scripts there via
+# setup.cfg); for a venv prefix, link the console scripts there too, and register the package
+# in the venv's ament index (AMENT_PREFIX_PATH=$venv finds it).
+mkdir -p "$venv/lib/vs_ros" "$venv/share/ament_index/resource_index/packages" "$venv/share/vs_ros"
+for n in sim_robot feature_extractor spherical_features controller; do
+  ln -sf "$venv/bin/$n" "$venv/lib/vs_ros/$n"
+done
+touch "$venv/share/ament_index/resource_index/packages/vs_ros"
+ln -sf "$here/package.xml" "$venv/share/vs_ros/package.xml"
+ln -sfn "$here/config" "$venv/share/vs_ros/config"
+ln -sfn "$here/launch" "$venv/share/vs_ros/launch"
+
+rm -f "$venv"/.vs_ros_setup_*
+touch "$stamp"
+echo "[vs_ros setup] done"
