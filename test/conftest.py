@@ -13,7 +13,7 @@ if os.environ.get('CI'):
 
 
 def network_is_private() -> bool:
-    """True when the only network interface is loopback (inside `unshare -n`)."""
+    """Return True when the only network interface is loopback (inside `unshare -n`)."""
     try:
         return {name for _, name in socket.if_nameindex()} <= {'lo'}
     except OSError:

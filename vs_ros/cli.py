@@ -1,4 +1,5 @@
-"""``vs-ros``: the command line for machines with or without ros2cli.
+"""
+``vs-ros``: the command line for machines with or without ros2cli.
 
 ``vs-ros run <config>``
     the four nodes as separate processes over DDS; progress, then a one-line
@@ -55,12 +56,12 @@ def _cmd_params(a) -> int:
 
 def main(argv=None) -> int:
     """Entry point of ``vs-ros``."""
-    ap = argparse.ArgumentParser(prog='vs-ros', description=__doc__.split('\n')[0])
+    ap = argparse.ArgumentParser(prog='vs-ros', description=__doc__.strip().split('\n')[0])
     sub = ap.add_subparsers(dest='cmd', required=True)
     r = sub.add_parser('run', help='run the four nodes on a scenario (over DDS)')
     r.add_argument('config')
     r.add_argument('--timeout', type=float, default=120.0, help='seconds (default 120)')
-    r.add_argument('--log-dir', default=None, help='write each node\'s output here')
+    r.add_argument('--log-dir', default=None, help="write each node's output here")
     r.add_argument('--record', default=None, metavar='BAG', help='record the run to a bag')
     r.add_argument('--quiet', action='store_true')
     r.set_defaults(func=_cmd_run)

@@ -1,4 +1,5 @@
-"""Start the four vs_ros nodes as separate processes and watch the loop converge.
+"""
+Start the four vs_ros nodes as separate processes and watch the loop converge.
 
 What ``vs-ros run <config>`` does on machines without ``ros2 launch``: each
 node is its own OS process (its own process group, so a stop signal reaches

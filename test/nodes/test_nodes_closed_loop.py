@@ -10,7 +10,7 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from dds_probe import Probe  # noqa: E402
+from dds_probe import Probe  # noqa: E402, I100
 
 from vs_ros.launcher import NodeProcesses, run_scenario  # noqa: E402
 

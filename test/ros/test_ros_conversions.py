@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip('sensor_msgs')
 
-from geometry_msgs.msg import Twist, TwistStamped  # noqa: E402
+from geometry_msgs.msg import Twist, TwistStamped  # noqa: E402, I100
 from hypothesis import given, settings, strategies as st  # noqa: E402
 from sensor_msgs.msg import Image  # noqa: E402
 

@@ -1,4 +1,5 @@
-"""Typed, validated parameter declarations shared by the core and the nodes.
+"""
+Typed, validated parameter declarations shared by the core and the nodes.
 
 A :class:`ParamSpec` is declared once (name, default, description, range,
 choices) and from it the ROS nodes build their ``ParameterDescriptor`` and
@@ -27,9 +28,9 @@ class ParamSpec:
     name: str
     default: Any
     description: str
-    type: Any = None
-    min: float | None = None
-    max: float | None = None
+    type: Any = None  # noqa: A003
+    min: float | None = None  # noqa: A003
+    max: float | None = None  # noqa: A003
     min_exclusive: bool = False
     choices: tuple | None = None
     length: int | None = None
@@ -179,7 +180,8 @@ class ParamSchema:
         return {n: s.default for n, s in self.specs.items()}
 
     def resolve(self, values: Mapping[str, Any], strict: bool = False) -> dict[str, Any]:
-        """Defaults overridden by ``values``, every value validated.
+        """
+        Defaults overridden by ``values``, every value validated.
 
         Unknown names raise when ``strict`` (they are ignored otherwise, as ROS
         ignores undeclared entries of a parameter file).

@@ -1,4 +1,5 @@
-"""``controller`` node: control features → camera twist (wraps :mod:`core.pipeline.servo`).
+"""
+``controller`` node: control features → camera twist (wraps :mod:`core.pipeline.servo`).
 
 Subscribes ``features`` and ``features/desired`` (JointState: labels,
 values, ``effort`` = L row-major), publishes ``cmd_twist``

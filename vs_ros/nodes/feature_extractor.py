@@ -1,4 +1,5 @@
-"""``feature_extractor`` node: image → tracked measurements (:mod:`core.pipeline.extraction`).
+"""
+``feature_extractor`` node: image → tracked measurements (:mod:`core.pipeline.extraction`).
 
 Subscribes ``camera/image_raw`` and ``camera/camera_info`` (sensor-data QoS);
 publishes ``measurements`` (JointState: ``p{i}.u``/``p{i}.v`` in pixels, NaN
@@ -48,8 +49,8 @@ class FeatureExtractorNode(Node):
 
     def _stage_options(self) -> dict:
         p = self.params
-        return dict(threshold=p['dots.threshold'], min_area=p['dots.min_area'],
-                    max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+        return {'threshold': p['dots.threshold'], 'min_area': p['dots.min_area'],
+                'max_area': p['dots.max_area'], 'max_jump_px': p['tracker.max_jump_px']}
 
     def _on_params(self, changed: dict) -> None:
         if self.stage is not None:

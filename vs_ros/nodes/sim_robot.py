@@ -1,4 +1,5 @@
-"""``sim_robot`` node: a kinematic camera robot that renders what it sees.
+"""
+``sim_robot`` node: a kinematic camera robot that renders what it sees.
 
 Publishes ``camera/image_raw`` (mono8) and ``camera/camera_info``
 (sensor-data QoS) and the ground-truth ``camera/pose``

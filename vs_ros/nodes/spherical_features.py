@@ -1,4 +1,5 @@
-"""``spherical_features`` node: measurements → control features.
+"""
+``spherical_features`` node: measurements → control features.
 
 A thin shell around :mod:`vs_ros.core.pipeline.control_features`.
 

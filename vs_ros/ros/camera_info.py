@@ -1,4 +1,5 @@
-"""``sensor_msgs/CameraInfo`` ↔ camera models (ROS side of ``core.cameras.camera_info``).
+"""
+``sensor_msgs/CameraInfo`` ↔ camera models (ROS side of ``core.cameras.camera_info``).
 
 Only message construction lives here; the encoding rules (distortion-model
 strings, ``d`` layouts) are documented in :mod:`vs_ros.core.cameras.camera_info`.

@@ -1,4 +1,5 @@
-"""Message ↔ numpy conversions (the only place that knows message layouts).
+"""
+Message ↔ numpy conversions (the only place that knows message layouts).
 
 * ``sensor_msgs/Image`` ↔ arrays, honouring ``step`` (row padding),
   ``is_bigendian`` and the encoding, without copying when the layout allows.
@@ -44,7 +45,8 @@ class ImageFormatError(ValueError):
 
 
 def image_to_numpy(msg: Image) -> np.ndarray:
-    """View an Image as ``(H, W)`` or ``(H, W, C)`` array (no copy for native byte order).
+    """
+    View an Image as ``(H, W)`` or ``(H, W, C)`` array (no copy for native byte order).
 
     Raises :class:`ImageFormatError` for unknown encodings, zero size, a
     ``step`` smaller than a row, or data shorter than ``step × height``.
@@ -120,7 +122,7 @@ def msg_to_features(msg: JointState):
 
 
 def twist_to_msg(twist: np.ndarray, header=None, stamped: bool = True):
-    """A (6,) camera twist ``(v, ω)`` as TwistStamped (or plain Twist)."""
+    """Convert a (6,) camera twist ``(v, ω)`` to TwistStamped (or plain Twist)."""
     t = Twist()
     t.linear.x, t.linear.y, t.linear.z = (float(x) for x in twist[:3])
     t.angular.x, t.angular.y, t.angular.z = (float(x) for x in twist[3:])
@@ -134,7 +136,7 @@ def twist_to_msg(twist: np.ndarray, header=None, stamped: bool = True):
 
 
 def msg_to_twist(msg) -> np.ndarray:
-    """TwistStamped or Twist → (6,) array ``(v, ω)``."""
+    """Convert TwistStamped or Twist → (6,) array ``(v, ω)``."""
     t = msg.twist if isinstance(msg, TwistStamped) else msg
     return np.array([t.linear.x, t.linear.y, t.linear.z,
                      t.angular.x, t.angular.y, t.angular.z], dtype=float)
@@ -158,7 +160,7 @@ def pose_to_msg(T: np.ndarray, header=None) -> PoseStamped:
 
 
 def msg_to_pose(msg) -> np.ndarray:
-    """PoseStamped or Pose → 4×4 pose."""
+    """Convert PoseStamped or Pose → 4×4 pose."""
     p = msg.pose if isinstance(msg, PoseStamped) else msg
     assert isinstance(p, Pose)
     q = np.array([p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z])

@@ -1,4 +1,5 @@
-"""Declare a node's parameters from a :class:`~vs_ros.core.params.ParamSchema`.
+"""
+Declare a node's parameters from a :class:`~vs_ros.core.params.ParamSchema`.
 
 Each spec becomes a declared parameter with a ``ParameterDescriptor``
 (description, range, read-only unless ``dynamic``).  Changes at run time go
@@ -29,7 +30,7 @@ _PTYPE = {
 
 
 def descriptor(spec: ParamSpec) -> ParameterDescriptor:
-    """The ROS descriptor of one spec (ranges where ROS can express them)."""
+    """Return the ROS descriptor of one spec (ranges where ROS can express them)."""
     d = ParameterDescriptor()
     d.name = spec.name
     d.type = _PTYPE[spec.type]
@@ -60,7 +61,14 @@ class DeclaredParameters:
         self._extra = extra
         self.values: dict[str, Any] = {}
         # validate the start-up values (from YAML / command line) before accepting them
+        overrides = getattr(node, '_parameter_overrides', {})
         for spec in schema:
+            if spec.name in overrides:   # YAML / command line value: our reason, not rclpy's
+                try:
+                    spec.validate(overrides[spec.name].value)
+                except ParameterError as exc:
+                    raise ParameterError(
+                        f'{node.get_name()}: invalid start-up value: {exc}') from None
             p = node.declare_parameter(spec.name, spec.default, descriptor(spec))
             try:
                 self.values[spec.name] = spec.validate(p.value)

@@ -1,4 +1,5 @@
-"""QoS profiles used by the vs_ros topics.
+"""
+QoS profiles used by the vs_ros topics.
 
 * images and camera_info: sensor-data QoS (best effort, keep last 5), as
   camera drivers publish them;

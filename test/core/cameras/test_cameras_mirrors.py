@@ -46,8 +46,12 @@ def _mirror_points(kind, f, d, p):
 @pytest.mark.parametrize('kind,d,f', [('hyperboloid', 3.0, 2.0), ('hyperboloid', 0.2, 0.03),
                                       ('ellipsoid', 3.0, 2.0), ('paraboloid', None, 0.04)])
 def test_ray_traced_mirror_matches_the_unified_model(kind, d, f):
-    """Reflect rays aimed at the viewpoint off the mirror into the camera (at the other focus;
-    orthographic along z for the paraboloid) and compare with |φ − ξ|·(unified image)."""
+    """
+    Compare a ray-traced mirror with the unified model.
+
+    Reflect rays aimed at the viewpoint off the mirror into the camera (at the other focus;
+    orthographic along z for the paraboloid) and compare with |φ − ξ|·(unified image).
+    """
     xi, phi = mirror_parameters(kind, f, d)
     rng = np.random.default_rng(4)
     ang = rng.uniform(0.05, 1.5, 200)

@@ -87,10 +87,10 @@ def test_perspective_behind_camera_is_not_seen_but_projects():
 
 
 @pytest.mark.parametrize('kwargs,match', [
-    (dict(xi=1.2), 'xi'), (dict(xi=-0.1), 'xi'), (dict(xi=float('nan')), 'xi'),
-    (dict(xi=0.5, dead_zone_px=-1.0), 'dead_zone_px'),
-    (dict(xi=0.5, max_angle=3.0), 'max_angle'),
-    (dict(xi=0.5, max_angle=1.0, dead_zone_angle=1.2), 'dead_zone_angle'),
+    ({'xi': 1.2}, 'xi'), ({'xi': -0.1}, 'xi'), ({'xi': float('nan')}, 'xi'),
+    ({'xi': 0.5, 'dead_zone_px': -1.0}, 'dead_zone_px'),
+    ({'xi': 0.5, 'max_angle': 3.0}, 'max_angle'),
+    ({'xi': 0.5, 'max_angle': 1.0, 'dead_zone_angle': 1.2}, 'dead_zone_angle'),
 ])
 def test_unified_constructor_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):

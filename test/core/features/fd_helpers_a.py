@@ -1,4 +1,5 @@
-"""Shared helpers for the feature-library tests, part A (points, pairs, clouds, lines).
+"""
+Shared helpers for the feature-library tests, part A (points, pairs, clouds, lines).
 
 Import with ``sys.path.insert(0, os.path.dirname(__file__))``; this directory
 has no ``__init__.py`` and no conftest.
@@ -35,7 +36,7 @@ CAMERA_IDS = tuple(cameras())
 
 
 def seed_of(*parts) -> int:
-    """A seed that is stable across processes (``hash`` of a str is salted)."""
+    """Return a seed that is stable across processes (``hash`` of a str is salted)."""
     return zlib.crc32(repr(parts).encode())
 
 
@@ -47,13 +48,14 @@ def random_rotation(rng) -> np.ndarray:
 
 
 def random_pose(rng) -> np.ndarray:
-    """A random camera pose ``oTc``."""
+    """Return a random camera pose ``oTc``."""
     return make_pose(random_rotation(rng), rng.uniform(-1.0, 1.0, size=3))
 
 
 def random_visible_points(rng, camera, n: int, dist=(0.4, 3.0), min_pole=0.05,
                           min_z: float | None = None) -> np.ndarray:
-    """``n`` points ``cP`` in the camera frame that ``camera`` sees, away from the poles.
+    """
+    ``n`` points ``cP`` in the camera frame that ``camera`` sees, away from the poles.
 
     ``min_pole`` keeps ``√(p_sx² + p_sy²)`` above it; ``min_z`` (if given)
     keeps ``|p_sz|`` above it; perspective rays stay within ~78° of the axis.
@@ -111,7 +113,8 @@ def assert_close_to_fd(L, L_fd, rtol=1e-6):
 
 
 def check_family_fd(feature, cP, estimates, rng, rtol=1e-6, h=1e-6):
-    """Check ``feature.interaction_matrix`` at ``cP`` against central differences.
+    """
+    Check ``feature.interaction_matrix`` at ``cP`` against central differences.
 
     The scene is ``cP`` placed at a random camera pose; the matrix is evaluated
     at ``s = feature.from_geometry(cP)`` with the exact ``estimates``.
@@ -127,7 +130,8 @@ def check_family_fd(feature, cP, estimates, rng, rtol=1e-6, h=1e-6):
 
 # --- ellipse moments of a conic (test oracle for the line-from-moments path) ----------
 def conic_moments(e):
-    """``(g_x, g_y, n20, n11, n02)`` of the ellipse ``e0x² + e1y² + 2e2xy + 2e3x + 2e4y + e5``.
+    """
+    ``(g_x, g_y, n20, n11, n02)`` of the ellipse ``e0x² + e1y² + 2e2xy + 2e3x + 2e4y + e5``.
 
     For ``(p − g)ᵀ Q (p − g) ≤ 1`` the normalised centred second moments are
     ``Q⁻¹/4``: with ``E = [[e0, e2], [e2, e1]]``, ``g = −E⁻¹(e3, e4)`` and

@@ -1,4 +1,5 @@
-"""Shared helpers for the sphere / moment / circle / marked-sphere feature tests.
+"""
+Shared helpers for the sphere / moment / circle / marked-sphere feature tests.
 
 Import with ``sys.path.insert(0, os.path.dirname(__file__))``.
 """
@@ -16,14 +17,14 @@ RTOL = 1e-6
 
 
 def random_rotation(rng: np.random.Generator, max_angle: float = np.pi) -> np.ndarray:
-    """A random rotation with angle at most ``max_angle``."""
+    """Return a random rotation with angle at most ``max_angle``."""
     axis = rng.normal(size=3)
     axis /= np.linalg.norm(axis)
     return exp_so3(axis * rng.uniform(0.0, max_angle))
 
 
 def random_direction(rng: np.random.Generator, max_off_axis: float) -> np.ndarray:
-    """A unit vector within ``max_off_axis`` radians of +z (uniform in azimuth)."""
+    """Return a unit vector within ``max_off_axis`` radians of +z (uniform in azimuth)."""
     a = rng.uniform(0.0, max_off_axis)
     b = rng.uniform(-np.pi, np.pi)
     return np.array([np.sin(a) * np.cos(b), np.sin(a) * np.sin(b), np.cos(a)])
@@ -49,7 +50,7 @@ def assert_matches_fd(feature_of_pose, L, oTc, rtol=RTOL, h=1e-6, difference=Non
 
 
 def angle_difference(mask):
-    """A ``difference(a, b)`` for numeric_interaction_matrix wrapping the masked components."""
+    """Return a ``difference(a, b)`` for numeric_interaction_matrix wrapping masked components."""
     mask = np.asarray(mask, dtype=bool)
 
     def diff(a, b):

@@ -13,8 +13,8 @@ from vs_ros.core.features.circles import (
 from vs_ros.core.features.spheres import EllipseMomentEstimates
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose, N_POSES,  # noqa: E402
-                          random_cTo)
+from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose,  # noqa: E402, I100
+                          N_POSES, random_cTo)
 
 CIRCLE = Circle3D([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.12)   # object frame
 

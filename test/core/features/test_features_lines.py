@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.dirname(__file__))
-import fd_helpers_a as H  # noqa: E402
+import fd_helpers_a as H  # noqa: E402, I100
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration  # noqa: E402
 from vs_ros.core.features.lines import (  # noqa: E402
@@ -185,7 +185,7 @@ def test_orientation_convention():
 @settings(max_examples=60, deadline=None)
 @given(st.floats(-1.45, 1.45), st.floats(-np.pi, np.pi))
 def test_line_chart_change_2_37_fixed(phi, theta):
-    """tan θ = tan φy / tan φx (fixed) and 1/sin²φ = 1 + tan²φx + tan²φy."""
+    """Check tan θ = tan φy / tan φx (fixed) and 1/sin²φ = 1 + tan²φx + tan²φy."""
     if abs(np.sin(phi)) < 1e-3:
         return
     s = np.array([phi, theta])

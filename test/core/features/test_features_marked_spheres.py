@@ -18,7 +18,7 @@ from vs_ros.core.features.spheres import sphere_centre_from_ellipse_moments, \
 from vs_ros.core.geometry.se3 import inv, log_so3, rotation_angle, skew
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fd_helpers_b import (assert_matches_fd, camera_pose, N_POSES, random_cTo,  # noqa: E402
+from fd_helpers_b import (assert_matches_fd, camera_pose, N_POSES, random_cTo,  # noqa: E402, I100
                           unified_lift, unified_project)
 
 R = 0.095
@@ -26,7 +26,7 @@ OBJECTS = {'cc': MarkedSphere.cc(R, 0.06), 'special': MarkedSphere.special(R, 1.
 
 
 def facing(view, P, min_cos=0.2):
-    """True if the sphere's surface near P faces the camera (not a grazing view)."""
+    """Return True if the sphere's surface near P faces the camera (not a grazing view)."""
     return (view.centre - P) @ P / (R * np.linalg.norm(P)) > min_cos
 
 
@@ -101,7 +101,7 @@ def test_sn_and_translation_features_match_fd(kind):
 
 
 def make_desired(rng, obj):
-    """A visible desired pose."""
+    """Return a visible desired pose."""
     return visible_poses(rng, obj, n=1)[0]
 
 

@@ -19,8 +19,8 @@ from vs_ros.core.features.moments import (
 from vs_ros.core.features.spheres import SphereCentre
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose, N_POSES,  # noqa: E402
-                          random_cTo, random_rotation)
+from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose,  # noqa: E402, I100
+                          N_POSES, random_cTo, random_rotation)
 
 #: thesis Table 3.1, coplanar asymmetric set (object frame, m)
 CA = np.array([(-.1, .1, .3), (.05, .08, .3), (.35, -.45, .3), (-.01, -.25, .3)])

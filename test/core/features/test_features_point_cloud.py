@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.dirname(__file__))
-import fd_helpers_a as H  # noqa: E402
+import fd_helpers_a as H  # noqa: E402, I100
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration  # noqa: E402
 from vs_ros.core.features.point_cloud import PointCloudDecoupled  # noqa: E402
@@ -157,7 +157,8 @@ def test_scenario_c1_d02_is_ill_conditioned_and_d23_is_not():
 
 
 def test_scenario_c1_d02_false_goal_is_the_mirror_image():
-    """With exact depths d02 ends where s ≈ s* but 0.62 m / 2.8 rad from the goal (digest §4.2).
+    """
+    With exact depths d02 ends where s ≈ s* but 0.62 m / 2.8 rad from the goal (digest §4.2).
 
     The image there is the mirror of the desired one in the plane (C, p0s, p1s):
     r, every d_ij and ζ built on (P0, P1) are invariant under that reflection.

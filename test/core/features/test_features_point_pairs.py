@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.dirname(__file__))
-import fd_helpers_a as H  # noqa: E402
+import fd_helpers_a as H  # noqa: E402, I100
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration  # noqa: E402
 from vs_ros.core.features.point_pairs import (  # noqa: E402

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.dirname(__file__))
-import fd_helpers_a as H  # noqa: E402
+import fd_helpers_a as H  # noqa: E402, I100
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration  # noqa: E402
 from vs_ros.core.features.points import (  # noqa: E402
@@ -186,7 +186,7 @@ def test_sphere_matrix_is_passive():
 @settings(max_examples=60, deadline=None)
 @given(st.floats(0.05, np.pi - 0.05), st.floats(-np.pi, np.pi))
 def test_point_chart_change_roundtrip_and_relations(phi, theta):
-    """tan θ = tan φy/tan φx and tan²φ = tan²φx + tan²φy (digest §3.1, analogue of 2.37)."""
+    """Check tan θ = tan φy/tan φx and tan²φ = tan²φx + tan²φy (digest §3.1, analogue of 2.37)."""
     s = np.array([phi, theta])
     if abs(np.cos(phi)) < 1e-3:
         return

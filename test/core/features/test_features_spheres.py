@@ -18,8 +18,8 @@ from vs_ros.core.features.spheres import (
 from vs_ros.core.geometry.se3 import skew
 
 sys.path.insert(0, os.path.dirname(__file__))
-from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose, N_POSES,  # noqa: E402
-                          random_cTo, unified_lift)
+from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose,  # noqa: E402, I100
+                          N_POSES, random_cTo, unified_lift)
 
 R = 0.1
 XIS = (0.0, 0.5, 0.8, 1.0)

@@ -14,7 +14,7 @@ from vs_ros.core.vision.tracking import DotTracker
 
 
 def _random_pose(rng):
-    """A camera pose looking at the square from 1.5–4 m, tilted and rolled."""
+    """Return a camera pose looking at the square from 1.5–4 m, tilted and rolled."""
     tu = rng.uniform(-0.4, 0.4, 3)
     tu[2] = rng.uniform(-np.pi, np.pi)
     cTo = se3.pose_from_tu([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3),

@@ -100,7 +100,8 @@ def test_sphere_dots_have_the_sphere_ellipse_centroid():
 
 # --- spheres through every camera --------------------------------------------------
 def _fine_reference(cam, cO, R, box, n=10):
-    """Area and centroid (px) of a sphere image from an n×n grid per pixel (independent).
+    """
+    Area and centroid (px) of a sphere image from an n×n grid per pixel (independent).
 
     Only the pixels of ``box = (col0, col1, row0, row1)`` are sampled.
     """

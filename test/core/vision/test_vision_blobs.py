@@ -151,6 +151,7 @@ def test_spherical_moments_match_closed_form(name):
 
 def test_area_weight_fallback_matches_closed_form():
     class LiftOnly:
+
         def __init__(self, cam):
             self.lift_metric = cam.lift_metric
 

@@ -1,4 +1,5 @@
-"""Common interface of every central camera model (thesis §1.1, digest §1).
+"""
+Common interface of every central camera model (thesis §1.1, digest §1).
 
 A model maps a 3D point ``cP`` in the camera (optical) frame to a *metric*
 image point ``m = (x, y)`` and then to pixels with the intrinsics
@@ -132,7 +133,8 @@ class CameraModel(ABC):
         return self.can_lift_metric(self.pixel_to_metric(check_points(uv, 2, 'pixels')))
 
     def sphere_area_weight(self, m: np.ndarray) -> np.ndarray:
-        """``dA_sphere / dA_image`` at metric image points ``m`` (thesis D.3).
+        """
+        ``dA_sphere / dA_image`` at metric image points ``m`` (thesis D.3).
 
         Subclasses give the closed form; this fallback is the numeric one.
         """

@@ -1,4 +1,5 @@
-"""Calibration errors as first-class objects: an *estimated* model from a true one.
+"""
+Calibration errors as first-class objects: an *estimated* model from a true one.
 
 The thesis checks robustness by giving the controller wrong intrinsics, e.g.
 ``û0 = u0 − 15% u0``, ``f̂u = fu + 10% fu`` (thesis §3.1.2).  Here each error
@@ -45,7 +46,8 @@ def _rel(name: str, e) -> float:
 def with_calibration_error(model: CameraModel, *, fu: float = 0.0, fv: float = 0.0,
                            u0: float = 0.0, v0: float = 0.0, xi: float = 0.0,
                            k: float | Sequence[float] = 0.0) -> CameraModel:
-    """Copy of ``model`` with ``x̂ = x (1 + e)`` for each relative error ``e``.
+    """
+    Copy of ``model`` with ``x̂ = x (1 + e)`` for each relative error ``e``.
 
     ``xi`` applies to unified models (the result must stay in [0, 1]); ``k`` to
     fish-eye coefficients, one value for all or one per coefficient (missing

@@ -1,4 +1,5 @@
-"""Camera models ↔ the fields of a ROS ``sensor_msgs/CameraInfo`` (pure, no ROS import).
+"""
+Camera models ↔ the fields of a ROS ``sensor_msgs/CameraInfo`` (pure, no ROS import).
 
 ``distortion_model`` strings:
 
@@ -104,7 +105,8 @@ def from_camera_info_fields(width: int, height: int, distortion_model: str,
                             d: Sequence[float], k: Sequence[float],
                             p: Sequence[float] | None = None, *,
                             use_projection: bool = False) -> CameraModel:
-    """Camera model from CameraInfo fields (inverse of :func:`to_camera_info_fields`).
+    """
+    Camera model from CameraInfo fields (inverse of :func:`to_camera_info_fields`).
 
     Raises :class:`UnsupportedDistortion` for unknown strings and for a
     non-zero pinhole distortion (unless ``use_projection``, see module doc).

@@ -1,4 +1,5 @@
-"""Camera models from plain config dicts (YAML / ROS parameters) and back.
+"""
+Camera models from plain config dicts (YAML / ROS parameters) and back.
 
 Spec keys (angles in radians; ``<key>_deg`` is accepted instead of ``<key>``):
 

@@ -1,4 +1,5 @@
-"""Fish-eye camera, Kannala–Brandt radial polynomial (thesis 1.5–1.7, App. D.2).
+"""
+Fish-eye camera, Kannala–Brandt radial polynomial (thesis 1.5–1.7, App. D.2).
 
 ``x = ρ(φ) cos θ``, ``y = ρ(φ) sin θ`` with ``φ = angle(P, +z)``,
 ``θ = atan2(Y, X)`` and ``ρ(φ) = k1 φ + k2 φ³ + k3 φ⁵ + k4 φ⁷ + k5 φ⁹``
@@ -109,7 +110,8 @@ class FisheyeCamera(CameraModel):
         return np.where(small, self.k[0], self.radial(phi) / np.where(small, 1.0, s))
 
     def inverse_radial(self, rho) -> np.ndarray:
-        """``φ(ρ)`` on ``[0, max_angle]`` by bracketed Newton + bisection (thesis D.7).
+        """
+        ``φ(ρ)`` on ``[0, max_angle]`` by bracketed Newton + bisection (thesis D.7).
 
         Raises ``ValueError`` for ``ρ < 0`` or ``ρ > ρ(max_angle)``.
         """
@@ -157,7 +159,8 @@ class FisheyeCamera(CameraModel):
         return np.stack([rho * np.cos(theta), rho * np.sin(theta)], axis=-1)
 
     def project_metric_jacobian(self, P: np.ndarray) -> np.ndarray:
-        """``∂(x, y)/∂P`` of thesis 1.6, continuous on the optical axis.
+        """
+        ``∂(x, y)/∂P`` of thesis 1.6, continuous on the optical axis.
 
         With ``c = (cos θ, sin θ)``: ``ρ' c ∂φ/∂P + (ρ/(‖P‖ sin φ)) (I − c cᵀ)`` on (X, Y),
         ``∂φ/∂P = (Z c, −‖P_xy‖)/‖P‖²``.
@@ -181,7 +184,8 @@ class FisheyeCamera(CameraModel):
         return J
 
     def lift_metric(self, m: np.ndarray) -> np.ndarray:
-        """``(sin φ cos θ, sin φ sin θ, cos φ)`` with ``φ = ρ⁻¹(‖m‖)`` (thesis D.7, digest §1.6).
+        """
+        ``(sin φ cos θ, sin φ sin θ, cos φ)`` with ``φ = ρ⁻¹(‖m‖)`` (thesis D.7, digest §1.6).
 
         Raises ``ValueError`` outside the image circle ``‖m‖ ≤ ρ(max_angle)``.
         """
@@ -198,7 +202,7 @@ class FisheyeCamera(CameraModel):
         phi = self.inverse_radial(np.linalg.norm(m, axis=-1))
         d = self.radial_derivative(phi)
         if np.any(d <= 0.0):
-            raise ValueError('area weight singular where ρ\'(φ) = 0 (edge of the image circle)')
+            raise ValueError("area weight singular where ρ'(φ) = 0 (edge of the image circle)")
         return 1.0 / (self._rho_over_sin(phi) * d)
 
     # --- validity ---------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""Central catadioptric mirrors → unified-model parameters (ξ, φ) (thesis Table 1.2).
+"""
+Central catadioptric mirrors → unified-model parameters (ξ, φ) (thesis Table 1.2).
 
 ``d_m`` is the distance between the mirror's two foci and ``f_m`` the mirror
 (latus-rectum) parameter, both in metres [Barreto 02a]:

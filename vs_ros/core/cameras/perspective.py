@@ -30,7 +30,8 @@ class PerspectiveCamera(CameraModel):
         return cls(Intrinsics(f, f, u0, v0, width, height))
 
     def project_metric(self, P: np.ndarray) -> np.ndarray:
-        """``(X/Z, Y/Z)`` (thesis 1.4); raises ``ValueError`` where ``Z = 0``.
+        """
+        ``(X/Z, Y/Z)`` (thesis 1.4); raises ``ValueError`` where ``Z = 0``.
 
         Points behind the camera get the algebraic value; :meth:`sees` rejects them.
         """

@@ -1,4 +1,5 @@
-"""Unified central catadioptric camera (Geyer–Daniilidis / Barreto; thesis 1.3, 1.8, A.1).
+"""
+Unified central catadioptric camera (Geyer–Daniilidis / Barreto; thesis 1.3, 1.8, A.1).
 
 Spherical projection ``p_s = P/‖P‖`` followed by a perspective projection from
 ``(0, 0, −ξ)`` onto the plane ``z = 1``: ``x = p_sx/(p_sz + ξ)``,
@@ -76,7 +77,8 @@ class UnifiedCamera(CameraModel):
                     f: float, l_u: float, l_v: float | None = None,
                     u0: float | None = None, v0: float | None = None,
                     width: int = 640, height: int = 480, **validity) -> 'UnifiedCamera':
-        """Model of a mirror + camera from Table 1.2 and ``fu = |φ − ξ| f l_u`` (thesis §1.1.4).
+        """
+        Model of a mirror + camera from Table 1.2 and ``fu = |φ − ξ| f l_u`` (thesis §1.1.4).
 
         ``f`` in metres (orthographic magnification for the paraboloid), ``l_u``,
         ``l_v`` in pixels per metre; see :mod:`.mirrors` for the unit reading.
@@ -92,7 +94,8 @@ class UnifiedCamera(CameraModel):
 
     # --- model ----------------------------------------------------------------
     def project_metric(self, P: np.ndarray) -> np.ndarray:
-        """``(X, Y)/(Z + ξ‖P‖)``, i.e. thesis 1.3 on ``p_s = P/‖P‖``.
+        """
+        ``(X, Y)/(Z + ξ‖P‖)``, i.e. thesis 1.3 on ``p_s = P/‖P‖``.
 
         Raises ``ValueError`` where undefined (``P = 0`` or ``p_sz + ξ = 0``);
         rays with ``p_sz + ξ < 0`` get the algebraic value and :meth:`sees` rejects them.
@@ -119,7 +122,8 @@ class UnifiedCamera(CameraModel):
         return J
 
     def lift_metric(self, m: np.ndarray) -> np.ndarray:
-        """Thesis A.1: ``k = (ξ + λ_ξ)/(ρ² + 1)``, ``p_s = (k x, k y, k − ξ)``.
+        """
+        Thesis A.1: ``k = (ξ + λ_ξ)/(ρ² + 1)``, ``p_s = (k x, k y, k − ξ)``.
 
         ``λ_ξ = √(1 + (1 − ξ²)ρ²)``, ``ρ² = x² + y²``: the ``+`` root of A.4.
         """

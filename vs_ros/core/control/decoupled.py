@@ -1,4 +1,5 @@
-"""The thesis's decoupled laws, written on the ``L̂`` and ``e`` arrays (thesis ch. 3).
+"""
+The thesis's decoupled laws, written on the ``L̂`` and ``e`` arrays (thesis ch. 3).
 
 For a square, block-triangular ``L̂`` the law ``v_c = −λ L̂⁻¹ e`` (1.16) is solved
 by block substitution instead of a pseudo-inverse; the point, point-cloud and
@@ -65,7 +66,8 @@ def _solve(A: np.ndarray, b: np.ndarray, what: str) -> np.ndarray:
 
 def lower_triangular_twist(L_hat: np.ndarray, e: np.ndarray, n_top: int, lam: float,
                            tol: float = 1e-9) -> np.ndarray:
-    """``−λ L̂⁻¹ e`` for ``L̂ = [[A, 0], [C, D]]``, ``A`` of size ``n_top`` (thesis 3.2, 3.5).
+    """
+    ``−λ L̂⁻¹ e`` for ``L̂ = [[A, 0], [C, D]]``, ``A`` of size ``n_top`` (thesis 3.2, 3.5).
 
     Raises ``ValueError`` if the upper-right block is not zero (relative ``tol``).
     """
@@ -102,7 +104,8 @@ def unicycle_point_interaction(phi: float, theta: float, P_norm: float) -> np.nd
 
 def unicycle_point_twist(phi: float, theta: float, phi_star: float, theta_star: float,
                          P_norm_hat: float, lam: float) -> np.ndarray:
-    """Thesis 3.2: ``v_y = −(λ/l_v)(φ − φ*)``, ``ω_z = l_ωv v_y + λ(θ − θ*)``.
+    """
+    Thesis 3.2: ``v_y = −(λ/l_v)(φ − φ*)``, ``ω_z = l_ωv v_y + λ(θ − θ*)``.
 
     Returns ``(v_y, ω_z)``.
 
@@ -119,7 +122,8 @@ def unicycle_point_twist(phi: float, theta: float, phi_star: float, theta_star: 
 
 def point_cloud_twist(L_v: np.ndarray, L_wv: np.ndarray, e_t: np.ndarray, zeta: np.ndarray,
                       lam: float) -> np.ndarray:
-    """Thesis 3.5/3.7: ``v = −λ L̂_v⁻¹ (s_nt − s_nt*)``, ``ω = L̂_ωv v + λ ζ``; returns ``(v, ω)``.
+    """
+    Thesis 3.5/3.7: ``v = −λ L̂_v⁻¹ (s_nt − s_nt*)``, ``ω = L̂_ωv v + λ ζ``; returns ``(v, ω)``.
 
     ``L_v`` (3×3) and ``L_wv`` (3×3) are the blocks of (3.4), ``e_t = (r, d01, d02) −
     (r*, d01*, d02*)``, ``ζ`` the θu of ``V V*ᵀ`` (its desired value is 0).
@@ -138,7 +142,8 @@ def point_cloud_twist(L_v: np.ndarray, L_wv: np.ndarray, e_t: np.ndarray, zeta: 
 
 
 def sphere_twist(s: np.ndarray, s_star: np.ndarray, R_hat: float, lam: float) -> np.ndarray:
-    """Thesis 3.9, ``−λ L̂⁺ e`` for ``s = s_n1 = cO/R`` and ``L̂ = [−I₃/R̂, [s]×]`` (2.52).
+    """
+    Thesis 3.9, ``−λ L̂⁺ e`` for ``s = s_n1 = cO/R`` and ``L̂ = [−I₃/R̂, [s]×]`` (2.52).
 
     ``v = λ (R̂ r²/(r² + R̂²)) (R̂² s sᵀ + I₃) e``, ``ω = λ (R̂² r²/(r² + R̂²)) [s]× e``,
     ``r = 1/‖s‖``, ``e = s − s*``.
@@ -173,7 +178,8 @@ def marked_sphere_interaction(s_n1: np.ndarray, tu: np.ndarray, R_hat: float) ->
 
 def marked_sphere_twist(s_n1: np.ndarray, s_n1_star: np.ndarray, tu: np.ndarray,
                         R_hat: float, lam: float) -> np.ndarray:
-    """Thesis 3.14 with (1.16), solved by block substitution (θu* = 0).
+    """
+    Thesis 3.14 with (1.16), solved by block substitution (θu* = 0).
 
     ``ω = −λ L_ω⁻¹ θu`` (= ``−λ θu``, since ``L_ω θu = θu``), then ``−v/R̂ = −λ e₁ − [s_n1]× ω``,
     i.e. ``v = λ R̂ (e₁ − [s_n1]× θu)`` with ``e₁ = s_n1 − s_n1*``.
@@ -187,7 +193,8 @@ def marked_sphere_twist(s_n1: np.ndarray, s_n1_star: np.ndarray, tu: np.ndarray,
 
 def marked_sphere_3d_twist(s_t: np.ndarray, tu: np.ndarray, c_star_R_c: np.ndarray,
                            R_hat: float, lam: float) -> np.ndarray:
-    """Thesis 3.17–3.18: ``s = (s_t, θu)``, ``L̂ = diag(c*R_c/R̂, L_ω)``.
+    """
+    Thesis 3.17–3.18: ``s = (s_t, θu)``, ``L̂ = diag(c*R_c/R̂, L_ω)``.
 
     So ``v = −λ R̂ c*R_cᵀ s_t``.
 

@@ -1,4 +1,5 @@
-"""The constant 3D estimates the thesis feeds its interaction matrices (thesis ch. 3).
+"""
+The constant 3D estimates the thesis feeds its interaction matrices (thesis ch. 3).
 
 * point (§3.1.2): ``‖cP‖^ = |P̂_z| √((p_sx/p_sz)² + (p_sy/p_sz)² + 1)`` with a fixed
   ``|P̂_z|`` (0.8 m in the experiments);

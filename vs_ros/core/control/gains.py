@@ -1,4 +1,5 @@
-"""Gains λ for ``v = −λ L̂⁺ e`` (thesis 1.15–1.16).
+"""
+Gains λ for ``v = −λ L̂⁺ e`` (thesis 1.15–1.16).
 
 :class:`ConstantGain` is the thesis's and the paper's fixed λ.  :class:`AdaptiveGain`
 is ViSP's ``vpAdaptiveGain``: ``λ(x) = (λ0 − λ∞) exp(−λ'0 x / (λ0 − λ∞)) + λ∞``
@@ -53,7 +54,8 @@ class ConstantGain:
 
 
 class AdaptiveGain:
-    """ViSP's adaptive gain ``λ(x) = a exp(−b x) + c``.
+    """
+    ViSP's adaptive gain ``λ(x) = a exp(−b x) + c``.
 
     ``a = λ0 − λ∞``, ``b = λ'0/a``, ``c = λ∞``.
 

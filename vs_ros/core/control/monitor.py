@@ -1,4 +1,5 @@
-"""Convergence, divergence and failure detection for a servo loop.
+"""
+Convergence, divergence and failure detection for a servo loop.
 
 :class:`ServoMonitor` is fed once per iteration with what the loop knows (error
 norm, optionally the depths of the object points, their visibility, whether the
@@ -86,7 +87,8 @@ class ServoMonitor:
     def update(self, error_norm: float, *, time: float | None = None,
                depths: np.ndarray | None = None, in_view=None,
                features_valid: bool = True, rank_deficient: bool = False) -> ServoStatus:
-        """Status after one more iteration with error norm ``error_norm``.
+        """
+        Status after one more iteration with error norm ``error_norm``.
 
         ``depths``: the ``Z`` of the object points in the camera frame; ``in_view``:
         a bool or bool array (all must hold); ``time``: seconds since the start.

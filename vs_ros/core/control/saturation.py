@@ -1,4 +1,5 @@
-"""Velocity limits that keep the direction of the twist, and a smooth start.
+"""
+Velocity limits that keep the direction of the twist, and a smooth start.
 
 Saturation: with ``v`` the translation and ``ω`` the rotation part of the twist,
 ``k = min(1, v_max/‖v‖, ω_max/‖ω‖)`` and the whole twist is multiplied by ``k``.
@@ -75,7 +76,8 @@ class TwistLimits:
 
 
 class SmoothStart:
-    """``v(t) − exp(−μ t) v(0)``: a command that starts at zero (ViSP continuous sequencing).
+    """
+    ``v(t) − exp(−μ t) v(0)``: a command that starts at zero (ViSP continuous sequencing).
 
     Call :meth:`reset` when a new task starts; the first call after it records
     ``v(0)``.  ``mu`` is in 1/s (or 1/iteration).

@@ -1,4 +1,5 @@
-"""Outcome of a visual-servoing loop, moveit_servo style (one enum, pure data).
+"""
+Outcome of a visual-servoing loop, moveit_servo style (one enum, pure data).
 
 A servo step or a whole run ends in exactly one :class:`ServoStatus`.  ``RUNNING``
 is the only non-terminal value; the others say why the loop should stop.  The
@@ -30,10 +31,10 @@ class ServoStatus(str, Enum):
 
     @property
     def terminal(self) -> bool:
-        """True for every status except ``RUNNING``."""
+        """Return True for every status except ``RUNNING``."""
         return self is not ServoStatus.RUNNING
 
     @property
     def success(self) -> bool:
-        """True only for ``CONVERGED``."""
+        """Return True only for ``CONVERGED``."""
         return self is ServoStatus.CONVERGED

@@ -1,4 +1,5 @@
-"""A visual-servoing task object: pure computation, one call per control period.
+"""
+A visual-servoing task object: pure computation, one call per control period.
 
 Like ViSP's ``vpServo`` (and moveit_servo's status-reporting core) but free of any
 middleware: :class:`VisualServoTask` holds the gain, the choice of ``L̂`` (thesis
@@ -71,7 +72,8 @@ def parse_dof(dof) -> np.ndarray:
 
 
 class VisualServoTask:
-    """``v = −λ(‖e‖) C e`` with ``C = L̂⁺`` (a chosen ``L̂``) or a given constant inverse.
+    """
+    ``v = −λ(‖e‖) C e`` with ``C = L̂⁺`` (a chosen ``L̂``) or a given constant inverse.
 
     Parameters: ``gain`` a number or a :class:`~.gains.Gain`; ``choice`` an
     :class:`~.laws.InteractionChoice`; ``L_star`` the desired ``L̂`` (needed by the
@@ -157,7 +159,8 @@ class VisualServoTask:
     def compute(self, e: np.ndarray, L: np.ndarray | None = None, *, t: float | None = None,
                 depths: np.ndarray | None = None, in_view=None,
                 features_valid: bool = True) -> ServoResult:
-        """One control step from the error ``e = s − s*`` and (if the law needs it) ``L̂``.
+        """
+        One control step from the error ``e = s − s*`` and (if the law needs it) ``L̂``.
 
         ``depths``/``in_view``/``features_valid`` are passed to the monitor; ``t`` is the
         time since the start of the task (for the smooth start and the time limit).

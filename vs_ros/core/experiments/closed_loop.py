@@ -1,4 +1,5 @@
-"""A deterministic discrete closed loop: features from geometry, one law step per iteration.
+"""
+A deterministic discrete closed loop: features from geometry, one law step per iteration.
 
 Each iteration: ``cP = cTo oP``, ``s = feature.value(cP)``, ``e = feature.error(s, s*)``;
 the controller returns the next camera pose ``oTc``.  Twist laws move the camera by
@@ -139,7 +140,7 @@ class RunResult:
 
     @property
     def converged(self) -> bool:
-        """True when the monitor reported convergence."""
+        """Return True when the monitor reported convergence."""
         return self.status is ServoStatus.CONVERGED
 
 
@@ -153,7 +154,8 @@ def default_monitor(tolerance: float = 1e-4, max_iterations: int = 1500) -> Moni
 def run_closed_loop(controller: Controller, feature, oP: np.ndarray, cTo_star: np.ndarray,
                     cTo_0: np.ndarray, monitor: MonitorConfig | None = None,
                     record: bool = False) -> RunResult:
-    """Run ``controller`` from ``cTo_0`` towards ``cTo_star`` until the monitor stops it.
+    """
+    Run ``controller`` from ``cTo_0`` towards ``cTo_star`` until the monitor stops it.
 
     Path measures use the camera centre in the object frame: path length, the largest
     ``|d − d*|`` of its distance ``d`` to the object plane ``Z_o = 0``, and ``min d``

@@ -1,4 +1,5 @@
-"""J⊕-based laws beyond the paper, designed to reach the goal from large rolls.
+"""
+J⊕-based laws beyond the paper, designed to reach the goal from large rolls.
 
 * :class:`MultiScaleTwistLaw` / :class:`MultiScaleParamsLaw` – a
   :class:`~vs_ros.core.learning.multiscale.MultiScaleInverse` (J⊕ learned at several

@@ -1,4 +1,5 @@
-"""The paper's four-point setup (Lapresté et al., §3.2) and its two feature families.
+"""
+The paper's four-point setup (Lapresté et al., §3.2) and its two feature families.
 
 A square of side 1 m centred on the object origin in the object plane ``Z_o = 0``;
 the desired camera is centred and fronto-parallel 3 m away, ``θ_d = (0,0,0,0,0,3)``,

@@ -1,4 +1,5 @@
-"""The paper's four-point experiment as a table: scenario × law × feature family.
+"""
+The paper's four-point experiment as a table: scenario × law × feature family.
 
 ``python -m vs_ros.core.experiments.paper_table`` prints a Markdown table.  Laws:
 ``J_i⁺`` (current), ``J⁺`` (desired), mean (thesis 1.27), the paper's J⊕ in both
@@ -35,8 +36,8 @@ def build_laws(feature, n_samples: int = 1000, seed: int = 0, gain: float = PAPE
     def fn(cTo):
         return feature.value(camera_points(cTo, oP))
 
-    common = dict(difference=feature.error, n_samples=n_samples, seed=seed,
-                  convention=convention)
+    common = {'difference': feature.error, 'n_samples': n_samples, 'seed': seed,
+              'convention': convention}
     j_twist = learn_pose_inverse(fn, cTs, parameterisation='twist', **common)
     j_params = learn_pose_inverse(fn, cTs, parameterisation='pose_params', **common)
     b_twist = learn_multiscale(fn, cTs, parameterisation='twist', **common)
@@ -97,7 +98,7 @@ def _fmt(x: float) -> str:
 
 def main(argv=None) -> None:
     """Command-line entry point."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     ap.add_argument('--samples', type=int, default=1000)
     ap.add_argument('--max-iterations', type=int, default=25000)
     ap.add_argument('--seed', type=int, default=0)

@@ -1,4 +1,5 @@
-"""The interface every visual-feature family implements (thesis ch. 2).
+"""
+The interface every visual-feature family implements (thesis ch. 2).
 
 A family (ViSP's ``vpFeature*``) knows how to compute its value ``s`` from
 ground-truth geometry in the camera frame or from image measurements, its
@@ -51,7 +52,7 @@ class Feature(ABC):
 
     @property
     def size(self) -> int:
-        """Number of components of ``s``."""
+        """Return the number of components of ``s``."""
         return len(self.labels())
 
     @abstractmethod

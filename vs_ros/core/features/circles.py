@@ -1,4 +1,5 @@
-"""3D-circle features (thesis §2.5, App. F; digest §3.5).
+"""
+3D-circle features (thesis §2.5, App. F; digest §3.5).
 
 A circle ``C(S, P)`` is the intersection of the sphere ``S(O, R)`` with the
 plane through O of normal ``n_P`` (2.108); its plane is ``n·P = 1`` with
@@ -56,7 +57,7 @@ class Circle3D:
         object.__setattr__(self, 'radius', float(self.radius))
 
     def transformed(self, aTb: np.ndarray) -> 'Circle3D':
-        """The same circle expressed in frame a, given the pose ``aTb``."""
+        """Return the same circle expressed in frame a, given the pose ``aTb``."""
         aTb = np.asarray(aTb, dtype=float)
         Rm = aTb[:3, :3]
         return Circle3D(Rm @ self.centre + aTb[:3, 3], Rm @ self.normal, self.radius)
@@ -77,18 +78,19 @@ def circle_plane(circle) -> np.ndarray:
     c = _as_circle(circle)
     d = float(c.normal @ c.centre)
     if abs(d) < MIN_PLANE_OFFSET * max(np.linalg.norm(c.centre), 1e-300):
-        raise SingularConfiguration('the camera centre lies in the circle\'s plane '
+        raise SingularConfiguration("the camera centre lies in the circle's plane "
                                     '(its image degenerates to a segment)')
     return c.normal / d
 
 
 def _check_outside(c: Circle3D) -> None:
     if np.linalg.norm(c.centre) <= c.radius * (1.0 + 1e-9):
-        raise SingularConfiguration('the camera is inside the circle\'s sphere S(O, R)')
+        raise SingularConfiguration("the camera is inside the circle's sphere S(O, R)")
 
 
 def circle_image_conic(circle) -> np.ndarray:
-    """Perspective ellipse ``(e0…e5)`` of the circle (thesis 2.109, with e5 = n_z²K + 1 − 2n_zO_z).
+    """
+    Perspective ellipse ``(e0…e5)`` of the circle (thesis 2.109, with e5 = n_z²K + 1 − 2n_zO_z).
 
     Homogenising ``‖P‖² − 2O·P + K = 0`` with ``n·P = 1`` and ``P = Z(x, y, 1)``.
     """
@@ -107,7 +109,8 @@ def circle_image_conic(circle) -> np.ndarray:
 
 
 def circle_sphere_quadric(circle) -> np.ndarray:
-    """``(e0…e5)`` of the spherical image ``1 + e0p_x² + … + e5p_z² = 0``, ‖p_s‖ = 1 (2.112).
+    """
+    ``(e0…e5)`` of the spherical image ``1 + e0p_x² + … + e5p_z² = 0``, ‖p_s‖ = 1 (2.112).
 
     The same as (2.109) without the ``+1`` terms (they become ``‖p_s‖² = 1``).
     """
@@ -126,7 +129,8 @@ def circle_ellipse_moments(circle) -> np.ndarray:
 
 
 def disc_quadrature(circle, n_radial: int = 32, n_azimuth: int = 64):
-    """Nodes ``p_s`` (N, 3) and solid-angle weights of the disc's spherical image.
+    """
+    Nodes ``p_s`` (N, 3) and solid-angle weights of the disc's spherical image.
 
     ``ds = |n_P·P| / ‖P‖³ dA`` over the disc ``P = O + ρ(cos t e1 + sin t e2)``
     (Gauss–Legendre in ρ, trapezoid in t).  Ground truth for the region
@@ -180,7 +184,8 @@ class CircleEllipseMoments(Feature):
         return self.from_ellipse_moments(circle_ellipse_moments(geometry))
 
     def interaction_matrix(self, s, estimates) -> np.ndarray:
-        """Thesis 2.110 (rows of 2.43 and L_4n11) with the plane ``n`` of the estimates.
+        """
+        Thesis 2.110 (rows of 2.43 and L_4n11) with the plane ``n`` of the estimates.
 
         ``estimates``: an :class:`EllipseMomentEstimates` (its μ is ignored —
         ``s`` carries the moments) or just the plane parameters ``n`` (3,).
@@ -203,7 +208,7 @@ class CircleSphericalMoments(Feature):
     def __init__(self, angles: str = 'xy'):
         if angles not in ('xy', 'yz'):
             raise ValueError(f"angles must be 'xy' (s_n1, 2.113) or 'yz' (s_n2, 2.114), "
-                             f"got {angles!r}")
+                             f'got {angles!r}')
         self.angles = angles
         self._idx = [0, 1] if angles == 'xy' else [1, 2]
 
@@ -224,7 +229,8 @@ class CircleSphericalMoments(Feature):
         return self.from_moments(circle_spherical_moments(geometry, 2))
 
     def interaction_matrix(self, s, estimates) -> np.ndarray:
-        """Rows from (2.106) × (2.82–2.84) and (2.98–2.100) for a region on ``n·P = 1``.
+        """
+        Rows from (2.106) × (2.82–2.84) and (2.98–2.100) for a region on ``n·P = 1``.
 
         ``estimates = (m, n)``: the measured moments up to order 4 and the
         (estimated) plane parameters ``n = n_P/(n_P·O)``.

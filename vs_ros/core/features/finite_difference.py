@@ -1,4 +1,5 @@
-"""Numerical interaction matrices by central finite differences.
+"""
+Numerical interaction matrices by central finite differences.
 
 ``L[:, j] ≈ (s(oTc·exp(h e_j)) − s(oTc·exp(−h e_j))) / 2h``: the rate of the
 feature under a unit camera twist component with the scene fixed (thesis
@@ -19,7 +20,8 @@ def numeric_interaction_matrix(feature_of_pose: Callable[[np.ndarray], np.ndarra
                                oTc: np.ndarray, h: float = 1e-6,
                                difference: Callable[[np.ndarray, np.ndarray], np.ndarray]
                                | None = None) -> np.ndarray:
-    """Central-difference ``∂s/∂v_c`` at camera pose ``oTc`` (k × 6).
+    """
+    Central-difference ``∂s/∂v_c`` at camera pose ``oTc`` (k × 6).
 
     ``feature_of_pose`` maps a camera pose ``oTc`` (scene fixed) to ``s``;
     ``difference(a, b)`` defaults to ``a − b`` (pass an angle-wrapping one for

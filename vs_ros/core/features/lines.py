@@ -1,4 +1,5 @@
-"""Line features (thesis §2.2, App. B).
+"""
+Line features (thesis §2.2, App. B).
 
 A 3D line ``D`` is the intersection of its *interpretation plane*
 ``n1·P = 0`` (through the projection centre) with an orthogonal plane
@@ -38,7 +39,8 @@ from .points import as_points, as_unit_vectors, chart_inverse_cartesian, SINGULA
 
 
 def line_planes(P: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """``(n1, n2, d2)`` of thesis 2.23 for the line through ``P[0]``, ``P[1]`` (camera frame).
+    """
+    ``(n1, n2, d2)`` of thesis 2.23 for the line through ``P[0]``, ``P[1]`` (camera frame).
 
     ``n1 = normalise(P0 × P1)`` (oriented by the point order), ``n2 = −c/‖c‖``,
     ``d2 = ‖c‖ > 0`` with ``c`` the point of the line closest to the centre.
@@ -70,7 +72,8 @@ def normal_from_sphere(ps: np.ndarray) -> np.ndarray:
 
 
 def line_conic(n1: np.ndarray, xi: float) -> np.ndarray:
-    """``(e0, …, e5)`` of the unified-model image of a line (thesis 2.29 / B.7).
+    """
+    ``(e0, …, e5)`` of the unified-model image of a line (thesis 2.29 / B.7).
 
     ``e0 x² + e1 y² + 2e2 xy + 2e3 x + 2e4 y + e5 = 0``; an ellipse iff
     ``ξ² − n1x² − n1y² > 0``, the line ``n1·(x, y, 1) = 0`` when ``ξ = 0``.
@@ -82,7 +85,8 @@ def line_conic(n1: np.ndarray, xi: float) -> np.ndarray:
 
 
 def normal_from_moments(mu, xi: float, n1z_sign: float = 1.0) -> np.ndarray:
-    """``n1`` from the moments ``μ = (g_x, g_y, n20, n11, n02)`` of the line's full ellipse.
+    """
+    ``n1`` from the moments ``μ = (g_x, g_y, n20, n11, n02)`` of the line's full ellipse.
 
     Thesis 2.38–2.39 / B.13–B.18 with the digest §3.2 fix (``−8 n11``):
     ``α_ξ = (g_x² + g_y²)/(4n20 g_y² + 4n02 g_x² − 8n11 g_x g_y)`` (``1/(4n20)``
@@ -120,7 +124,7 @@ class _LineFeature(Feature):
     stems: tuple[str, str] = ('', '')
 
     def labels(self) -> tuple[str, ...]:
-        """The two chart coordinates."""
+        """Return the two chart coordinates."""
         return self.stems
 
     def _check_s(self, s: np.ndarray) -> np.ndarray:
@@ -155,14 +159,15 @@ class _LineFeature(Feature):
         raise NotImplementedError
 
     def to_normal(self, s: np.ndarray) -> np.ndarray:
-        """The unit normal ``n1`` back from ``s``."""
+        """Return the unit normal ``n1`` back from ``s``."""
         raise NotImplementedError
 
     def _rows(self, n1: np.ndarray, w: np.ndarray, s: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
     def interaction_matrix(self, s: np.ndarray, line: np.ndarray) -> np.ndarray:
-        """``L_s`` at ``s`` for the estimated 3D line (two points ``(2, 3)``, camera frame).
+        """
+        ``L_s`` at ``s`` for the estimated 3D line (two points ``(2, 3)``, camera frame).
 
         ``n1`` comes from ``s``; the line estimate only supplies ``n2/d2``.
         """
@@ -180,7 +185,8 @@ def _check_theta_chart(n1: np.ndarray) -> float:
 
 
 class LineRhoTheta(_LineFeature):
-    """``s1 = (ρ, θ)``, ``ρ = −n1z/√(n1x² + n1y²)``, ``θ = atan2(n1y, n1x)`` (thesis 2.26).
+    """
+    ``s1 = (ρ, θ)``, ``ρ = −n1z/√(n1x² + n1y²)``, ``θ = atan2(n1y, n1x)`` (thesis 2.26).
 
     The polar line of the image centre (the perspective image line
     ``x cos θ + y sin θ = ρ``); singular for ``n1x = n1y = 0``.
@@ -215,7 +221,8 @@ class LineRhoTheta(_LineFeature):
 
 
 class LineK3K4(_LineFeature):
-    """``s2 = (k3, k4) = (e3/e5, e4/e5) = (n1x/n1z, n1y/n1z)`` (thesis 2.31).
+    """
+    ``s2 = (k3, k4) = (e3/e5, e4/e5) = (n1x/n1z, n1y/n1z)`` (thesis 2.31).
 
     Independent of the sign of ``n1``; for ``ξ = 1`` the centre of the image
     circle (2.30).  Singular when ``n1z = 0`` (interpretation plane orthogonal
@@ -246,7 +253,8 @@ class LineK3K4(_LineFeature):
 
 
 class LineSpherical(_LineFeature):
-    """``s_n1 = (φ, θ)``, ``φ = arcsin n1z``, ``θ = atan2(n1y, n1x)`` (thesis 2.33).
+    """
+    ``s_n1 = (φ, θ)``, ``φ = arcsin n1z``, ``θ = atan2(n1y, n1x)`` (thesis 2.33).
 
     ``ρ = −tan φ`` links it to :class:`LineRhoTheta`; singular only for
     ``n1x = n1y = 0``, which a sensor with a central dead zone never sees.
@@ -284,7 +292,8 @@ class LineSpherical(_LineFeature):
 
 
 class LineSphericalCartesian(_LineFeature):
-    """``s_n2 = (φx, φy) = (atan2(n1x, n1z), atan2(n1y, n1z))`` (thesis 2.35, atan2 form).
+    """
+    ``s_n2 = (φx, φy) = (atan2(n1x, n1z), atan2(n1y, n1z))`` (thesis 2.35, atan2 form).
 
     Equal to ``(arctan k3, arctan k4)`` for ``n1z > 0``; with the oriented
     normal the chart is continuous except at ``n1x = n1z = 0`` and
@@ -327,7 +336,8 @@ class LineSphericalCartesian(_LineFeature):
 
 
 def line_spherical_to_cartesian(s: np.ndarray) -> np.ndarray:
-    """Chart change ``(φ, θ) → (φx, φy)`` of the line (thesis 2.37 as fixed in digest §3.2).
+    """
+    Chart change ``(φ, θ) → (φx, φy)`` of the line (thesis 2.37 as fixed in digest §3.2).
 
     Satisfies ``tan θ = tan φy/tan φx`` and ``1/sin²φ = 1 + tan²φx + tan²φy``.
     """

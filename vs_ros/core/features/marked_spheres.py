@@ -1,4 +1,5 @@
-"""Marked-sphere features and pose from one image (thesis §3.4, App. G; digest §4.4).
+"""
+Marked-sphere features and pose from one image (thesis §3.4, App. G; digest §4.4).
 
 Two objects: the *CC sphere* (Cowan 05: a sphere with a surface point P1 and a
 point P3 on the tangent at P1, ``OP1 ⊥ P1P3``) and the *special sphere* (two
@@ -64,7 +65,8 @@ def _normalise(v: np.ndarray, what: str) -> np.ndarray:
 # --------------------------------------------------------------------------- geometry
 @dataclass(frozen=True)
 class MarkedSphere:
-    """A marked sphere in its own frame (origin at O): radius and two marks ``(2, 3)``.
+    """
+    A marked sphere in its own frame (origin at O): radius and two marks ``(2, 3)``.
 
     ``marks[0]`` is P1 (on the surface); ``marks[1]`` is P3 on the tangent at
     P1 (CC) or P2 on the surface (special).
@@ -97,12 +99,16 @@ class MarkedSphere:
 
     @classmethod
     def special(cls, radius: float, angle: float) -> 'MarkedSphere':
-        """Special sphere: ``P1 = (0, 0, −R)``, ``P2 = R(0, −sin β, −cos β)``, 0 < β < π."""
+        """
+        Build the special sphere.
+
+        ``P1 = (0, 0, −R)``, ``P2 = R(0, −sin β, −cos β)``, 0 < β < π.
+        """
         return cls(radius, radius * np.array([[0.0, 0.0, -1.0],
                                               [0.0, -np.sin(angle), -np.cos(angle)]]), SPECIAL)
 
     def view(self, cTo: np.ndarray) -> 'MarkedSphereView':
-        """The object seen from a camera with pose ``cTo`` (camera-frame O, P1, P2)."""
+        """Return the object seen from a camera with pose ``cTo`` (camera-frame O, P1, P2)."""
         cTo = np.asarray(cTo, dtype=float)
         Rm, t = cTo[:3, :3], cTo[:3, 3]
         P = self.marks @ Rm.T + t
@@ -120,7 +126,7 @@ class MarkedSphereView:
     kind: str
 
     def marks_visible(self) -> bool:
-        """True when the camera is outside and both surface marks face it (P3 is not occluded)."""
+        """Return True when the camera is outside and both marks face it (P3 is not occluded)."""
         cO, R = self.centre, self.radius
         if np.linalg.norm(cO) <= R:
             return False
@@ -130,7 +136,7 @@ class MarkedSphereView:
         return bool(ok1 and _ray_hits_behind(cO, R, self.p2))
 
     def image(self) -> 'MarkedSphereImage':
-        """The noise-free measurements: ``s_n1 = O/R`` and the marks' unit vectors."""
+        """Return the noise-free measurements: ``s_n1 = O/R`` and the marks' unit vectors."""
         if not self.marks_visible():
             raise FeatureError('a mark is hidden or the camera is inside the sphere')
         return MarkedSphereImage(self.centre / self.radius,
@@ -139,7 +145,7 @@ class MarkedSphereView:
 
 
 def _ray_hits_behind(cO, R, P) -> bool:
-    """True unless the sphere occludes the point P (P is off the sphere)."""
+    """Return True unless the sphere occludes the point P (P is off the sphere)."""
     d = P / np.linalg.norm(P)
     b = d @ cO
     disc = b * b - (cO @ cO - R * R)
@@ -178,7 +184,8 @@ def marked_sphere_frame(view: MarkedSphereView) -> np.ndarray:
 
 # --------------------------------------------------------------------------- reconstruction
 def surface_point_scale(s_n1, ps) -> np.ndarray:
-    """``k_i = ‖cP_i‖/R = (cos φ_i − √(r² − sin²φ_i))/r`` (thesis G.3–G.4, visible root σ = −1).
+    """
+    ``k_i = ‖cP_i‖/R = (cos φ_i − √(r² − sin²φ_i))/r`` (thesis G.3–G.4, visible root σ = −1).
 
     ``cos φ_i = o_sᵀp_is`` (the text writes "φ_i = o_sᵀp_is"); ``ps`` is (N, 3).
     """
@@ -194,7 +201,8 @@ def surface_point_scale(s_n1, ps) -> np.ndarray:
 
 
 def marked_sphere_rotation(image: MarkedSphereImage) -> np.ndarray:
-    """``cR_o = [r1 r2 r3]`` from one image (thesis 3.13 for CC, 3.16 for special, G.5–G.11).
+    """
+    ``cR_o = [r1 r2 r3]`` from one image (thesis 3.13 for CC, 3.16 for special, G.5–G.11).
 
     ``r3 = s_n1 − k1 p1s``; CC: ``r2 = normalise(v2 − (r3ᵀv2/r3ᵀv1) v1)`` with
     ``v1 = p1s``, ``v2 = normalise(Γ_v1 (p3s − p1s))`` (3.10); special:
@@ -256,7 +264,8 @@ def _as_vector(s, n: int, what: str) -> np.ndarray:
 
 
 class MarkedSphereCowan(Feature):
-    """Cowan's ``s_cc = (r, o_s, ζ)``, ``ζ = θu(V V*ᵀ)`` (thesis 3.10–3.11), CC sphere.
+    """
+    Cowan's ``s_cc = (r, o_s, ζ)``, ``ζ = θu(V V*ᵀ)`` (thesis 3.10–3.11), CC sphere.
 
     ``V_star`` is V at the desired pose (:func:`cowan_frame` of the desired image).
     """
@@ -287,7 +296,8 @@ class MarkedSphereCowan(Feature):
         return self.from_image(view)
 
     def interaction_matrix(self, s, R_hat) -> np.ndarray:
-        """Thesis 3.11, with the ζ rows left-multiplied by ``L_ω⁻(ζ)`` (exact; digest §8.1).
+        """
+        Thesis 3.11, with the ζ rows left-multiplied by ``L_ω⁻(ζ)`` (exact; digest §8.1).
 
         ``[(r²/R)o_sᵀ, 0]``, ``[−(r/R)Γ_os, [o_s]×]``,
         ``L_ω⁻(ζ)[−(α v1v3ᵀ − v2v3ᵀ + v3v2ᵀ)/(Rβ), −I3]``, with
@@ -405,7 +415,8 @@ def theorem_3_5_matrix(s_n1_star, R: float, R_hat: float) -> np.ndarray:
 
 
 def theorem_3_5_eigenvalues(r_star: float, R: float, R_hat: float):
-    """Eigenvalues (ascending) of ``L L̂⁻¹`` and of its symmetric part at s* (thesis G.14, G.2).
+    """
+    Eigenvalues (ascending) of ``L L̂⁻¹`` and of its symmetric part at s* (thesis G.14, G.2).
 
     ``L L̂⁻¹``: R̂/R (×3) and 1 (×3).  Symmetric part: 1, R̂/R,
     ``(R̂ + R ± |R̂ − R| a)/(2R)`` (each ×2), ``a = √(1 + 1/r*²)``.

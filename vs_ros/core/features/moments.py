@@ -1,4 +1,5 @@
-"""Spherical moments and the features built from them (thesis §2.4, App. D, E; digest §3.4).
+"""
+Spherical moments and the features built from them (thesis §2.4, App. D, E; digest §3.4).
 
 A spherical moment ``m_ijk = ∬_{D_s} p_sx^i p_sy^j p_sz^k ds`` (2.61) of the
 spherical image ``D_s`` is computed here from samples: unit vectors ``p_s``
@@ -74,7 +75,8 @@ def _power_sums(X: np.ndarray, w: np.ndarray, order: int) -> Moments:
 
 
 def spherical_moments(ps, weights=None, order: int = 2) -> Moments:
-    """Spherical moments ``m_ijk = Σ w p_sx^i p_sy^j p_sz^k`` up to ``order`` (thesis 2.61, 2.65).
+    """
+    Spherical moments ``m_ijk = Σ w p_sx^i p_sy^j p_sz^k`` up to ``order`` (thesis 2.61, 2.65).
 
     ``weights`` are the samples' area elements on the sphere for a region
     (a Riemann sum of 2.61/2.63), or ``None`` (all 1) for a point cloud (2.65).
@@ -137,7 +139,8 @@ def _as_plane(n) -> np.ndarray:
 
 
 def moment_interaction_matrix(m: Moments, ijk, n, kind: str = REGION) -> np.ndarray:
-    """Row ``L_m_ijk`` (6,) of a spherical moment (thesis 2.68, 2.70, unified in 2.71).
+    """
+    Row ``L_m_ijk`` (6,) of a spherical moment (thesis 2.68, 2.70, unified in 2.71).
 
     ``L_{v_b} = Σ_c n_c(λ m_{k+e_b+e_c} − k_b m_{k−e_b+e_c}) − δ n_b m_k`` with
     ``λ = |k|+3, δ = 1`` for a region and ``λ = |k|, δ = 0`` for a point
@@ -170,7 +173,8 @@ def moments_interaction(m: Moments, n, kind: str = REGION, order: int = 2) -> di
 
 
 def point_cloud_moments_interaction(ps, inv_dist, order: int = 2) -> dict:
-    """Exact ``{(i,j,k): L_m_ijk}`` of a point cloud with per-point ``1/‖P_i‖`` (2.69 with 2.11).
+    """
+    Exact ``{(i,j,k): L_m_ijk}`` of a point cloud with per-point ``1/‖P_i‖`` (2.69 with 2.11).
 
     For non-planar clouds, where no single ``n`` gives ``1/‖P‖ = n·p_s``.
     """
@@ -206,7 +210,8 @@ def _lm(Lm: dict, e) -> np.ndarray:
 
 
 def centroid_interaction_matrix(m: Moments, Lm: dict) -> np.ndarray:
-    """``L_g_d = (L_m1 − g_d L_m000)/m000`` (3×6; thesis 2.82–2.84 expand it for a region).
+    """
+    ``L_g_d = (L_m1 − g_d L_m000)/m000`` (3×6; thesis 2.82–2.84 expand it for a region).
 
     ``Lm`` maps exponents to moment rows (:func:`moments_interaction` or
     :func:`point_cloud_moments_interaction`); its ω part is ``[g_d]×``.
@@ -249,7 +254,8 @@ def inertia_interaction(Lm: dict) -> np.ndarray:
 
 
 def rotation_invariants(m: Moments) -> np.ndarray:
-    """``(ι1, ι2, ι3) = (tr M_s, det M_s, Σ principal 2×2 minors)`` (thesis 2.77–2.79).
+    """
+    ``(ι1, ι2, ι3) = (tr M_s, det M_s, Σ principal 2×2 minors)`` (thesis 2.77–2.79).
 
     The thesis's (2.80)/(2.81) print the matrix of ι3 under the label ι2 and
     vice versa (digest §7; checked in the tests).
@@ -305,7 +311,8 @@ def rotation_angles_interaction_matrix(m: Moments, Lm: dict) -> np.ndarray:
 
 # --------------------------------------------------------------------------- sphere via moments
 def sphere_centre_from_centroid(g_d) -> np.ndarray:
-    """``s = η g_d = o_s/r = O/R``, ``η = 1/(‖g_d‖√(1 − (2‖g_d‖−1)²))`` (thesis 2.103–2.105).
+    """
+    ``s = η g_d = o_s/r = O/R``, ``η = 1/(‖g_d‖√(1 − (2‖g_d‖−1)²))`` (thesis 2.103–2.105).
 
     Valid for a sphere's dome, whose centroid satisfies ½ < ‖g_d‖ < 1.
     """
@@ -329,7 +336,8 @@ def sphere_centre_from_centroid_jacobian(g_d) -> np.ndarray:
 
 
 def sphere_dome_moments(cO, R) -> Moments:
-    """Closed-form moments of order ≤ 2 of a sphere's dome (thesis App. E, E.1–E.9).
+    """
+    Closed-form moments of order ≤ 2 of a sphere's dome (thesis App. E, E.1–E.9).
 
     ``m000 = 2π(1 − c)``, ``m_1 = π r² o_s``, ``M_s = V Λ Vᵀ`` with eigenvalues
     ``π(2/3 − c + c³/3)`` (double, ⊥ o_s) and ``(2π/3)(1 − c³)`` (along o_s),
@@ -353,7 +361,8 @@ def sphere_dome_moments(cO, R) -> Moments:
 
 
 def cap_quadrature(axis, half_angle: float, n_polar: int = 24, n_azimuth: int = 48):
-    """Nodes ``p_s`` (N, 3) and weights ``ds`` of a spherical cap (Gauss–Legendre × trapezoid).
+    """
+    Nodes ``p_s`` (N, 3) and weights ``ds`` of a spherical cap (Gauss–Legendre × trapezoid).
 
     Exact to rounding for moments of order < ``min(n_azimuth, 2 n_polar)``
     of the cap of angular radius ``half_angle`` about the unit ``axis``.
@@ -389,7 +398,8 @@ def sphere_dome_moments_quadrature(cO, R, order: int) -> Moments:
 
 # --------------------------------------------------------------------------- families
 class SphericalMomentInvariants(Feature):
-    """Rotation invariants ``(ι2, ι3, ‖g_d‖)`` of spherical moments (thesis 2.78, 2.79, §2.4.2).
+    """
+    Rotation invariants ``(ι2, ι3, ‖g_d‖)`` of spherical moments (thesis 2.78, 2.79, §2.4.2).
 
     ``ι1`` is left out: it is constant (N) for a point cloud.  ``L`` has a
     zero ω block.  Geometry and estimates: the moment dict up to order 4 and

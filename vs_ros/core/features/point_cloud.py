@@ -1,4 +1,5 @@
-"""Minimal decoupled feature vector for a cloud of points (thesis §3.2.2, eq. 3.4).
+"""
+Minimal decoupled feature vector for a cloud of points (thesis §3.2.2, eq. 3.4).
 
 ``s_n = (r, d_a, d_b, ζ)`` from the spherical images ``p_is`` of ``N ≥ 3``
 points (the thesis uses four, ``P0 … P3``):
@@ -123,7 +124,8 @@ class PointCloudDecoupled(Feature):
 
     # --- interaction matrix ---------------------------------------------------------
     def blocks(self, P_hat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(L_v, L_ωv)`` of thesis 3.4 at the estimated points ``(N, 3)``.
+        """
+        ``(L_v, L_ωv)`` of thesis 3.4 at the estimated points ``(N, 3)``.
 
         ``L_r = (2/N)(2‖g‖ − 1)/(r‖g‖) gᵀ Σ_i Γ_pis/‖cP_i‖`` (the thesis's
         ``1/(2r‖g‖)`` for ``N = 4``), the distance rows of 2.19 and ``L_ωv`` of 2.22.

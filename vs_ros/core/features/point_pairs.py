@@ -1,4 +1,5 @@
-"""Two-point features (thesis §2.1.1 "cas de deux points", §2.1.3, App. A.2).
+"""
+Two-point features (thesis §2.1.1 "cas de deux points", §2.1.3, App. A.2).
 
 Classical, from the perspective image ``p_i = (x_i, y_i)`` (estimates: depths
 ``(Z1, Z2)``):
@@ -52,7 +53,8 @@ def _perspective_pair(P: np.ndarray) -> np.ndarray:
 
 
 class PointPairSegment(Feature):
-    """``s4 = (g_x, g_y, l, α)``: midpoint, length and orientation of the image segment.
+    """
+    ``s4 = (g_x, g_y, l, α)``: midpoint, length and orientation of the image segment.
 
     ``g = (p1 + p2)/2``, ``l = ‖p1 − p2‖``, ``α = atan2(p1y − p2y, p1x − p2x)``
     (thesis 2.5, atan2 form).  Singular at ``l = 0``.
@@ -90,7 +92,7 @@ class PointPairSegment(Feature):
         return self.from_xy(m)
 
     def to_xy(self, s: np.ndarray) -> np.ndarray:
-        """The two image points back from ``s4``: ``p1,2 = g ± (l/2)(cos α, sin α)``."""
+        """Return the two image points back from ``s4``: ``p1,2 = g ± (l/2)(cos α, sin α)``."""
         s = self._check_s(s)
         h = 0.5 * s[2] * np.array([np.cos(s[3]), np.sin(s[3])])
         return np.array([s[:2] + h, s[:2] - h])
@@ -102,7 +104,8 @@ class PointPairSegment(Feature):
         return s
 
     def interaction_matrix(self, s: np.ndarray, Z) -> np.ndarray:
-        """Thesis 2.6 (rows read row-major from the printed 3×2 blocks, λ2 with its ½).
+        """
+        Thesis 2.6 (rows read row-major from the printed 3×2 blocks, λ2 with its ½).
 
         ``λ1 = (Z1 − Z2)/(Z1 Z2)``, ``λ2 = (Z1 + Z2)/(2 Z1 Z2)`` (digest §3.1 fix);
         ``Z = (Z1, Z2)`` the depths of the points in the order of ``α``.
@@ -127,7 +130,8 @@ class PointPairSegment(Feature):
 
 
 class PointPairSegmentNormalised(PointPairSegment):
-    """``s5 = (g_x/l, g_y/l, 1/l, α)``: :class:`PointPairSegment` normalised by ``l``.
+    """
+    ``s5 = (g_x/l, g_y/l, 1/l, α)``: :class:`PointPairSegment` normalised by ``l``.
 
     The thesis gives no matrix; here ``L_s5 = (∂s5/∂s4) L_s4`` (chain rule on 2.6).
     """
@@ -157,7 +161,7 @@ class PointPairSegmentNormalised(PointPairSegment):
         return self.from_s4(super().from_xy(m))
 
     def to_xy(self, s: np.ndarray) -> np.ndarray:
-        """The two image points back from ``s5``."""
+        """Return the two image points back from ``s5``."""
         return super().to_xy(self.to_s4(self._check_s(s)))
 
     def interaction_matrix(self, s: np.ndarray, Z) -> np.ndarray:
@@ -188,7 +192,8 @@ def projector(p: np.ndarray) -> np.ndarray:
 
 
 def distance_translation_rows(pa: np.ndarray, pb: np.ndarray, inv_na, inv_nb) -> np.ndarray:
-    """Translation part of ``L_dab`` (thesis 2.19), vectorised over ``(K, 3)`` pairs.
+    """
+    Return the translation part of ``L_dab`` (thesis 2.19), vectorised over ``(K, 3)`` pairs.
 
     ``−(1/d)(p_a − p_b)ᵀ(Γ_pa/‖cP_a‖ − Γ_pb/‖cP_b‖)``; the rotation part is 0.
     """
@@ -202,7 +207,8 @@ def distance_translation_rows(pa: np.ndarray, pb: np.ndarray, inv_na, inv_nb) ->
 
 
 def orientation_frame(p1s: np.ndarray, p2s: np.ndarray) -> tuple[np.ndarray, float]:
-    """``V = [v1 v2 v3]`` and ``‖u‖`` from two unit vectors (thesis 2.21).
+    """
+    ``V = [v1 v2 v3]`` and ``‖u‖`` from two unit vectors (thesis 2.21).
 
     ``v1 = p_1s``, ``u = Γ_p1s(p_2s − p_1s)``, ``v2 = u/‖u‖``, ``v3 = v1 × v2``;
     singular when ``p_2s = ±p_1s``.
@@ -217,7 +223,8 @@ def orientation_frame(p1s: np.ndarray, p2s: np.ndarray) -> tuple[np.ndarray, flo
 
 def orientation_translation_matrix(p1s: np.ndarray, p2s: np.ndarray, inv_n1: float,
                                    inv_n2: float) -> np.ndarray:
-    """``L_ωv`` of thesis 2.22 (``‖cp_i‖`` read as ``‖cP_i‖``, digest §8.2).
+    """
+    ``L_ωv`` of thesis 2.22 (``‖cp_i‖`` read as ``‖cP_i‖``, digest §8.2).
 
     ``L_ωv = (1/‖u‖) v1 v3ᵀ M + (1/‖cP1‖)(v2 v3ᵀ − v3 v2ᵀ)`` with
     ``M = −Γ_p1s Γ_p2s/‖cP2‖ + ((p_1sᵀp_2s) I3 + p_1s p_2sᵀ) Γ_p1s/‖cP1‖`` (A.22).
@@ -230,7 +237,8 @@ def orientation_translation_matrix(p1s: np.ndarray, p2s: np.ndarray, inv_n1: flo
 
 
 def zeta_interaction_matrix(zeta: np.ndarray, L_wv: np.ndarray) -> np.ndarray:
-    """Exact ``L_ζ = L_ω⁻(ζ)·[L_ωv, −I3]`` (thesis 2.20 / A.25 corrected, digest §8.1).
+    """
+    Exact ``L_ζ = L_ω⁻(ζ)·[L_ωv, −I3]`` (thesis 2.20 / A.25 corrected, digest §8.1).
 
     The printed ``[L_ωv, −I3]`` is the rate ``[V̇Vᵀ]^∨`` (A.8) and equals
     ``L_ζ`` only at ``ζ = 0``; ``ζ = θu(V V*ᵀ)`` is left-multiplied, hence
@@ -286,7 +294,8 @@ class PointPairDistance(_SphericalPair):
 
 
 class PointPairOrientation(_SphericalPair):
-    """``ζ = θu(V V*ᵀ)`` of the frame ``V`` built on two spherical points (thesis 2.20–2.22).
+    """
+    ``ζ = θu(V V*ᵀ)`` of the frame ``V`` built on two spherical points (thesis 2.20–2.22).
 
     The family holds the desired frame ``V*`` (set it with :meth:`set_desired`
     from the desired configuration); then ``ζ* = 0``.  ``ζ`` is tied to ``ω``

@@ -1,4 +1,5 @@
-"""Sphere features (thesis §2.3, App. C; digest §3.3).
+"""
+Sphere features (thesis §2.3, App. C; digest §3.3).
 
 A sphere ``S(O, R)`` seen from the camera centre C projects on the unit
 sphere to a dome whose rim is the circle ``O·p_s = K_O``, ``K_O = √(‖O‖²−R²)``
@@ -58,7 +59,7 @@ class Sphere:
         object.__setattr__(self, 'radius', float(self.radius))
 
     def transformed(self, aTb: np.ndarray) -> 'Sphere':
-        """The same sphere with its centre mapped by the pose ``aTb`` (frame b → a)."""
+        """Return the same sphere with its centre mapped by the pose ``aTb`` (frame b → a)."""
         aTb = np.asarray(aTb, dtype=float)
         return Sphere(aTb[:3, :3] @ self.centre + aTb[:3, 3], self.radius)
 
@@ -100,7 +101,8 @@ def _check_xi(xi: float) -> float:
 
 
 def check_rim_imaged(cO: np.ndarray, R: float, xi: float) -> None:
-    """Raise :class:`FeatureError` unless the whole dome is imaged as a bounded ellipse.
+    """
+    Raise :class:`FeatureError` unless the whole dome is imaged as a bounded ellipse.
 
     Every point of the dome must satisfy ``p_sz + ξ > 0`` (the unified model's
     domain); the dome's points lie within ``asin r`` of the apex ``o_s``.
@@ -115,7 +117,8 @@ def check_rim_imaged(cO: np.ndarray, R: float, xi: float) -> None:
 
 # --------------------------------------------------------------------------- conics
 def sphere_image_conic(cO: np.ndarray, R: float, xi: float = 0.0) -> np.ndarray:
-    """Coefficients ``(e0…e5)`` of the sphere's image ellipse, unified model (thesis 2.55).
+    """
+    Coefficients ``(e0…e5)`` of the sphere's image ellipse, unified model (thesis 2.55).
 
     ``e0 x² + e1 y² + 2e2 xy + 2e3 x + 2e4 y + e5 = 0`` with ``H = K_O + ξO_z``;
     ξ = 0 gives the perspective ellipse (2.41) up to a common factor.
@@ -135,7 +138,8 @@ def sphere_image_conic(cO: np.ndarray, R: float, xi: float = 0.0) -> np.ndarray:
 
 
 def ellipse_moments_from_conic(e: np.ndarray) -> np.ndarray:
-    """Moments ``μ = (g_x, g_y, n20, n11, n02)`` of the region bounded by a conic ellipse.
+    """
+    Moments ``μ = (g_x, g_y, n20, n11, n02)`` of the region bounded by a conic ellipse.
 
     Centre ``g = −E⁻¹(e3, e4)``; the region is ``(p−g)ᵀ(E/k)(p−g) ≤ 1`` with
     ``k = gᵀEg − e5``, whose normalised centred moments are ``[4n20 4n11; 4n11
@@ -158,7 +162,8 @@ def ellipse_moments_from_conic(e: np.ndarray) -> np.ndarray:
 
 
 def sphere_ellipse_moments(cO: np.ndarray, R: float, xi: float = 0.0) -> np.ndarray:
-    """``μ = (g_x, g_y, n20, n11, n02)`` of the sphere's image, closed form (thesis C.14, C.1).
+    """
+    ``μ = (g_x, g_y, n20, n11, n02)`` of the sphere's image, closed form (thesis C.14, C.1).
 
     ``H1 = O_z + ξK_O``, ``H2 = H1² + (ξ²−1)R²``; ``g = (O_x, O_y) H1/H2``,
     ``4n20 = (H2 − (ξ²−1)O_x²)R²/H2²``, ``4n11 = −(ξ²−1)O_xO_yR²/H2²``,
@@ -190,7 +195,8 @@ def _as_moments(mu) -> np.ndarray:
 
 
 def sphere_centre_from_ellipse_moments(mu, xi: float = 0.0) -> np.ndarray:
-    """``s_n1 = o_s/r = cO/R`` from the image ellipse's moments, any ξ ∈ [0, 1] (thesis 2.56–2.58).
+    """
+    ``s_n1 = o_s/r = cO/R`` from the image ellipse's moments, any ξ ∈ [0, 1] (thesis 2.56–2.58).
 
     ``f(μ) = (4n20g_y² + 4n02g_x² − 8n11g_xg_y)/(g_x²+g_y²)`` (its limit at
     g = 0 is 4n20), ``h2 = 1/f``, ``h1 = √(h2 + 1 − ξ²)``; ``(s_x, s_y) = g h2/h1``.
@@ -251,7 +257,8 @@ class EllipseMomentEstimates:
 
 
 def ellipse_moments_interaction_matrix(mu, n) -> np.ndarray:
-    """Rows for ``(g_x, g_y, 4n20, 4n11, 4n02)`` of an ellipse with its 3D contour on ``n·P = 1``.
+    """
+    Rows for ``(g_x, g_y, 4n20, 4n11, 4n02)`` of an ellipse with its 3D contour on ``n·P = 1``.
 
     Thesis 2.43 and 2.110 (the 2.43 text is garbled; this is the form the
     digest reconstructed and verified, with A4 = 4n20 in the v_z term of
@@ -450,7 +457,8 @@ def theorem_3_2_matrix(s_n1, R: float, R_hat: float) -> np.ndarray:
 
 
 def theorem_3_2_eigenvalues(s_n1, R: float, R_hat: float) -> np.ndarray:
-    """Eigenvalues of ``L L̂⁺`` for the sphere (thesis Theorem 3.2, C.30), ascending order list.
+    """
+    Eigenvalues of ``L L̂⁺`` for the sphere (thesis Theorem 3.2, C.30), ascending order list.
 
     ``R̂/R`` (along s_n1) and ``R̂(r² + R R̂)/(R(r² + R̂²))`` (double), with
     ``r = 1/‖s_n1‖``; all positive iff ``R̂ > 0``.

@@ -1,4 +1,5 @@
-"""Rigid motions on SO(3) and SE(3) as plain numpy arrays.
+"""
+Rigid motions on SO(3) and SE(3) as plain numpy arrays.
 
 Conventions (seed digest §6.1, thesis §1.1.2):
 
@@ -59,7 +60,7 @@ def exp_so3(tu: np.ndarray) -> np.ndarray:
 
 
 def _quaternion(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of R with w ≥ 0 (Shepperd's method)."""
+    """Return the unit quaternion (w, x, y, z) of R with w ≥ 0 (Shepperd's method)."""
     t = np.trace(R)
     d = np.diag(R)
     k = int(np.argmax([t, d[0], d[1], d[2]]))
@@ -85,7 +86,8 @@ def _quaternion(R: np.ndarray) -> np.ndarray:
 
 
 def log_so3(R: np.ndarray) -> np.ndarray:
-    """θu of a rotation matrix, θ ∈ [0, π] (thesis 1.10, robust near π).
+    """
+    θu of a rotation matrix, θ ∈ [0, π] (thesis 1.10, robust near π).
 
     Computed from the quaternion, ``θ = 2 atan2(‖q_v‖, q_w)``, so it does not
     suffer from the 1/sinc θ breakdown of (1.10) as θ → π (digest §1.1).
@@ -188,7 +190,7 @@ def adjoint(T: np.ndarray) -> np.ndarray:
 
 
 def pose_error(T: np.ndarray, T_ref: np.ndarray) -> tuple[float, float]:
-    """Translation (m) and rotation (rad) distance between two poses."""
+    """Return the translation (m) and rotation (rad) distance between two poses."""
     dt = float(np.linalg.norm(T[:3, 3] - T_ref[:3, 3]))
     return dt, rotation_angle(T[:3, :3].T @ T_ref[:3, :3])
 

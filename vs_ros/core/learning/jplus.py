@@ -1,4 +1,5 @@
-"""The learned inverse Jacobian ``J⊕ = Δθ Δx⁺`` (Lapresté, Jurie, Dhome, Chaumette, §2.1).
+"""
+The learned inverse Jacobian ``J⊕ = Δθ Δx⁺`` (Lapresté, Jurie, Dhome, Chaumette, §2.1).
 
 Draw N random increments ``Δθ_i`` around a point ``θ0``, measure
 ``Δx_i = f(θ0 + Δθ_i) − f(θ0)`` and solve ``A Δx = Δθ`` in the least-squares sense
@@ -123,7 +124,8 @@ def learn_from_samples(d_params: np.ndarray, d_features: np.ndarray, *,
                        parameterisation: Parameterisation | str = Parameterisation.GENERIC,
                        feature_labels: Sequence[str] = (), param_labels: Sequence[str] = (),
                        metadata: dict | None = None) -> LearnedInverse:
-    """``J⊕ = Δθ Δx⁺`` (paper §2.1) from recorded rows ``(Δθ_i, Δx_i)``.
+    """
+    ``J⊕ = Δθ Δx⁺`` (paper §2.1) from recorded rows ``(Δθ_i, Δx_i)``.
 
     Works with samples recorded on a robot (no model needed, paper §4).  Singular
     values of ``Δx`` below ``rel_threshold·σ_max`` are dropped; ``rank`` counts the
@@ -152,7 +154,8 @@ def learn_inverse(f: Callable[[np.ndarray], np.ndarray], theta0: np.ndarray,
                   d_params: np.ndarray, *,
                   difference: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
                   **kwargs) -> LearnedInverse:
-    """J⊕ of any ``f: Rⁿ → Rᵐ`` at ``theta0`` from the given increments (paper §2.1).
+    """
+    J⊕ of any ``f: Rⁿ → Rᵐ`` at ``theta0`` from the given increments (paper §2.1).
 
     ``difference(x, x0)`` replaces ``x − x0`` (e.g. to wrap angular features).
     Other keyword arguments go to :func:`learn_from_samples`.
@@ -188,7 +191,8 @@ def learn_pose_inverse(feature_fn: Callable[[np.ndarray], np.ndarray], cTo_star:
                        difference: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
                        feature_labels: Sequence[str] = (), skip_invalid: bool = True,
                        rel_threshold: float = 1e-10) -> LearnedInverse:
-    """J⊕ for a camera pose (paper §3.2): ``feature_fn(cTo) → s`` sampled around ``cTo_star``.
+    """
+    J⊕ for a camera pose (paper §3.2): ``feature_fn(cTo) → s`` sampled around ``cTo_star``.
 
     Defaults follow the paper: 1000 perturbations, ≤ 50° per rotation axis and ≤ 1 m
     per translation axis, uniform per axis, seeded.  Samples for which ``feature_fn``

@@ -1,4 +1,5 @@
-"""A bank of J⊕ learned at several perturbation scales, chosen by the error norm.
+"""
+A bank of J⊕ learned at several perturbation scales, chosen by the error norm.
 
 One constant J⊕ learned with large perturbations (paper §3.2: 50°, 1 m) is a
 compromise over a large neighbourhood: its linearisation at the goal, ``J⊕ L*``, can
@@ -59,7 +60,8 @@ def learn_multiscale(feature_fn: Callable[[np.ndarray], np.ndarray], cTo_star: n
                      max_rotation: float = np.radians(50.0), max_translation: float = 1.0,
                      difference=None, n_samples: int = 1000, seed: int = 0,
                      **kwargs) -> MultiScaleInverse:
-    """Learn J⊕ with amplitudes ``scale·(max_rotation, max_translation)`` for each scale.
+    """
+    Learn J⊕ with amplitudes ``scale·(max_rotation, max_translation)`` for each scale.
 
     The error scale of each J⊕ is the median ``‖Δx‖`` of its own training samples,
     recomputed from ``feature_fn``.  Other keyword arguments go to

@@ -1,4 +1,5 @@
-"""The paper's pose parameters ``θ = (α, β, γ, t_x, t_y, t_z)`` (Lapresté et al., §3.1, §3.3).
+"""
+The paper's pose parameters ``θ = (α, β, γ, t_x, t_y, t_z)`` (Lapresté et al., §3.1, §3.3).
 
 ``t = (t_x, t_y, t_z) = ct_o``, the object origin in the camera frame.  The rotation
 is "a chain of three axial rotations R_γ, R_β, R_α, successive rotations of the

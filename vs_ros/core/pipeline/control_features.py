@@ -1,4 +1,5 @@
-"""Stage 2: image measurements → control features ``s`` and their matrix ``L``.
+"""
+Stage 2: image measurements → control features ``s`` and their matrix ``L``.
 
 What the ``spherical_features`` node wraps.  For now the family is the
 perspective point ``s1 = (x, y)`` (thesis eq. 2.1); the depth in ``L`` comes
@@ -30,7 +31,7 @@ class FeatureSample:
 
 
 def make_family(name: str, n_points: int) -> Feature:
-    """The feature family object for a configured name."""
+    """Return the feature family object for a configured name."""
     if name == 'point_xy':
         return PointsXY(n_points)
     raise ValueError(f'unknown feature family {name!r}')

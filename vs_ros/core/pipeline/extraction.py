@@ -1,4 +1,5 @@
-"""Stage 1: image → tracked dot measurements (what the ``feature_extractor`` node wraps).
+"""
+Stage 1: image → tracked dot measurements (what the ``feature_extractor`` node wraps).
 
 Detection (:func:`vision.dots.detect_dots`) then identity tracking
 (:class:`vision.tracking.DotTracker`).  The first assignment of blobs to the
@@ -36,7 +37,7 @@ class MarkedOrder:
         n = uv.shape[0]
         det_order = angular_order(uv)
         if self.areas.size == 0:
-            raise ValueError('marked order needs the frame\'s detections')
+            raise ValueError("marked order needs the frame's detections")
         d = np.linalg.norm(uv[:, None, :] - self.centroids[None, :, :], axis=2)
         areas = self.areas[np.argmin(d, axis=1)]
         big = int(np.argmax(areas))

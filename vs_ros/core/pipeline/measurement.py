@@ -1,4 +1,5 @@
-"""Measured image features as they travel from extraction to feature computation.
+"""
+Measured image features as they travel from extraction to feature computation.
 
 A :class:`Measurement` is a labelled float vector, e.g. ``p0.u, p0.v, p1.u …``
 for tracked dots, with a per-entry quality (0 = lost) and the validity of each
@@ -31,9 +32,15 @@ class Measurement:
 
     @property
     def valid(self) -> bool:
-        """True when every entry is finite and has a non-zero quality."""
+        """Return True when every entry is finite and has a non-zero quality."""
         return bool(self.values.size) and bool(np.all(np.isfinite(self.values))
                                                & np.all(self.quality > 0))
+
+    def __add__(self, other: 'Measurement') -> 'Measurement':
+        """Concatenate two measurements (e.g. a sphere's moments and its marks)."""
+        return Measurement(self.labels + other.labels,
+                           np.concatenate([self.values, other.values]),
+                           np.concatenate([self.quality, other.quality]))
 
     @classmethod
     def from_points(cls, uv: np.ndarray, valid: np.ndarray, prefix: str = 'p') -> 'Measurement':
@@ -45,12 +52,23 @@ class Measurement:
         q = np.repeat(valid.astype(float), 2)
         return cls(labels, vals, q)
 
+    def get(self, labels) -> np.ndarray:
+        """Values of the given labels (raises ValueError naming a missing one)."""
+        index = {lbl: i for i, lbl in enumerate(self.labels)}
+        try:
+            return self.values[[index[lbl] for lbl in labels]]
+        except KeyError as exc:
+            raise ValueError(f'measurement has no entry {exc.args[0]!r}') from None
+
     def points(self, n: int, prefix: str = 'p') -> tuple[np.ndarray, np.ndarray]:
-        """``(uv (n, 2), valid (n,))`` of dots ``p0 … p{n-1}``; raises if labels differ."""
-        expected = tuple(f'{prefix}{i}.{c}' for i in range(n) for c in ('u', 'v'))
-        if self.labels != expected:
-            raise ValueError(f'expected point measurements {expected[:4]}… ({2 * n} entries), '
-                             f'got {self.labels[:4]}… ({len(self.labels)} entries)')
-        uv = self.values.reshape(n, 2)
-        valid = np.isfinite(uv).all(axis=1) & (self.quality.reshape(n, 2) > 0).all(axis=1)
+        """``(uv (n, 2), valid (n,))`` of dots ``{prefix}0 … {prefix}{n-1}``."""
+        wanted = [f'{prefix}{i}.{c}' for i in range(n) for c in ('u', 'v')]
+        index = {lbl: i for i, lbl in enumerate(self.labels)}
+        missing = [w for w in wanted if w not in index]
+        if missing:
+            raise ValueError(f'expected point measurements {wanted[:2]}… ({2 * n} entries); '
+                             f'missing {missing[:2]}… (got {len(self.labels)} entries)')
+        idx = [index[w] for w in wanted]
+        uv = self.values[idx].reshape(n, 2)
+        valid = np.isfinite(uv).all(axis=1) & (self.quality[idx].reshape(n, 2) > 0).all(axis=1)
         return uv, valid

@@ -1,4 +1,5 @@
-"""Stage 0: the simulated robot and camera (what the ``sim_robot`` node wraps).
+"""
+Stage 0: the simulated robot and camera (what the ``sim_robot`` node wraps).
 
 A free-flying camera (:class:`sim.robots.FreeFlyingCamera`, exact
 integration of the camera-frame twist) looking at the scenario's target,
@@ -21,7 +22,7 @@ from ..sim.scene import PointSet
 
 
 def camera_from_params(p: Mapping[str, Any]) -> CameraModel:
-    """The true camera model from ``camera.*`` parameters (−1 principal point = centre)."""
+    """Return the true camera model from ``camera.*`` parameters (−1 principal point = centre)."""
     spec = {'model': p['camera.model'], 'fu': p['camera.fu'], 'fv': p['camera.fv'],
             'width': p['camera.width'], 'height': p['camera.height']}
     if p['camera.u0'] >= 0:
@@ -49,7 +50,7 @@ class SimulationStage:
                                       max_linear=p['limits.max_linear'] or None,
                                       max_angular=p['limits.max_angular'] or None)
         mark = p['render.mark_radius_px']
-        opts = dict(supersample=p['render.supersample'])
+        opts = {'supersample': p['render.supersample']}
         if mark > 0 and len(self.target) > 1:
             # point 0 is drawn larger (the target's mark): two renderers, composited
             plain = PointSet(self.target.points_o[1:], self.target.radius)
@@ -71,7 +72,11 @@ class SimulationStage:
         return self.robot.pose
 
     def render(self) -> np.ndarray:
-        """The current camera image (mono8), with Gaussian noise of ``noise_sigma`` grey levels."""
+        """
+        Return the current camera image (mono8).
+
+        With Gaussian noise of ``noise_sigma`` grey levels.
+        """
         img = self.renderer.render_float(self.robot.pose)
         if self._mark_renderer is not None:
             img = np.maximum(img, self._mark_renderer.render_float(self.robot.pose))
@@ -85,5 +90,5 @@ class SimulationStage:
         return self.robot.step(twist, dt)
 
     def pose_error(self) -> tuple[float, float]:
-        """Translation (m) and rotation (rad) error to the desired pose."""
+        """Return the translation (m) and rotation (rad) error to the desired pose."""
         return pose_error(self.robot.pose, self.oTc_desired)

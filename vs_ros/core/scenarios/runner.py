@@ -1,4 +1,5 @@
-"""Run a scenario in the core: the same four stages as the nodes, in one loop, no DDS.
+"""
+Run a scenario in the core: the same four stages as the nodes, in one loop, no DDS.
 
 render → extract → control features → servo → integrate, deterministic for
 a given scenario file, so tests and the reproduction suite never depend on
@@ -45,7 +46,7 @@ class RunResult:
 
 
 def build_stages(params: Mapping[str, Mapping[str, Any]]):
-    """The four stages configured from validated scenario parameters ``{node: {…}}``."""
+    """Return the four stages configured from validated scenario parameters ``{node: {…}}``."""
     sp, ep = params['sim_robot'], params['feature_extractor']
     fp, cp = params['spherical_features'], params['controller']
     sim = SimulationStage(sp)

@@ -1,4 +1,5 @@
-"""The scenario / parameter schema: one format for the core runner and the nodes.
+"""
+The scenario / parameter schema: one format for the core runner and the nodes.
 
 A scenario is a ROS 2 parameter file (``<node>: ros__parameters:``).  Values
 every node needs (the target model, the desired pose, frame names) sit under
@@ -24,7 +25,7 @@ NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame in the camera frame'
 
 SHARED = ParamSchema([
-    ParamSpec('target.type', 'square', 'target model: the paper\'s planar square of 4 points, '
+    ParamSpec('target.type', 'square', "target model: the paper's planar square of 4 points, "
               'or custom points', choices=('square', 'points')),
     ParamSpec('target.side', 1.0, 'side of the square target (m)', min=0.0, min_exclusive=True),
     ParamSpec('target.points', [0.0], 'custom target points in the object frame, flat '
@@ -149,7 +150,8 @@ def load_parameter_file(path: str | Path) -> dict[str, dict[str, Any]]:
 
 
 def scenario_parameters(sections: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
-    """Validated parameters of every node: ``{node: {name: value}}``.
+    """
+    Return the validated parameters of every node: ``{node: {name: value}}``.
 
     ``/**`` entries apply to every node, a node's own section overrides them;
     an entry no node declares is an error (a typo in a scenario file must not

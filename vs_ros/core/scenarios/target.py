@@ -11,7 +11,7 @@ from ..sim.scene import PointSet
 
 
 def target_point_set(params: Mapping[str, Any]) -> PointSet:
-    """The scenario's point target as a :class:`~vs_ros.core.sim.scene.PointSet`."""
+    """Return the scenario's point target as a :class:`~vs_ros.core.sim.scene.PointSet`."""
     kind = params['target.type']
     if kind == 'square':
         return PointSet.square(params['target.side'])

@@ -1,4 +1,5 @@
-"""Ray-castable shapes in the camera frame: balls, capsules (tubes) and planar annuli.
+"""
+Ray-castable shapes in the camera frame: balls, capsules (tubes) and planar annuli.
 
 Rays leave the camera centre (the origin) along unit vectors ``u``.  Each
 primitive group holds ``n`` elements and offers, all vectorised:

@@ -1,4 +1,5 @@
-"""Render a scene through any central camera model by ray casting (mono8 / rgb8).
+"""
+Render a scene through any central camera model by ray casting (mono8 / rgb8).
 
 The renderer only uses the :class:`~vs_ros.core.cameras.base.CameraModel`
 interface: it lifts pixel centres and sub-pixel samples to unit rays
@@ -98,7 +99,8 @@ class PixelRays:
 
 
 def _geometric_projection(camera: CameraModel, P: np.ndarray):
-    """Projections of points ``P``, valid where the projection is the ray's true image.
+    """
+    Projections of points ``P``, valid where the projection is the ray's true image.
 
     Points the camera :meth:`sees` are valid; others (e.g. hidden by a dead
     zone) are valid if their projection lifts back to their own direction,
@@ -177,7 +179,8 @@ def occluded(P: np.ndarray, groups) -> np.ndarray:
 
 
 class Renderer:
-    """Ray-casting renderer of a :class:`Scene` through one camera model.
+    """
+    Ray-casting renderer of a :class:`Scene` through one camera model.
 
     ``background``/``foreground`` are grey levels (foreground: point sets
     without their own intensity).  ``noise_sigma`` adds Gaussian noise (grey
@@ -190,7 +193,8 @@ class Renderer:
                  foreground=255, noise_sigma: float = 0.0, blur_sigma: float = 0.0,
                  seed=None, dot_mode: str = 'image_disc', dot_radius_px: float = 4.0,
                  encoding: str = 'mono8', rays: PixelRays | None = None):
-        """Validate the settings; build the per-camera ray cache unless ``rays`` is given.
+        """
+        Validate the settings; build the per-camera ray cache unless ``rays`` is given.
 
         ``rays`` shares the cache of another renderer of the same camera
         (``other.rays``); building it costs ~0.1–0.3 s at 640×480.
@@ -275,7 +279,8 @@ class Renderer:
         return out
 
     def ground_truth(self, oTc) -> list:
-        """Per object, in scene order, its exact image (see :mod:`.scene` records).
+        """
+        Per object, in scene order, its exact image (see :mod:`.scene` records).
 
         For point sets, ``visible`` also requires the point not to be hidden
         by another object's shape (self-occlusion inside a set is ignored).
@@ -382,7 +387,8 @@ class Renderer:
 
 
 def _chord_coverage(a: np.ndarray, b: np.ndarray, radius: float, sub: int) -> np.ndarray:
-    """Coverage with ``sub`` midpoint samples along axis a and the exact chord along b.
+    """
+    Coverage with ``sub`` midpoint samples along axis a and the exact chord along b.
 
     ``a`` (N, Ba) and ``b`` (N, Bb) are pixel-centre offsets from the disc
     centre; returns (N, Bb, Ba).
@@ -396,7 +402,8 @@ def _chord_coverage(a: np.ndarray, b: np.ndarray, radius: float, sub: int) -> np
 
 
 def disc_coverage(uv: np.ndarray, radius: float, sub: int, H: int, W: int):
-    """Fraction of each pixel covered by discs of ``radius`` px centred at ``uv`` (N, 2).
+    """
+    Fraction of each pixel covered by discs of ``radius`` px centred at ``uv`` (N, 2).
 
     Average of two estimates that are each exact along one axis: ``sub``
     midpoint sub-columns with the exact vertical chord overlap, and ``sub``

@@ -1,4 +1,5 @@
-"""Simulated robots that carry a camera: a free-flying 6-DOF camera and a unicycle base.
+"""
+Simulated robots that carry a camera: a free-flying 6-DOF camera and a unicycle base.
 
 Conventions (vs_ros.core.geometry.se3): poses are 4×4 arrays, ``aTb`` maps
 frame-b coordinates to frame a; a twist is ``(v, ω)``, translation first,
@@ -68,7 +69,8 @@ def _reorthonormalise(T: np.ndarray) -> np.ndarray:
 
 
 class FreeFlyingCamera:
-    """A camera that follows any commanded twist: the ideal 6-DOF robot of thesis §1.2.
+    """
+    A camera that follows any commanded twist: the ideal 6-DOF robot of thesis §1.2.
 
     ``step(twist, dt)`` applies the camera-frame twist ``(v, ω)`` held constant
     over ``dt`` and moves the pose exactly, ``oTc ← oTc @ exp_se3(dt ξ)``.
@@ -92,7 +94,7 @@ class FreeFlyingCamera:
 
     @property
     def pose(self) -> np.ndarray:
-        """Current camera pose ``oTc`` (a copy)."""
+        """Return the current camera pose ``oTc`` (a copy)."""
         return self._pose.copy()
 
     @property
@@ -147,7 +149,8 @@ DEFAULT_BASE_T_CAMERA = make_pose(rotz(-np.pi / 2), [0.0, 0.0, 0.5])
 
 
 class UnicycleRobot:
-    """A non-holonomic unicycle base carrying a camera rigidly (thesis §3.1).
+    """
+    A non-holonomic unicycle base carrying a camera rigidly (thesis §3.1).
 
     The base frame b has x forward, z up (the yaw axis); it moves in the world
     plane z = 0 with forward speed ``v`` (along b's x) and yaw rate ``ω``
@@ -180,7 +183,8 @@ class UnicycleRobot:
 
     @staticmethod
     def mount(height=0.5, tilt=0.0, tilt_azimuth=0.0, offset=(0.0, 0.0)) -> np.ndarray:
-        """Build a camera mount ``bTc``: optical axis up, camera y forward, tilted by ``tilt``.
+        """
+        Build a camera mount ``bTc``: optical axis up, camera y forward, tilted by ``tilt``.
 
         The tilt is a rotation by ``tilt`` rad about a horizontal base axis at
         angle ``tilt_azimuth`` from the base x axis (misaligned optical axis,
@@ -232,7 +236,8 @@ class UnicycleRobot:
         return self.camera_jacobian() @ bv
 
     def base_velocity(self, camera_dof, dof=(1, 5)) -> np.ndarray:
-        """Return the base ``(v, ω)`` that produces the given values of two camera DOF.
+        """
+        Return the base ``(v, ω)`` that produces the given values of two camera DOF.
 
         ``dof`` indexes the camera twist ``(vx, vy, vz, ωx, ωy, ωz)``; the
         default ``(1, 5)`` is the thesis's ``(v_y, ω_z)`` (§3.1).  Solves the
@@ -270,7 +275,8 @@ class UnicycleRobot:
         return self._vel + s * d
 
     def step(self, base_velocity, dt: float) -> np.ndarray:
-        """Drive with base ``(v, ω)`` for ``dt`` along the exact arc; return the camera pose.
+        """
+        Drive with base ``(v, ω)`` for ``dt`` along the exact arc; return the camera pose.
 
         ``yaw' = yaw + ω dt``; ``x' = x + v (sin yaw' − sin yaw)/ω``,
         ``y' = y − v (cos yaw' − cos yaw)/ω`` (straight line as ω → 0, via a

@@ -1,4 +1,5 @@
-"""Scene objects with exact geometry, and what each looks like from a camera pose.
+"""
+Scene objects with exact geometry, and what each looks like from a camera pose.
 
 Every object is defined by coordinates in the world/object frame ``o``; a
 camera at pose ``oTc`` sees ``cP = cTo @ oP`` with ``cTo = inv(oTc)``.  Each
@@ -85,7 +86,8 @@ def _unit(P: np.ndarray) -> np.ndarray:
 
 
 def conic_ellipse(e) -> dict | None:
-    """Centre, area and centred normalised moments of ``e0x²+e1y²+2e2xy+2e3x+2e4y+e5 = 0``.
+    """
+    Centre, area and centred normalised moments of ``e0x²+e1y²+2e2xy+2e3x+2e4y+e5 = 0``.
 
     Coefficients in the order of thesis (2.41)/(2.55).  With ``A = [[e0, e2],
     [e2, e1]]``, ``b = (e3, e4)``: centre ``g = −A⁻¹b``; the ellipse is
@@ -111,7 +113,8 @@ def conic_ellipse(e) -> dict | None:
 
 
 def sphere_conic(cO, R: float, xi: float = 0.0) -> np.ndarray:
-    """Metric image conic of a sphere under the unified model (thesis 2.55; ξ = 0 is 2.41).
+    """
+    Metric image conic of a sphere under the unified model (thesis 2.55; ξ = 0 is 2.41).
 
     ``H = K_O + ξO_z``, ``K_O = √(‖O‖² − R²)``; (2.41) is (2.55) at ξ = 0 up
     to the overall sign, which does not change the curve.
@@ -126,7 +129,8 @@ def sphere_conic(cO, R: float, xi: float = 0.0) -> np.ndarray:
 
 
 def circle_conic(cO, n_plane, R: float) -> np.ndarray:
-    """Perspective image conic of a 3D circle (thesis 2.109, with e5 = n_z²K + 1 − 2n_zO_z).
+    """
+    Perspective image conic of a 3D circle (thesis 2.109, with e5 = n_z²K + 1 − 2n_zO_z).
 
     ``n = n_P/(n_P·O)`` is the plane ``n·P = 1`` (digest §3.5; the printed
     ``2n_yO_z`` in e5 is a typo).  Needs a plane not through the camera centre.
@@ -170,7 +174,8 @@ class PointsTruth:
 
 @dataclass(frozen=True)
 class SphereTruth:
-    """Sphere ``cO``, R; its spherical image ``o_s``, ``r = R/‖O‖`` (thesis 2.45–2.50).
+    """
+    Sphere ``cO``, R; its spherical image ``o_s``, ``r = R/‖O‖`` (thesis 2.45–2.50).
 
     ``s_n1 = cO/R`` is the thesis's feature (2.52).
 
@@ -200,7 +205,8 @@ class MarkedSphereTruth:
 
 @dataclass(frozen=True)
 class LineTruth:
-    """A 3D line in the camera frame: two points, unit direction, image of the endpoints.
+    """
+    A 3D line in the camera frame: two points, unit direction, image of the endpoints.
 
     ``normal``: unit normal of the interpretation plane through the camera
     centre, ``cP0 × u`` normalised (thesis §2.2).
@@ -246,7 +252,8 @@ class PointSet:
 
     @classmethod
     def square(cls, side: float = 1.0, **kw) -> 'PointSet':
-        """Square of the J⊕ paper (L §3.2): centred at the origin in z = 0, normal +z.
+        """
+        Square of the J⊕ paper (L §3.2): centred at the origin in z = 0, normal +z.
 
         Corner order (fixed): ``(−a, +a), (+a, +a), (+a, −a), (−a, −a)`` with
         ``a = side/2`` — the same order as the thesis's Table 3.1 CS set.
@@ -384,7 +391,7 @@ class _MarkedSphere:
 
     @property
     def marks_o(self) -> np.ndarray:
-        """Marks in the world frame."""
+        """Return the marks in the world frame."""
         return self.marks_obj @ self.oTobj[:3, :3].T + self.oTobj[:3, 3]
 
     def primitives(self, oTc, foreground: float = 255.0):
@@ -400,7 +407,8 @@ class _MarkedSphere:
         return {'cO': cO, 'R': R, 'cP': _to_camera(oTc, self.marks_o), 'cTo': cTo}
 
     def ground_truth(self, camera: CameraModel, oTc) -> MarkedSphereTruth:
-        """Sphere truth, mark projections, and the object orientation ``cR_o``.
+        """
+        Sphere truth, mark projections, and the object orientation ``cR_o``.
 
         A mark is ``visible`` only if it is also on the near side of the sphere
         (not hidden by the sphere itself); mark ``uv`` are the projections of
@@ -417,7 +425,8 @@ class _MarkedSphere:
 
 
 def _hidden_by_sphere(P: np.ndarray, O: np.ndarray, R: float) -> np.ndarray:  # noqa: E741
-    """Points whose line of sight from the camera centre enters the sphere before them.
+    """
+    Points whose line of sight from the camera centre enters the sphere before them.
 
     Points on the surface (within 1e-9 R) use the exact facing test
     ``(P − O)·P < 0`` — visible iff the outward normal faces the camera.
@@ -434,7 +443,8 @@ def _hidden_by_sphere(P: np.ndarray, O: np.ndarray, R: float) -> np.ndarray:  # 
 
 
 class CCSphere(_MarkedSphere):
-    """Cowan's CC sphere (thesis §3.4): sphere + surface point P1 + tangent mark P3.
+    """
+    Cowan's CC sphere (thesis §3.4): sphere + surface point P1 + tangent mark P3.
 
     Object frame (matches the pose recovery of thesis 3.13, G.1): origin at
     O; ``z_o`` points from P1 to O (``r3 = (cO − cP1)/R``), so
@@ -455,7 +465,8 @@ class CCSphere(_MarkedSphere):
 
 
 class SpecialSphere(_MarkedSphere):
-    """The thesis's "special sphere" (§3.4.2): sphere + two surface marks P1, P2.
+    """
+    The thesis's "special sphere" (§3.4.2): sphere + two surface marks P1, P2.
 
     Object frame (matches thesis 3.16 with ``a12 = cP1 − cP2``): origin at O,
     ``oP1 = (0, 0, −R)``; ``oP2 = R(0, −sin β, −cos β)`` with ``β`` the angle
@@ -474,7 +485,8 @@ class SpecialSphere(_MarkedSphere):
 
 
 class Line3D:
-    """A straight line through ``point_o`` along ``direction_o``, drawn as a finite tube.
+    """
+    A straight line through ``point_o`` along ``direction_o``, drawn as a finite tube.
 
     Drawn from ``point_o − length/2·u`` to ``point_o + length/2·u`` as a
     capsule of diameter ``width`` (m).
@@ -495,7 +507,7 @@ class Line3D:
 
     @property
     def endpoints_o(self) -> np.ndarray:
-        """The two ends of the drawn segment, (2, 3)."""
+        """Return the two ends of the drawn segment, (2, 3)."""
         h = 0.5 * self.length * self.direction_o
         return np.stack([self.point_o - h, self.point_o + h])
 

@@ -1,4 +1,5 @@
-"""Region moments of one blob (a sphere's image): ``(g, n20, n11, n02)`` with validity.
+"""
+Region moments of one blob (a sphere's image): ``(g, n20, n11, n02)`` with validity.
 
 These are the inputs ``μ = (g_x, g_y, n20, n11, n02)`` of thesis (2.56)–(2.59)
 (normalised centred moments ``n_ij = μ_ij / m00``; for an ellipse of
@@ -49,7 +50,8 @@ PIXEL_SECOND_MOMENT = 1.0 / 12.0
 
 @dataclass(frozen=True)
 class BlobRegion:
-    """Coverage map of the largest blob in its ROI and the levels used to build it.
+    """
+    Coverage map of the largest blob in its ROI and the levels used to build it.
 
     ``coverage`` (h, w) float, ``origin`` = (u, v) of its top-left pixel,
     ``interior`` (h, w) bool (filled contour eroded by 1 px), ``touches_border``
@@ -72,7 +74,8 @@ class BlobRegion:
 
 @dataclass(frozen=True)
 class BlobMoments:
-    """Moments of a blob in pixels, their metric version, and validity.
+    """
+    Moments of a blob in pixels, their metric version, and validity.
 
     ``gu, gv, n20, n11, n02`` in pixels (NaN when not measured); ``metric`` =
     ``(g_x, g_y, n20, n11, n02)`` in normalised image units (thesis 3.8) when a
@@ -165,7 +168,8 @@ def extract_region(image: np.ndarray, threshold: float | None = None,
 
 def region_moments(coverage: np.ndarray, origin=(0, 0),
                    pixel_correction: bool = True) -> tuple[float, ...]:
-    """Return ``(m00, gu, gv, n20, n11, n02)`` of a coverage map, in pixels.
+    """
+    Return ``(m00, gu, gv, n20, n11, n02)`` of a coverage map, in pixels.
 
     ``n_ij = μ_ij / m00`` (thesis 2.56 inputs), minus ``1/12 px²`` on
     ``n20``/``n02`` when ``pixel_correction`` (digest §8.10).
@@ -195,7 +199,8 @@ def region_moments(coverage: np.ndarray, origin=(0, 0),
 
 def edge_points(region: BlobRegion, image_shape: tuple | None = None,
                 lo: float = 0.1, hi: float = 0.9) -> np.ndarray:
-    """Sub-pixel edge points ``(K, 2)`` (u, v) of a region, from its rim coverage.
+    """
+    Sub-pixel edge points ``(K, 2)`` (u, v) of a region, from its rim coverage.
 
     A rim pixel of coverage ``c`` lies ``c − ½`` pixel inside a straight edge;
     it is moved by that amount along the outward normal ``−∇c/‖∇c‖``.  Pixels
@@ -223,7 +228,8 @@ def edge_points(region: BlobRegion, image_shape: tuple | None = None,
 
 
 def fit_ellipse(points: np.ndarray, reject: float = 3.0):
-    """Fit an ellipse to edge points; return ``(moments, axes, angle, rms)`` or ``None``.
+    """
+    Fit an ellipse to edge points; return ``(moments, axes, angle, rms)`` or ``None``.
 
     ``moments`` = ``(gu, gv, n20, n11, n02)`` of the filled ellipse (thesis
     B.12), ``axes`` = semi-axes ``(a, b)``, ``angle`` of axis ``a`` (rad),
@@ -264,7 +270,7 @@ def fit_ellipse(points: np.ndarray, reject: float = 3.0):
 
 
 def _dead_zone_hit(region: BlobRegion, camera) -> bool:
-    """True when some pixel of the filled region cannot be lifted by the camera."""
+    """Return True when some pixel of the filled region cannot be lifted by the camera."""
     if camera is None or not hasattr(camera, 'can_lift'):
         return False
     vv, uu = np.nonzero(region.coverage > 0.5)
@@ -276,7 +282,8 @@ def measure_blob(image: np.ndarray, camera=None, threshold: float | None = None,
                  polarity: str = 'bright', truncated: str = 'lost', min_area: int = 20,
                  min_visible_fraction: float = 0.9, min_fit_fraction: float = 0.5,
                  min_edge_points: int = 20) -> BlobMoments:
-    """Measure the moments of the largest blob (a sphere's image) with validity.
+    """
+    Measure the moments of the largest blob (a sphere's image) with validity.
 
     A complete blob (not touching the border, ``visible_fraction ≥
     min_visible_fraction``) is measured from its region.  Otherwise it is
@@ -293,7 +300,7 @@ def measure_blob(image: np.ndarray, camera=None, threshold: float | None = None,
     if region is None:
         return BlobMoments(False, 'no_blob')
     m00, gu, gv, n20, n11, n02 = region_moments(region.coverage, region.origin)
-    base = dict(area=m00, quality=region.snr, touches_border=region.touches_border)
+    base = {'area': m00, 'quality': region.snr, 'touches_border': region.touches_border}
     if region.area_px < int(min_area):
         return BlobMoments(False, 'too_small', gu, gv, n20, n11, n02, **base)
     if _dead_zone_hit(region, camera):

@@ -1,4 +1,5 @@
-"""Sub-pixel detection of bright (or dark) dots: threshold, label, weighted centroids.
+"""
+Sub-pixel detection of bright (or dark) dots: threshold, label, weighted centroids.
 
 Pipeline (one full-frame pass, then small per-blob regions of interest):
 
@@ -38,7 +39,8 @@ MAX_BLOBS = 256
 
 @dataclass(frozen=True)
 class DotDetections:
-    """Detected blobs, one row per blob (``K`` may be 0).
+    """
+    Detected blobs, one row per blob (``K`` may be 0).
 
     ``centroids`` (K, 2) sub-pixel (u, v); ``areas`` (K,) thresholded pixel
     count; ``mass`` (K,) sum of background-subtracted intensities;
@@ -123,7 +125,8 @@ def _median(x: np.ndarray) -> float:
 def detect_dots(image: np.ndarray, threshold: float | None = None, min_area: int = 3,
                 max_area: int | None = None, polarity: str = 'bright',
                 rim_px: int = 2, ring_px: int = 2) -> DotDetections:
-    """Detect blobs and return their intensity-weighted sub-pixel centroids.
+    """
+    Detect blobs and return their intensity-weighted sub-pixel centroids.
 
     ``image`` is (H, W) uint8, uint16 or float; ``threshold`` in the image's
     grey levels (after inversion when ``polarity='dark'``), Otsu when None;

@@ -1,4 +1,5 @@
-"""Conversion of raw image arrays (ROS ``sensor_msgs/Image`` encodings) to one grey channel.
+"""
+Conversion of raw image arrays (ROS ``sensor_msgs/Image`` encodings) to one grey channel.
 
 ``mono16`` stays uint16 (full 16-bit range, native byte order); colour
 encodings become uint8 luminance (``cv2.cvtColor``, ITU-R BT.601 weights).
@@ -21,7 +22,8 @@ SUPPORTED_ENCODINGS = tuple(_CHANNELS) + tuple(_ALIASES)
 
 
 def as_gray(array: np.ndarray, encoding: str) -> np.ndarray:
-    """Return a 2-D grey image (uint8, or uint16 for ``mono16``) from a raw array.
+    """
+    Return a 2-D grey image (uint8, or uint16 for ``mono16``) from a raw array.
 
     ``array`` is ``(H, W)`` or ``(H, W, C)`` with ``C`` matching the encoding.
     Raises ``ValueError`` for an unsupported encoding, a zero-size image, or a

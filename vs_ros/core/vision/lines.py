@@ -1,4 +1,5 @@
-"""Fit of the image of a 3D line: interpretation-plane normal n1, for any central camera.
+"""
+Fit of the image of a 3D line: interpretation-plane normal n1, for any central camera.
 
 The image of a line is the great circle ``n1 · p_s = 0`` on the sphere
 (thesis 2.32); on a perspective image it is a straight line, on a
@@ -47,7 +48,8 @@ def line_conic(n1: np.ndarray, xi: float) -> np.ndarray:
 def fit_line(image: np.ndarray, camera, threshold: float | None = None,
              polarity: str = 'bright', min_pixels: int = 20,
              max_rms_rad: float = 0.01) -> LineFit:
-    """Fit ``n1`` to the largest line blob of an image (see the module docstring).
+    """
+    Fit ``n1`` to the largest line blob of an image (see the module docstring).
 
     Lost (``valid`` False) when there is no blob, fewer than ``min_pixels``
     pixels, or a residual RMS above ``max_rms_rad`` (not a single line).

@@ -1,4 +1,5 @@
-"""Marks on a sphere (the CC / special spheres of thesis §3.4): centroids with validity.
+"""
+Marks on a sphere (the CC / special spheres of thesis §3.4): centroids with validity.
 
 The marks are brighter than the sphere body (e.g. background 0, body 160,
 marks 255).  Inside the sphere's ROI the image is thresholded half-way
@@ -25,7 +26,8 @@ __all__ = ['MarkDetections', 'detect_marks']
 
 @dataclass(frozen=True)
 class MarkDetections:
-    """Marks found on the sphere: ``centroids`` (K, 2) px, ``valid`` (K,), ``quality`` (K,) SNR.
+    """
+    Marks found on the sphere: ``centroids`` (K, 2) px, ``valid`` (K,), ``quality`` (K,) SNR.
 
     ``areas`` (K,) thresholded pixel counts; ``reason`` (K,) ``'ok'`` or
     ``'limb'`` (cut by the sphere's outline) or ``'border'``; ``body_level``
@@ -54,7 +56,8 @@ def detect_marks(image: np.ndarray, body_level: float | None = None,
                  mark_level: float | None = None, region: BlobRegion | None = None,
                  min_area: int = 3, max_area: int | None = None,
                  min_contrast: float = 10.0, rim_px: int = 2) -> MarkDetections:
-    """Detect marks brighter than the sphere body; return their centroids and validity.
+    """
+    Detect marks brighter than the sphere body; return their centroids and validity.
 
     ``body_level`` defaults to the median of the sphere's interior,
     ``mark_level`` to its 99.9th percentile; marks need ``mark_level −

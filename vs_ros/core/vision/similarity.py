@@ -1,4 +1,5 @@
-"""Least-squares 2-D similarity transforms (rotation, uniform scale, translation).
+"""
+Least-squares 2-D similarity transforms (rotation, uniform scale, translation).
 
 A similarity is stored as two complex numbers ``(a, t)`` acting on image
 points written ``z = u + i v``: ``z' = a z + t`` (``|a|`` = scale,
@@ -23,7 +24,8 @@ def to_complex(uv: np.ndarray) -> np.ndarray:
 
 
 def fit_similarity(src: np.ndarray, dst: np.ndarray) -> tuple[complex, complex]:
-    """Least-squares similarity mapping ``src`` onto ``dst`` (both ``(M, 2)``).
+    """
+    Least-squares similarity mapping ``src`` onto ``dst`` (both ``(M, 2)``).
 
     ``M = 0`` gives the identity and ``M = 1`` (or coincident points) a pure
     translation.  Closed form: with centred ``z``, ``w``,

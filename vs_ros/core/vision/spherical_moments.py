@@ -1,4 +1,5 @@
-"""Spherical moments of an image region, for any central camera (thesis §2.4.1).
+"""
+Spherical moments of an image region, for any central camera (thesis §2.4.1).
 
 ``m_ijk = ∬_{D_s} p_sx^i p_sy^j p_sz^k ds`` (thesis 2.61) is computed on the
 image as ``Σ_pixels c(pixel) · p_sx^i p_sy^j p_sz^k · w(pixel)``, where ``c`` is
@@ -44,7 +45,8 @@ def moment_indices(max_order: int) -> list[tuple[int, int, int]]:
 
 
 def area_weight(camera, m: np.ndarray, h: float = 1e-6) -> np.ndarray:
-    """``dA_sphere / dA_image`` at metric image points ``m`` (N, 2) (thesis 2.63, 2.64, D.7).
+    """
+    ``dA_sphere / dA_image`` at metric image points ``m`` (N, 2) (thesis 2.63, 2.64, D.7).
 
     Uses ``camera.sphere_area_weight`` when available, else central finite
     differences of ``camera.lift_metric`` (thesis D.3).
@@ -61,7 +63,8 @@ def area_weight(camera, m: np.ndarray, h: float = 1e-6) -> np.ndarray:
 
 @dataclass(frozen=True)
 class SphericalMoments:
-    """Spherical moments ``m[(i, j, k)]`` of a region, its centroid and validity.
+    """
+    Spherical moments ``m[(i, j, k)]`` of a region, its centroid and validity.
 
     ``g`` = ``(m100, m010, m001)/m000`` (thesis 2.62); ``central`` holds the
     second-order central moments ``μ_ijk`` (e.g. ``μ200 = m200 − m100²/m000``).
@@ -82,7 +85,8 @@ class SphericalMoments:
 
 
 def spherical_moments(coverage: np.ndarray, origin, camera, max_order: int = 2) -> dict:
-    """Return ``{(i, j, k): m_ijk}`` of a coverage map with top-left pixel ``origin`` (2.61).
+    """
+    Return ``{(i, j, k): m_ijk}`` of a coverage map with top-left pixel ``origin`` (2.61).
 
     Raises ``ValueError`` when a covered pixel cannot be lifted (for cameras
     with ``can_lift``) or when the map has no positive mass.
@@ -119,7 +123,8 @@ def _central(m: dict) -> dict:
 def measure_spherical_moments(image: np.ndarray, camera, threshold: float | None = None,
                               polarity: str = 'bright', max_order: int = 2,
                               min_area: int = 20) -> SphericalMoments:
-    """Spherical moments of the largest blob of an image, with validity.
+    """
+    Spherical moments of the largest blob of an image, with validity.
 
     Refused (``valid`` False) when there is no blob (``'no_blob'``), it is too
     small (``'too_small'``), touches the image border (``'border'``: the region

@@ -1,4 +1,5 @@
-"""Small synthetic-image generator with exact ground truth, for tests and benchmarks.
+"""
+Small synthetic-image generator with exact ground truth, for tests and benchmarks.
 
 Shapes are drawn by *area sampling*: each pixel receives the fraction of its
 square (pixel centres at integer coordinates, pixel ``(u, v)`` covers
@@ -30,7 +31,8 @@ def _check_positive(name: str, value: float) -> None:
 
 def ellipse_coverage(shape: tuple[int, int], center, axes, angle: float = 0.0,
                      supersample: int = 8):
-    """Return ``(coverage_roi, (v0, u0))``: area coverage of an ellipse in its bounding box.
+    """
+    Return ``(coverage_roi, (v0, u0))``: area coverage of an ellipse in its bounding box.
 
     ``coverage_roi`` is a float array in [0, 1] for the rows ``v0 ..`` and
     columns ``u0 ..`` of an image of size ``shape = (H, W)``; it may be empty
@@ -117,7 +119,8 @@ def quantize(image: np.ndarray, dtype=np.uint8) -> np.ndarray:
 def dots_image(centers, radius: float | np.ndarray = 6.0, width: int = 640, height: int = 480,
                background: float = 0.0, level: float = 255.0, noise_sigma: float = 0.0,
                seed: int | None = 0, dtype=np.uint8, supersample: int = 8) -> np.ndarray:
-    """Image of anti-aliased bright discs at ``centers`` ``(K, 2)`` (u, v), optionally noisy.
+    """
+    Image of anti-aliased bright discs at ``centers`` ``(K, 2)`` (u, v), optionally noisy.
 
     ``radius`` may be a scalar or one value per disc.  Returns ``dtype``
     (uint8 / uint16, rounded and clipped) or a float array when ``dtype`` is a
@@ -138,7 +141,8 @@ def dots_image(centers, radius: float | np.ndarray = 6.0, width: int = 640, heig
 
 def sphere_coverage(shape: tuple[int, int], camera, center, radius: float,
                     supersample: int = 8):
-    """Return ``(coverage_roi, (v0, u0))`` of the image of a sphere through any central camera.
+    """
+    Return ``(coverage_roi, (v0, u0))`` of the image of a sphere through any central camera.
 
     A sub-sample is inside when its lifted ray lies in the sphere's cone of
     view, ``p_s · O/‖O‖ ≥ √(1 − r²)`` with ``r = R/‖O‖`` (thesis 2.45–2.50);
@@ -201,7 +205,8 @@ def draw_sphere(image: np.ndarray, camera, center, radius: float, level: float =
 
 
 def sphere_cap_moments(center, radius: float) -> dict:
-    """Exact spherical moments up to order 2 of a sphere's image (thesis App. E).
+    """
+    Exact spherical moments up to order 2 of a sphere's image (thesis App. E).
 
     With ``r = R/‖O‖``, ``c = √(1 − r²)``, ``o_s = O/‖O‖``: ``m000 = 2π(1 − c)``,
     ``m_1 = π r² o_s``, and the inertia ``M_s`` has eigenvalue

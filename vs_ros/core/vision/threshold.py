@@ -12,7 +12,8 @@ N_BINS = 256
 
 
 def check_gray(image: np.ndarray) -> np.ndarray:
-    """Validate a single-channel image (uint8, uint16 or float) and return it as an array.
+    """
+    Validate a single-channel image (uint8, uint16 or float) and return it as an array.
 
     Raises ``ValueError`` for a wrong rank, a zero size, an unsupported dtype
     or non-finite float values.
@@ -40,7 +41,8 @@ def intensity_range(image: np.ndarray) -> tuple[float, float]:
 
 
 def histogram(image: np.ndarray, lo: float, hi: float, row_step: int = 2):
-    """Return ``(counts, edges)`` of a 256-bin histogram of every ``row_step``-th row.
+    """
+    Return ``(counts, edges)`` of a 256-bin histogram of every ``row_step``-th row.
 
     uint8 images use one bin per grey level; other types 256 equal bins over
     ``[lo, hi]``.  Taking every other row halves the cost and does not change
@@ -62,7 +64,8 @@ def histogram(image: np.ndarray, lo: float, hi: float, row_step: int = 2):
 
 def otsu_threshold(image: np.ndarray, row_step: int = 2,
                    value_range: tuple[float, float] | None = None) -> float | None:
-    """Otsu's split of the grey levels, placed at the mid-point of the two class means.
+    """
+    Otsu's split of the grey levels, placed at the mid-point of the two class means.
 
     Otsu's criterion (maximal between-class variance) is nearly flat between
     the background and the blob levels of a sparse blob image, so its argmax

@@ -1,4 +1,5 @@
-"""Identity tracking of a constellation of N dots from frame to frame.
+"""
+Identity tracking of a constellation of N dots from frame to frame.
 
 **Initial assignment** (first frame, or after :meth:`DotTracker.reset`):
 
@@ -56,7 +57,8 @@ _BIG = 1e9
 
 @dataclass(frozen=True)
 class TrackResult:
-    """Tracked positions: ``uv`` (N, 2) with NaN for lost ids, ``valid`` (N,) bool.
+    """
+    Tracked positions: ``uv`` (N, 2) with NaN for lost ids, ``valid`` (N,) bool.
 
     ``status`` is one of ``'searching'`` (not initialised yet), ``'init'``,
     ``'ambiguous'`` (initialised, but the rigid assignment had a tie),
@@ -82,7 +84,8 @@ def angular_order(uv: np.ndarray) -> np.ndarray:
 
 
 def rigid_assignment(reference_uv: np.ndarray, uv: np.ndarray, rel_tie: float = 1e-3):
-    """Best assignment of ``uv`` to ``reference_uv`` over cyclic angular orderings.
+    """
+    Best assignment of ``uv`` to ``reference_uv`` over cyclic angular orderings.
 
     Returns ``(assign, residual_rms, ambiguous)`` with ``assign[k]`` the
     index in ``uv`` of reference point ``k``.  Two shifts whose residuals
@@ -129,7 +132,7 @@ class DotTracker:
             if reference_uv.shape != (self.n, 2) or not np.isfinite(reference_uv).all():
                 raise ValueError(f'reference_uv must be a finite ({self.n}, 2) array')
         if initial in ('nearest', 'rigid') and reference_uv is None:
-            raise ValueError(f"initial={initial!r} needs reference_uv")
+            raise ValueError(f'initial={initial!r} needs reference_uv')
         if not (np.isfinite(max_jump_px) and max_jump_px > 0):
             raise ValueError(f'max_jump_px must be > 0, got {max_jump_px}')
         if not area_jump_ratio > 1 or not init_area_ratio > 1:
@@ -231,7 +234,8 @@ class DotTracker:
         self.initialised = True
 
     def _flag_hidden_merges(self, assign, reasons, det, predicted, margin: float = 2.0) -> None:
-        """Flag a blob that hides a missing id as merged (both ids lost).
+        """
+        Flag a blob that hides a missing id as merged (both ids lost).
 
         When two dots overlap heavily the fused blob is barely larger than one
         dot, so the area test misses it; but the id left without a blob is

@@ -1,0 +1,78 @@
+"""Declared parameters: descriptors, live validation through the parameter services."""
+
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from dds_probe import Probe  # noqa: E402, I100
+
+from vs_ros.launcher import node_command, NodeProcesses  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
+
+pytestmark = pytest.mark.dds
+
+
+def _call(probe, client, request, timeout=20.0):
+    assert client.wait_for_service(timeout_sec=timeout), f'{client.srv_name} not available'
+    fut = client.call_async(request)
+    assert probe.wait_for(lambda p: fut.done(), timeout), 'service call timed out'
+    return fut.result()
+
+
+def test_controller_rejects_bad_values_with_a_reason_and_keeps_the_old_value(tmp_path):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters
+    probe = Probe()
+    procs = NodeProcesses()
+    try:
+        procs.start('controller', CONFIG, tmp_path)
+        node = probe.node
+        set_cli = node.create_client(SetParameters, '/controller/set_parameters')
+        get_cli = node.create_client(GetParameters, '/controller/get_parameters')
+        desc_cli = node.create_client(DescribeParameters, '/controller/describe_parameters')
+
+        def param(name, **value):
+            return Parameter(name=name, value=ParameterValue(**value))
+        dbl = ParameterType.PARAMETER_DOUBLE
+        strt = ParameterType.PARAMETER_STRING
+        cases = [
+            (param('lambda', type=dbl, double_value=-0.5), 'lambda'),
+            (param('lambda', type=dbl, double_value=0.0), 'lambda'),
+            (param('law', type=strt, string_value='magic'), 'not one of'),
+            (param('lambda', type=strt, string_value='fast'), 'number'),
+            (param('cmd_type', type=strt, string_value='twist'), 'read-only'),
+        ]
+        for p, fragment in cases:
+            res = _call(probe, set_cli, SetParameters.Request(parameters=[p]))
+            assert not res.results[0].successful, p
+            assert fragment in res.results[0].reason, res.results[0].reason
+        got = _call(probe, get_cli, GetParameters.Request(names=['lambda', 'law']))
+        assert got.values[0].double_value == pytest.approx(0.2)
+        assert got.values[1].string_value == 'current'
+        # a good live change is accepted and applied
+        res = _call(probe, set_cli, SetParameters.Request(parameters=[
+            param('lambda', type=dbl, double_value=0.4),
+            param('law', type=strt, string_value='mean')]))
+        assert all(r.successful for r in res.results)
+        got = _call(probe, get_cli, GetParameters.Request(names=['lambda', 'law']))
+        assert got.values[0].double_value == pytest.approx(0.4)
+        assert got.values[1].string_value == 'mean'
+        d = _call(probe, desc_cli, DescribeParameters.Request(names=['lambda']))
+        assert 'gain' in d.descriptors[0].description
+        assert d.descriptors[0].floating_point_range[0].to_value == pytest.approx(100.0)
+    finally:
+        procs.stop_all()
+        probe.close()
+
+
+def test_invalid_start_up_value_stops_the_node_with_a_clear_message(tmp_path):
+    cmd = node_command('controller', CONFIG, ['-p', 'controller:lambda:=-1.0'])
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2
+    assert 'lambda: must be > 0' in res.stderr
