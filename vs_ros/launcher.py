@@ -109,7 +109,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     procs = NodeProcesses()
     rclpy.init(args=[])
     node = rclpy.create_node('vs_ros_monitor')
-    state = {'pose': None, 'status': None, 'err': float('nan'), 'frames': 0, 'commands': 0}
+    state = {'pose': None, 'status': None, 'err': float('nan'), 'frames': 0, 'commands': 0,
+             'rank': 0}
 
     def on_pose(msg):
         state['pose'] = msg_to_pose(msg)
@@ -120,6 +121,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             vals = {kv.key: kv.value for kv in msg.status[0].values}
             state['status'] = vals.get('status')
             state['err'] = float(vals.get('error_norm', 'nan'))
+            state['rank'] = int(vals.get('rank', '0') or 0)
             state['commands'] += 1
 
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
@@ -153,8 +155,10 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
                 print(f'[vs-ros] t={now - t0:5.1f}s commands={state["commands"]:5d} '
                       f'|e|={state["err"]:.3e} pose error {t_err * 1e3:8.3f} mm '
                       f'{np.rad2deg(r_err):7.3f} deg  {rate:6.1f} frames/s', flush=True)
-            if (state['status'] == 'converged' and t_err < TRANSLATION_TOL
-                    and r_err < ROTATION_TOL):
+            # features that fix the whole pose (rank 6) must bring the camera to the desired
+            # pose; fewer (a sphere's 3) only fix what they see
+            at_goal = (t_err < TRANSLATION_TOL and r_err < ROTATION_TOL) or 0 < state['rank'] < 6
+            if state['status'] == 'converged' and at_goal:
                 outcome = RunOutcome(True, state['commands'], t_err, r_err, 'converged')
                 break
         else:

@@ -35,7 +35,7 @@ from ..ros.qos import LATCHED, RELIABLE
 
 def sample_from_msg(msg: JointState) -> FeatureSample:
     """Decode a control-features message; raises ValueError when malformed."""
-    labels, s, _, eff = msg_to_features(msg)
+    labels, s, vel, eff = msg_to_features(msg)
     if s.size == 0 or len(labels) != s.size:
         raise ValueError(f'{len(labels)} labels for {s.size} values')
     if not np.isfinite(s).all():
@@ -46,7 +46,12 @@ def sample_from_msg(msg: JointState) -> FeatureSample:
     L = eff.reshape(s.size, 6)
     if not np.isfinite(L).all():
         raise ValueError('interaction matrix has non-finite entries')
-    return FeatureSample(labels, s.copy(), L.copy())
+    angular = None
+    if vel is not None:      # desired features: velocity flags the angular components
+        if vel.size != s.size:
+            raise ValueError(f'angular flags for {vel.size} of {s.size} components')
+        angular = vel > 0.5
+    return FeatureSample(labels, s.copy(), L.copy(), angular)
 
 
 class ControllerNode(Node):

@@ -15,11 +15,12 @@ from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS
-from ..core.pipeline.extraction import ExtractionStage
+from ..core.pipeline.extraction import configure_extraction, extractor_kind, make_extraction
+from ..core.pipeline.families import SPHERE_LABELS
 from ..core.pipeline.measurement import Measurement
 from ..core.pipeline.simulation import pose_param
+from ..core.pipeline.targets import make_target
 from ..core.scenarios.schema import node_schema
-from ..core.scenarios.target import target_points
 from ..core.vision.image_input import as_gray
 from ..ros.camera_info import model_from_camera_info
 from ..ros.conversions import features_to_msg, image_to_numpy
@@ -34,8 +35,9 @@ class FeatureExtractorNode(Node):
         super().__init__('feature_extractor', **kwargs)
         self.params = DeclaredParameters(self, node_schema('feature_extractor'),
                                          on_change=self._on_params)
-        self.points_o = target_points(self.params)
-        self.stage: ExtractionStage | None = None
+        self.target = make_target(self.params)
+        self.kind = extractor_kind(self.params['extractor'], self.target.kind)
+        self.stage = None
         self._camera_info_key = None
         self._warned: set[str] = set()
         self.pub = self.create_publisher(JointState, TOPIC_MEASUREMENTS, RELIABLE)
@@ -47,14 +49,9 @@ class FeatureExtractorNode(Node):
             self._warned.add(key)
             self.get_logger().warning(text)
 
-    def _stage_options(self) -> dict:
-        p = self.params
-        return {'threshold': p['dots.threshold'], 'min_area': p['dots.min_area'],
-                'max_area': p['dots.max_area'], 'max_jump_px': p['tracker.max_jump_px']}
-
     def _on_params(self, changed: dict) -> None:
         if self.stage is not None:
-            self.stage.configure(**self._stage_options())
+            configure_extraction(self.stage, self.params)
 
     def _on_camera_info(self, msg: CameraInfo) -> None:
         key = (msg.width, msg.height, msg.distortion_model, tuple(msg.d), tuple(msg.k))
@@ -62,21 +59,23 @@ class FeatureExtractorNode(Node):
             return
         try:
             camera = model_from_camera_info(msg)
-            cTo = pose_param(self.params['desired_pose'])
-            ref = camera.project(self.points_o @ cTo[:3, :3].T + cTo[:3, 3])
-            if not np.isfinite(ref).all():
-                raise ValueError('the desired pose does not image every target point')
-            self.stage = ExtractionStage(len(self.points_o), ref, self.params['tracker.initial'],
-                                         **self._stage_options())
+            self.stage = make_extraction(self.params, self.target, camera,
+                                         pose_param(self.params['desired_pose']))
         except ValueError as exc:
             self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')
             return
         self._camera_info_key = key
-        self.get_logger().info('camera_info received; tracker ready')
+        self.get_logger().info(f'camera_info received; {self.kind} extractor ready')
 
     def _lost(self) -> Measurement:
-        n = len(self.points_o)
-        return Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool))
+        n = self.target.n_points
+        lost_points = Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool),
+                                              prefix='mark' if self.kind == 'marked_sphere'
+                                              else 'p')
+        if self.kind == 'points':
+            return lost_points
+        sphere = Measurement(SPHERE_LABELS, np.full(5, np.nan), np.zeros(5))
+        return sphere + lost_points if self.kind == 'marked_sphere' else sphere
 
     def _on_image(self, msg: Image) -> None:
         meas = None

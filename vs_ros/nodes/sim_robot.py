@@ -42,7 +42,9 @@ class SimRobotNode(Node):
                                          on_change=self._on_params)
         p = self.params
         self.stage = SimulationStage(p.values)
-        self.camera_info = camera_info_from_model(self.stage.camera, p['frames.camera'])
+        # what the other nodes are told: the estimated camera (camera_info.error applied)
+        self.camera_info = camera_info_from_model(self.stage.camera_estimate,
+                                                  p['frames.camera'])
         self.pub_image = self.create_publisher(Image, TOPIC_IMAGE, SENSOR)
         self.pub_info = self.create_publisher(CameraInfo, TOPIC_CAMERA_INFO, SENSOR)
         self.pub_pose = self.create_publisher(PoseStamped, TOPIC_POSE, RELIABLE)

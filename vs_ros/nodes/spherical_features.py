@@ -27,8 +27,8 @@ from ..core.features.base import FeatureError
 from ..core.geometry.se3 import pose_from_tu
 from ..core.pipeline.control_features import ControlFeatureStage
 from ..core.pipeline.measurement import Measurement
+from ..core.pipeline.targets import make_target
 from ..core.scenarios.schema import node_schema
-from ..core.scenarios.target import target_points
 from ..ros.camera_info import model_from_camera_info
 from ..ros.conversions import features_to_msg, msg_to_features, msg_to_pose, stamp_to_sec
 from ..ros.params import DeclaredParameters
@@ -43,8 +43,13 @@ class SphericalFeaturesNode(Node):
         self.params = DeclaredParameters(self, node_schema('spherical_features'),
                                          on_change=self._on_params)
         p = self.params
-        self.stage = ControlFeatureStage(p['feature'], target_points(p), p['depth.source'],
-                                         p['depth.constant'])
+        pr = p['point_cloud.pairs']
+        self.stage = ControlFeatureStage(
+            p['feature'], make_target(p), p['depth.source'], p['depth.constant'],
+            p['radius.estimate'],
+            **({'cloud_pairs': ((pr[0], pr[1]), (pr[2], pr[3])),
+                'cloud_frame': tuple(p['point_cloud.frame'])}
+               if p['feature'].startswith('point_') else {}))
         self.camera = None
         self._camera_info_key = None
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()
@@ -62,12 +67,14 @@ class SphericalFeaturesNode(Node):
             self.get_logger().warning(text)
 
     def _on_params(self, changed: dict) -> None:
-        self.stage.configure(self.params['depth.source'], self.params['depth.constant'])
+        self.stage.configure(self.params['depth.source'], self.params['depth.constant'],
+                             self.params['radius.estimate'])
 
     def _publish_desired(self) -> None:
         d = self.stage.desired(pose_from_tu(self.params['desired_pose'][:3],
                                             self.params['desired_pose'][3:]))
-        msg = features_to_msg(d.labels, d.s, effort=d.L)
+        # desired: velocity = 1 for angular components (the controller wraps their error)
+        msg = features_to_msg(d.labels, d.s, velocity=d.angular.astype(float), effort=d.L)
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id = self.params['frames.camera']
         self.pub_desired.publish(msg)
@@ -102,7 +109,7 @@ class SphericalFeaturesNode(Node):
 
     def _on_measurement(self, msg: JointState) -> None:
         labels, values, quality, _ = msg_to_features(msg)
-        lost_labels = self.stage.family.labels()
+        lost_labels = self.stage.labels()
         try:
             if self.camera is None:
                 raise FeatureError('no camera_info received yet')

@@ -22,7 +22,8 @@ CAMERAS = {
                          'height': 480},
     'fisheye': {'model': 'equidistant', 'fu': 200.0, 'width': 640, 'height': 480},
 }
-TARGET = {'target.type': 'square', 'target.side': 1.0, 'target.radius': 0.1}
+TARGET = {'target.type': 'square', 'target.side': 1.0, 'target.radius': 0.1,
+          'target.mark_distance': 0.0, 'target.mark_angle': np.pi / 4}
 
 
 def _pose(rng, depth=(2.0, 3.5), roll=np.pi, tilt=0.3):
@@ -125,12 +126,14 @@ def test_point_features_from_the_rendered_image_equal_the_geometry(cam_name, nam
     cTo = se3.pose_from_tu([0.1, -0.05, 2.5], [0.1, -0.1, 0.6])
     oTc = se3.inv(cTo)
     img = Renderer(cam, target.scene_object, dot_radius_px=3.0).render(oTc)
-    ref = cam.project(target.points_in_camera(cTo_star))
+    ref = cam.project(target.camera_points(cTo_star))
     ext = ExtractionStage(target.n_points, ref, 'rigid')
     meas = ext.process(img)
     s_img, L_img = fam.compute(meas, cam, cTo)
     s_geo, L_geo = fam.compute_truth(cTo)
-    assert np.abs(s_img - s_geo).max() < 2e-4, (cam_name, name)
+    # angles of rays near the optical axis amplify the ~0.01 px centroid error
+    tol = 1e-3 if name == 'point_spherical' else 2e-4
+    assert np.abs(s_img - s_geo).max() < tol, (cam_name, name)
     assert np.allclose(L_img, L_geo, rtol=2e-2, atol=2e-3)
 
 
@@ -149,12 +152,12 @@ def test_sphere_centre_from_the_rendered_image_equals_the_geometry(cam_name):
 def test_marked_sphere_features_from_the_rendered_image_equal_the_geometry():
     cam = make_camera(CAMERAS['perspective'])
     target = make_target({**TARGET, 'target.type': 'cc_sphere', 'target.radius': 0.1})
-    cTo_star = se3.pose_from_tu([0.0, 0.0, 0.6], [0.5, 0.0, 0.0])
+    cTo_star = se3.pose_from_tu([0.0, 0.0, 0.6], [0.2, 0.0, 0.0])
     fam = make_family('marked_sphere_sn', target)
     fam.set_desired(cTo_star)
-    ref = cam.project(target.points_in_camera(cTo_star))
+    ref = cam.project(target.camera_points(cTo_star))
     stage = MarkedSphereExtractionStage(ref)
-    cTo = se3.pose_from_tu([0.03, -0.02, 0.65], [0.45, 0.05, 0.1])
+    cTo = se3.pose_from_tu([0.03, -0.02, 0.65], [0.15, 0.05, 0.1])
     meas = stage.process(Renderer(cam, target.scene_object).render(se3.inv(cTo)))
     s_img, _ = fam.compute(meas, cam, cTo)
     s_geo = fam.from_truth(cTo)

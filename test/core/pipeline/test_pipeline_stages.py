@@ -43,7 +43,7 @@ def test_marked_initial_assignment_is_right_at_exactly_45_degrees():
     meas = extract.process(sim.render())
     uv, valid = meas.points(4)
     assert valid.all()
-    truth = sim.camera.project(sim.target.points_in_camera(sim.pose))
+    truth = sim.camera.project(sim.target.camera_points(se3.inv(sim.pose)))
     assert np.abs(uv - truth).max() < 0.05
 
 
@@ -105,26 +105,34 @@ def test_servo_stage_twist_is_minus_lambda_pinv_e_and_saturated():
 def test_control_feature_stage_reports_lost_points():
     params = scenario_parameters({})
     sim = SimulationStage(params['sim_robot'])
-    stage = ControlFeatureStage('point_xy', sim.target.points_o)
-    uv = sim.camera.project(sim.target.points_in_camera(sim.pose))
+    stage = ControlFeatureStage('point_xy', sim.target)
+    uv = sim.camera.project(sim.target.camera_points(se3.inv(sim.pose)))
     valid = np.array([True, False, True, True])
     with pytest.raises(FeatureError, match='1 lost'):
         stage.compute(Measurement.from_points(uv, valid), sim.camera, sim.pose)
     sample = stage.compute(Measurement.from_points(uv, np.ones(4, bool)), sim.camera, sim.pose)
-    P = sim.target.points_in_camera(sim.pose)
+    P = sim.target.camera_points(se3.inv(sim.pose))
     assert np.allclose(sample.s, (P[:, :2] / P[:, 2:]).ravel(), atol=1e-12)
 
 
 def test_control_feature_stage_depth_sources():
     params = scenario_parameters({})
     sim = SimulationStage(params['sim_robot'])
-    stage = ControlFeatureStage('point_xy', sim.target.points_o, 'constant', 0.8)
-    assert np.allclose(stage.depths(None), 0.8)
+    stage = ControlFeatureStage('point_xy', sim.target, 'constant', 0.8)
+    stage.desired(se3.pose_from_tu([0, 0, 3.0], [0, 0, 0]))
+    oTc = se3.inv(se3.pose_from_tu([0, 0, 2.5], [0, 0, 0]))
+    uv = sim.camera.project(sim.target.camera_points(se3.inv(oTc)))
+    meas = Measurement.from_points(uv, np.ones(4, bool))
+    Lc = stage.compute(meas, sim.camera, None).L
     stage.configure('ground_truth', 1.0)
     with pytest.raises(FeatureError):
-        stage.depths(None)
-    oTc = se3.inv(se3.pose_from_tu([0, 0, 2.5], [0, 0, 0]))
-    assert np.allclose(stage.depths(oTc), 2.5)
+        stage.compute(meas, sim.camera, None)
+    Lg = stage.compute(meas, sim.camera, oTc).L
+    stage.configure('desired', 1.0)
+    Ld = stage.compute(meas, sim.camera, None).L
+    # the translation columns scale with 1/Z: constant 0.8, true 2.5, desired 3.0
+    assert np.allclose(Lc[0, 0], -1 / 0.8) and np.allclose(Lg[0, 0], -1 / 2.5)
+    assert np.allclose(Ld[0, 0], -1 / 3.0)
     with pytest.raises(ValueError):
         stage.configure('oracle', 1.0)
 
@@ -138,7 +146,7 @@ def test_extraction_stage_flags_a_dot_leaving_the_image():
         sim.step(np.array([-0.05, 0, 0, 0, 0, 0]), 1.0)
         meas = extract.process(sim.render())
     uv, valid = meas.points(4)
-    truth = sim.camera.project(sim.target.points_in_camera(sim.pose))
+    truth = sim.camera.project(sim.target.camera_points(se3.inv(sim.pose)))
     inside = sim.camera.in_image(truth, margin=6)
     assert not valid.all()
     assert np.all(valid <= inside)            # nothing reported valid outside the image

@@ -93,3 +93,46 @@ class ExtractionStage:
         res = self.tracker.update(det)
         self.last = res
         return Measurement.from_points(res.uv, res.valid)
+
+
+def extractor_kind(name: str, target_kind: str) -> str:
+    """Resolve ``extractor: auto`` from the target kind; check an explicit choice fits."""
+    wanted = {'points': 'dots', 'sphere': 'sphere', 'marked_sphere': 'marked_sphere'}[target_kind]
+    if name == 'auto':
+        return wanted
+    if name != wanted:
+        raise ValueError(f'extractor {name!r} does not fit a {target_kind} target '
+                         f'(use {wanted!r} or auto)')
+    return name
+
+
+def make_extraction(params, target, camera, cTo_desired):
+    """Build the extraction stage for the target from ``feature_extractor`` parameters."""
+    from .object_extraction import MarkedSphereExtractionStage, SphereExtractionStage
+    p = params
+    kind = extractor_kind(p['extractor'], target.kind)
+    if kind == 'sphere':
+        return SphereExtractionStage(threshold=p['dots.threshold'], min_area=p['sphere.min_area'],
+                                     truncated=p['sphere.truncated'])
+    ref = camera.project(target.camera_points(cTo_desired))
+    if not np.isfinite(ref).all():
+        raise ValueError('the desired pose does not image every target point')
+    if kind == 'marked_sphere':
+        return MarkedSphereExtractionStage(ref, max_jump_px=p['tracker.max_jump_px'],
+                                           threshold=p['dots.threshold'],
+                                           min_area=p['sphere.min_area'],
+                                           truncated=p['sphere.truncated'])
+    return ExtractionStage(target.n_points, ref, p['tracker.initial'],
+                           threshold=p['dots.threshold'], min_area=p['dots.min_area'],
+                           max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+
+
+def configure_extraction(stage, params) -> None:
+    """Apply live-changeable ``feature_extractor`` parameters to a stage."""
+    p = params
+    if isinstance(stage, ExtractionStage):
+        stage.configure(threshold=p['dots.threshold'], min_area=p['dots.min_area'],
+                        max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+    else:
+        stage.configure(threshold=p['dots.threshold'], min_area=p['sphere.min_area'],
+                        truncated=p['sphere.truncated'])

@@ -181,7 +181,7 @@ class PointControlFamily(ControlFamily):
 
     def set_desired(self, cTo_star):
         """Fix the desired pose; return ``(s*, L*)`` (true desired depths)."""
-        P = self.target.points_in_camera(cTo_star)
+        P = self.target.camera_points(cTo_star)
         self._P_star = P
         if self.name == 'point_cloud':
             s = self._feature.set_desired(P)
@@ -193,11 +193,11 @@ class PointControlFamily(ControlFamily):
 
     def from_truth(self, cTo):
         """``s`` from the true points."""
-        return self._value(self.target.points_in_camera(cTo), on_sphere=False)
+        return self._value(self.target.camera_points(cTo), on_sphere=False)
 
     def compute_truth(self, cTo):
         """``(s, L)`` from ground-truth geometry."""
-        P = self.target.points_in_camera(cTo)
+        P = self.target.camera_points(cTo)
         s = self._value(P, on_sphere=False)
         ps = P / np.linalg.norm(P, axis=1, keepdims=True)
         return s, self._feature.interaction_matrix(s, self._estimates(ps, P))
@@ -213,7 +213,7 @@ class PointControlFamily(ControlFamily):
             self._feature = fpoints.PointsCatadioptric(self.target.n_points, camera.xi or 0.0)
         ps = camera.lift(uv)
         s = self._value(ps, on_sphere=True)
-        P_true = None if cTo_true is None else self.target.points_in_camera(cTo_true)
+        P_true = None if cTo_true is None else self.target.camera_points(cTo_true)
         return s, self._feature.interaction_matrix(s, self._estimates(ps, P_true))
 
 

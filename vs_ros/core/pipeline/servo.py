@@ -91,7 +91,13 @@ class ServoStage:
             raise ValueError(f'desired features of shape {s.shape} with L {L.shape}')
         if not (np.isfinite(s).all() and np.isfinite(L).all()):
             raise ValueError('desired features contain NaN or inf')
-        self.desired = FeatureSample(tuple(sample.labels), s.copy(), L.copy())
+        mask = None
+        if sample.angular is not None:
+            mask = np.asarray(sample.angular, dtype=bool).reshape(-1)
+            if mask.shape != s.shape:
+                raise ValueError(f'angular mask of shape {mask.shape} for {s.shape} features')
+            mask = mask if mask.any() else None
+        self.desired = FeatureSample(tuple(sample.labels), s.copy(), L.copy(), mask)
         self._zeros_L = np.zeros(L.size)
         self._desired_inv = None
         self._blend_star = None
@@ -131,6 +137,8 @@ class ServoStage:
         if not _all_finite(L, self._zeros_L):
             return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
         e = s - d.s
+        if d.angular is not None:      # angle errors wrapped to (−π, π] (digest §6.3)
+            e[d.angular] = np.mod(e[d.angular] + math.pi, 2.0 * math.pi) - math.pi
         err = math.sqrt(float(e @ e))
         if not _isfinite(err) and not np.isfinite(s).all():
             return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')

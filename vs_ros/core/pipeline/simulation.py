@@ -3,7 +3,10 @@ Stage 0: the simulated robot and camera (what the ``sim_robot`` node wraps).
 
 A free-flying camera (:class:`sim.robots.FreeFlyingCamera`, exact
 integration of the camera-frame twist) looking at the scenario's target,
-rendered through the configured camera model (:class:`sim.render.Renderer`).
+rendered through the configured camera model (:class:`sim.render.Renderer`):
+perspective, unified catadioptric or fish-eye.  The camera the other stages
+are told about (the published CameraInfo) may carry calibration errors
+(``camera_info.error``), as in the thesis's robustness runs.
 """
 
 from __future__ import annotations
@@ -12,28 +15,58 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from .targets import make_target
 from ..cameras.base import CameraModel
+from ..cameras.calibration_error import with_calibration_error
 from ..cameras.factory import make_camera
 from ..geometry.se3 import inv, pose_error, pose_from_tu
-from ..scenarios.target import target_point_set
 from ..sim.render import Renderer
 from ..sim.robots import FreeFlyingCamera
 from ..sim.scene import PointSet
 
+_UNIFIED = ('unified', 'paracatadioptric', 'hyperbolic')
 
-def camera_from_params(p: Mapping[str, Any]) -> CameraModel:
-    """Return the true camera model from ``camera.*`` parameters (−1 principal point = centre)."""
-    spec = {'model': p['camera.model'], 'fu': p['camera.fu'], 'fv': p['camera.fv'],
+
+def camera_spec_from_params(p: Mapping[str, Any]) -> dict:
+    """Return the :func:`~vs_ros.core.cameras.factory.make_camera` spec of ``camera.*``."""
+    model = p['camera.model']
+    spec = {'model': model, 'fu': p['camera.fu'], 'fv': p['camera.fv'],
             'width': p['camera.width'], 'height': p['camera.height']}
     if p['camera.u0'] >= 0:
         spec['u0'] = p['camera.u0']
     if p['camera.v0'] >= 0:
         spec['v0'] = p['camera.v0']
-    return make_camera(spec)
+    if model in _UNIFIED:
+        if p['camera.xi'] >= 0 and model != 'paracatadioptric':
+            spec['xi'] = p['camera.xi']
+        if p['camera.phi'] > 0:
+            spec['phi'] = p['camera.phi']
+        if p['camera.dead_zone_px'] > 0:
+            spec['dead_zone_px'] = p['camera.dead_zone_px']
+    if model in ('fisheye', 'equidistant'):
+        k = [float(x) for x in p['camera.k']]
+        if any(k):
+            spec['k'] = k
+    if p['camera.max_angle'] > 0 and model != 'perspective':
+        spec['max_angle'] = p['camera.max_angle']
+    return spec
+
+
+def camera_from_params(p: Mapping[str, Any]) -> CameraModel:
+    """Return the true camera model from ``camera.*`` parameters (−1 principal point = centre)."""
+    return make_camera(camera_spec_from_params(p))
+
+
+def estimated_camera(true_camera: CameraModel, p: Mapping[str, Any]) -> CameraModel:
+    """Return the camera the nodes are told about: ``camera_info.error`` applied."""
+    e = [float(x) for x in p['camera_info.error']]
+    if not any(e):
+        return true_camera
+    return with_calibration_error(true_camera, fu=e[0], fv=e[1], u0=e[2], v0=e[3])
 
 
 def pose_param(values) -> np.ndarray:
-    """``cTo`` from a ``[tx, ty, tz, θux, θuy, θuz]`` parameter."""
+    """Return ``cTo`` from a ``[tx, ty, tz, θux, θuy, θuz]`` parameter."""
     v = np.asarray(values, dtype=float)
     return pose_from_tu(v[:3], v[3:])
 
@@ -44,24 +77,26 @@ class SimulationStage:
     def __init__(self, params: Mapping[str, Any]):
         p = params
         self.camera = camera_from_params(p)
-        self.target = target_point_set(p)
+        self.camera_estimate = estimated_camera(self.camera, p)
+        self.target = make_target(p)
         self.oTc_desired = inv(pose_param(p['desired_pose']))
         self.robot = FreeFlyingCamera(inv(pose_param(p['initial_pose'])),
                                       max_linear=p['limits.max_linear'] or None,
                                       max_angular=p['limits.max_angular'] or None)
-        mark = p['render.mark_radius_px']
         opts = {'supersample': p['render.supersample']}
-        if mark > 0 and len(self.target) > 1:
+        mark = p['render.mark_radius_px']
+        self._mark_renderer = None
+        scene = self.target.scene_object
+        if self.target.kind == 'points' and mark > 0 and self.target.n_points > 1:
             # point 0 is drawn larger (the target's mark): two renderers, composited
-            plain = PointSet(self.target.points_o[1:], self.target.radius)
-            marked = PointSet(self.target.points_o[:1], self.target.radius)
-            self.renderer = Renderer(self.camera, plain, dot_radius_px=p['render.dot_radius_px'],
-                                     **opts)
-            self._mark_renderer = Renderer(self.camera, marked, dot_radius_px=mark, **opts)
-        else:
-            self.renderer = Renderer(self.camera, self.target,
+            pts = self.target.points_o
+            self.renderer = Renderer(self.camera, PointSet(pts[1:], scene.radius),
                                      dot_radius_px=p['render.dot_radius_px'], **opts)
-            self._mark_renderer = None
+            self._mark_renderer = Renderer(self.camera, PointSet(pts[:1], scene.radius),
+                                           dot_radius_px=mark, rays=self.renderer.rays, **opts)
+        else:
+            self.renderer = Renderer(self.camera, scene,
+                                     dot_radius_px=p['render.dot_radius_px'], **opts)
         self.noise_sigma = p['render.noise_sigma']
         self._rng = np.random.default_rng(p['render.seed'])
         self.steps = 0
@@ -72,11 +107,7 @@ class SimulationStage:
         return self.robot.pose
 
     def render(self) -> np.ndarray:
-        """
-        Return the current camera image (mono8).
-
-        With Gaussian noise of ``noise_sigma`` grey levels.
-        """
+        """Render the current image (mono8), with Gaussian noise of ``noise_sigma`` grey levels."""
         img = self.renderer.render_float(self.robot.pose)
         if self._mark_renderer is not None:
             img = np.maximum(img, self._mark_renderer.render_float(self.robot.pose))
@@ -85,7 +116,7 @@ class SimulationStage:
         return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
     def step(self, twist: np.ndarray, dt: float) -> np.ndarray:
-        """Apply a camera twist for ``dt`` seconds (exact); returns the new pose."""
+        """Apply a camera twist for ``dt`` seconds (exact); return the new pose."""
         self.steps += 1
         return self.robot.step(twist, dt)
 

@@ -57,7 +57,7 @@ class Target:
             return len(self.scene_object)
         return 2 if self.kind == 'marked_sphere' else 0
 
-    def points_in_camera(self, cTo: np.ndarray) -> np.ndarray:
+    def camera_points(self, cTo: np.ndarray) -> np.ndarray:
         """``cP`` of the target's points (point targets) or marks (marked spheres)."""
         P = self.points_o if self.kind == 'points' else self.marked.marks
         return P @ cTo[:3, :3].T + cTo[:3, 3]
@@ -78,7 +78,7 @@ class Target:
 def make_target(params: Mapping[str, Any]) -> Target:
     """The target named by ``target.*`` parameters."""
     kind = params['target.type']
-    R = float(params.get('target.radius', 0.1))
+    R = float(params['target.radius'])
     if kind == 'square':
         return Target(kind, PointSet.square(params['target.side']))
     if kind == 'points':
@@ -91,11 +91,11 @@ def make_target(params: Mapping[str, Any]) -> Target:
     if kind == 'sphere':
         return Target(kind, Sphere(np.zeros(3), R), radius=R)
     if kind == 'cc_sphere':
-        d = float(params.get('target.mark_distance', 0.0)) or R / 2.0
+        d = float(params['target.mark_distance']) or R / 2.0
         return Target(kind, CCSphere(R, tangent_length=d), radius=R,
                       marked=MarkedSphere.cc(R, d))
     if kind == 'special_sphere':
-        beta = float(params.get('target.mark_angle', np.pi / 4))
+        beta = float(params['target.mark_angle'])
         return Target(kind, SpecialSphere(R, angle=beta), radius=R,
                       marked=MarkedSphere.special(R, beta))
     raise ParameterError(f'unknown target.type {kind!r}; expected one of {TARGET_TYPES}')

@@ -16,7 +16,9 @@ import numpy as np
 from ..control.status import ServoStatus
 from ..features.base import FeatureError
 from ..pipeline.control_features import ControlFeatureStage
-from ..pipeline.extraction import ExtractionStage
+from ..geometry.se3 import inv
+from ..pipeline.extraction import make_extraction
+from ..pipeline.families import POINT_FAMILIES
 from ..pipeline.servo import ServoStage
 from ..pipeline.simulation import pose_param, SimulationStage
 
@@ -34,6 +36,8 @@ class RunResult:
     translation_error: float
     rotation_error: float
     status: ServoStatus
+    path_length: float = 0.0
+    positions: np.ndarray | None = None
     error_norms: list = field(default_factory=list)
     twists: list = field(default_factory=list)
     poses: list = field(default_factory=list)
@@ -51,13 +55,10 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
     fp, cp = params['spherical_features'], params['controller']
     sim = SimulationStage(sp)
     cTo_star = pose_param(fp['desired_pose'])
-    feats = ControlFeatureStage(fp['feature'], sim.target.points_o, fp['depth.source'],
-                                fp['depth.constant'])
-    ref = sim.camera.project(feats._points_camera(cTo_star))
-    extract = ExtractionStage(len(sim.target), ref, ep['tracker.initial'],
-                              threshold=ep['dots.threshold'], min_area=ep['dots.min_area'],
-                              max_area=ep['dots.max_area'],
-                              max_jump_px=ep['tracker.max_jump_px'])
+    feats = ControlFeatureStage(fp['feature'], sim.target, fp['depth.source'],
+                                fp['depth.constant'], fp['radius.estimate'],
+                                **_family_options(fp, sim.camera_estimate))
+    extract = make_extraction(ep, sim.target, sim.camera_estimate, cTo_star)
     servo = ServoStage(law=cp['law'], lam=cp['lambda'], blend_k=cp['blend_k'],
                        sv_threshold=cp['sv_threshold'], max_linear=cp['max_linear'],
                        max_angular=cp['max_angular'],
@@ -66,16 +67,42 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
     return sim, extract, feats, servo
 
 
+def _family_options(fp: Mapping[str, Any], camera) -> dict:
+    """Family-specific options from ``spherical_features`` parameters."""
+    if fp['feature'] not in POINT_FAMILIES:
+        return {}
+    pr = fp['point_cloud.pairs']
+    return {'xi': camera.xi or 0.0, 'cloud_pairs': ((pr[0], pr[1]), (pr[2], pr[3])),
+            'cloud_frame': tuple(fp['point_cloud.frame'])}
+
+
 def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int = 500,
-                    record: bool = False) -> RunResult:
-    """Iterate the loop with ``dt`` of the sim; stop once the pose is within tolerance."""
+                    record: bool = False, measurement: str = 'image',
+                    divergence_factor: float = 1e3) -> RunResult:
+    """
+    Iterate the loop with ``dt`` of the sim; stop once the pose is within tolerance.
+
+    ``measurement='image'`` renders every frame and extracts the features from
+    it (what the nodes do); ``'geometry'`` computes them from the true pose
+    (the thesis's simulations; fast).  The run also stops when the features
+    are lost, the camera reaches the target (depth ≤ 1 cm) or the error grows
+    by ``divergence_factor``.
+    """
+    if measurement not in ('image', 'geometry'):
+        raise ValueError(f"measurement must be 'image' or 'geometry', got {measurement!r}")
     sim, extract, feats, servo = build_stages(params)
     dt = params['sim_robot']['dt']
     result = RunResult(False, 0, *sim.pose_error(), ServoStatus.RUNNING)
+    positions = [sim.pose[:3, 3].copy()]
+    full_rank = np.linalg.matrix_rank(servo.desired.L) == 6
+    e0 = None
     for k in range(max_iterations):
-        meas = extract.process(sim.render())
         try:
-            sample = feats.compute(meas, sim.camera, sim.pose)
+            if measurement == 'image':
+                sample = feats.compute(extract.process(sim.render()), sim.camera_estimate,
+                                       sim.pose)
+            else:
+                sample = feats.compute_truth(sim.pose)
         except FeatureError:
             sample = None
         out = servo.step(sample)
@@ -86,10 +113,20 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
         if out.status is ServoStatus.FEATURES_LOST:
             result.status = out.status
             break
+        e0 = out.error_norm if e0 is None else e0
+        if out.error_norm > divergence_factor * max(e0, 1e-12):
+            result.status = ServoStatus.DIVERGED
+            break
         sim.step(out.twist, dt)
+        positions.append(sim.pose[:3, 3].copy())
         result.iterations = k + 1
+        if _target_depth(sim) <= 0.01:
+            result.status = ServoStatus.CAMERA_THROUGH_PLANE
+            break
         t_err, r_err = sim.pose_error()
-        at_goal = t_err < TRANSLATION_TOL and r_err < ROTATION_TOL
+        # features that fix the whole pose (rank 6) must bring the camera to the desired
+        # pose; fewer (e.g. a sphere's 3) only fix what they see: ‖e‖ is the criterion
+        at_goal = (t_err < TRANSLATION_TOL and r_err < ROTATION_TOL) or not full_rank
         if out.status is ServoStatus.CONVERGED and at_goal:
             result.status = ServoStatus.CONVERGED
             break
@@ -97,4 +134,16 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
         result.status = ServoStatus.ITERATION_LIMIT
     result.translation_error, result.rotation_error = sim.pose_error()
     result.converged = (result.status is ServoStatus.CONVERGED)
+    pos = np.array(positions)
+    result.path_length = float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum())
+    result.positions = pos
     return result
+
+
+def _target_depth(sim: SimulationStage) -> float:
+    """Distance from the camera to the target: the object plane z = 0, or the sphere's surface."""
+    cTo = inv(sim.pose)
+    if sim.target.kind == 'points':
+        P = sim.target.camera_points(cTo)
+        return float(P[:, 2].min())
+    return float(np.linalg.norm(cTo[:3, 3]) - sim.target.radius)

@@ -18,7 +18,10 @@ from typing import Any, Mapping
 
 import yaml
 
+from ..cameras.factory import MODELS
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
+from ..pipeline.families import FAMILIES
+from ..pipeline.targets import TARGET_TYPES
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 
@@ -26,10 +29,17 @@ POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame 
 
 SHARED = ParamSchema([
     ParamSpec('target.type', 'square', "target model: the paper's planar square of 4 points, "
-              'or custom points', choices=('square', 'points')),
+              'custom points, the thesis Table 3.1 sets (cs, ca, ns, na), a sphere, or a '
+              'marked sphere (thesis §3.4)', choices=TARGET_TYPES),
     ParamSpec('target.side', 1.0, 'side of the square target (m)', min=0.0, min_exclusive=True),
     ParamSpec('target.points', [0.0], 'custom target points in the object frame, flat '
               '[x0, y0, z0, x1, …] (m); used when target.type = points'),
+    ParamSpec('target.radius', 0.1, 'sphere radius R (m)', min=0.0, min_exclusive=True),
+    ParamSpec('target.mark_distance', 0.0, 'CC sphere: |P1P3| along the tangent (m); 0 = R/2',
+              min=0.0),
+    ParamSpec('target.mark_angle', 0.7853981633974483, 'special sphere: angle β between the '
+              'marks seen from the centre (rad)', min=0.0, min_exclusive=True,
+              max=3.141592653589793),
     ParamSpec('desired_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.0], 'desired pose ' + POSE_HELP,
               length=6),
     ParamSpec('frames.camera', 'camera_optical_frame', 'frame id of the camera optical '
@@ -38,13 +48,26 @@ SHARED = ParamSchema([
 ])
 
 SIM_ROBOT = ParamSchema([
-    ParamSpec('camera.model', 'perspective', 'camera model', choices=('perspective',)),
+    ParamSpec('camera.model', 'perspective', 'camera model (thesis §1.1)', choices=MODELS),
     ParamSpec('camera.fu', 500.0, 'focal length along u (px)', min=0.0, min_exclusive=True),
     ParamSpec('camera.fv', 500.0, 'focal length along v (px)', min=0.0, min_exclusive=True),
     ParamSpec('camera.u0', -1.0, 'principal point u (px); -1 = image centre', min=-1.0),
     ParamSpec('camera.v0', -1.0, 'principal point v (px); -1 = image centre', min=-1.0),
     ParamSpec('camera.width', 640, 'image width (px)', min=16, max=8192),
     ParamSpec('camera.height', 480, 'image height (px)', min=16, max=8192),
+    ParamSpec('camera.xi', -1.0, 'mirror parameter ξ of the unified model (thesis 1.3); '
+              '-1 = the model default (paracatadioptric: 1)', min=-1.0, max=1.0),
+    ParamSpec('camera.phi', 0.0, 'mirror parameter φ of the unified model (informative; the '
+              'pixel focal lengths already include φ − ξ); 0 = unknown', min=0.0),
+    ParamSpec('camera.k', [0.0], 'fish-eye ρ(φ) = k1φ + k2φ³ + … coefficients (thesis 1.5); '
+              '[0] = equidistant ρ = φ'),
+    ParamSpec('camera.dead_zone_px', 0.0, 'catadioptric central dead zone radius (px)',
+              min=0.0),
+    ParamSpec('camera.max_angle', 0.0, 'widest imaged angle from the optical axis (rad); '
+              '0 = the model default', min=0.0, max=3.141592653589793),
+    ParamSpec('camera_info.error', [0.0, 0.0, 0.0, 0.0], 'relative calibration errors '
+              '[fu, fv, u0, v0] of the published CameraInfo (the nodes see f̂u = fu(1 + e)); '
+              'reproduces the thesis robustness runs', length=4),
     ParamSpec('initial_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.7853981633974483],
               'initial pose ' + POSE_HELP, length=6),
     ParamSpec('mode', 'lockstep', 'lockstep: one frame per command (deterministic, as fast as '
@@ -75,7 +98,13 @@ SIM_ROBOT = ParamSchema([
 ])
 
 FEATURE_EXTRACTOR = ParamSchema([
-    ParamSpec('extractor', 'dots', 'which extractor runs', choices=('dots',)),
+    ParamSpec('extractor', 'auto', 'which extractor runs; auto = from target.type (dots for '
+              'points, sphere moments, sphere moments + marks)',
+              choices=('auto', 'dots', 'sphere', 'marked_sphere')),
+    ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
+              'lost, or fit an ellipse to the visible edge', choices=('lost', 'fit'),
+              dynamic=True),
+    ParamSpec('sphere.min_area', 20, 'smallest sphere image kept (px)', min=1, dynamic=True),
     ParamSpec('dots.threshold', -1.0, 'binarisation threshold (grey level); -1 = Otsu',
               min=-1.0, max=65535.0, dynamic=True),
     ParamSpec('dots.min_area', 3, 'smallest blob kept (px)', min=1, dynamic=True),
@@ -89,12 +118,21 @@ FEATURE_EXTRACTOR = ParamSchema([
 ])
 
 SPHERICAL_FEATURES = ParamSchema([
-    ParamSpec('feature', 'point_xy', 'control feature family', choices=('point_xy',)),
+    ParamSpec('feature', 'point_xy', 'control feature family (docs/features.md)',
+              choices=FAMILIES),
     ParamSpec('depth.source', 'ground_truth', 'depth used in the current interaction '
               'matrix: ground truth from the simulator pose, a constant, or the desired depth',
               choices=('ground_truth', 'constant', 'desired'), dynamic=True),
-    ParamSpec('depth.constant', 3.0, 'constant depth estimate (m)', min=0.0,
+    ParamSpec('depth.constant', 0.8, 'constant depth estimate |P̂z| (m; thesis §3.1.2 uses '
+              '0.8); spherical families use the distance |P̂z|/|p_sz| along each ray', min=0.0,
               min_exclusive=True, dynamic=True),
+    ParamSpec('radius.estimate', 0.0, 'sphere radius estimate R̂ in L (m); 0 = the true '
+              'radius (thesis §3.3 uses R̂ = kR)', min=0.0, dynamic=True),
+    ParamSpec('point_cloud.pairs', [0, 1, 0, 2], 'point cloud: the two point pairs whose '
+              'distances are controlled (thesis §3.2; C1 shows the choice matters)',
+              type='int[]', length=4, min=0),
+    ParamSpec('point_cloud.frame', [0, 1], 'point cloud: the pair defining ζ’s frame',
+              type='int[]', length=2, min=0),
 ])
 
 CONTROLLER = ParamSchema([
