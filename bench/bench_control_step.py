@@ -45,8 +45,8 @@ from vs_ros.core.features.points import PointsXY  # noqa: E402
 from vs_ros.core.pipeline.control_features import FeatureSample  # noqa: E402
 from vs_ros.core.pipeline.servo import ServoStage  # noqa: E402
 from vs_ros.core.pipeline.simulation import camera_from_params, pose_param  # noqa: E402
+from vs_ros.core.pipeline.targets import make_target  # noqa: E402
 from vs_ros.core.scenarios.schema import load_scenario  # noqa: E402
-from vs_ros.core.scenarios.target import target_points  # noqa: E402
 
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 LAWS = ('current', 'desired', 'mean')
@@ -57,7 +57,7 @@ def scene():
     p = load_scenario(CONFIG)
     sp = p['sim_robot']
     cam = camera_from_params(sp)
-    Po = target_points(p['spherical_features'])
+    Po = make_target(p['spherical_features']).points_o
 
     def view(pose):
         cTo = pose_param(pose)

@@ -27,6 +27,7 @@ from .runtime import main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_S
 from ..core.control.status import ServoStatus
 from ..core.pipeline.control_features import FeatureSample
 from ..core.pipeline.servo import ServoOutput, ServoStage
+from ..core.scenarios.runner import load_or_learn_jplus
 from ..core.scenarios.schema import node_schema
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
@@ -59,10 +60,11 @@ class ControllerNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('controller', **kwargs)
-        self.params = DeclaredParameters(self, node_schema('controller'),
-                                         on_change=self._on_params)
-        p = self.params
         self.stage = ServoStage()
+        self._jplus_ready = False
+        self.params = DeclaredParameters(self, node_schema('controller'),
+                                         on_change=self._on_params, extra=self._check)
+        p = self.params
         self._configure_stage()
         stamped = p['cmd_type'] == 'twist_stamped'
         self._stamped = stamped
@@ -86,7 +88,22 @@ class ControllerNode(Node):
                              sv_threshold=p['sv_threshold'], max_linear=p['max_linear'],
                              max_angular=p['max_angular'],
                              convergence_tolerance=p['convergence_tolerance'],
-                             stop_on_convergence=p['stop_on_convergence'])
+                             stop_on_convergence=p['stop_on_convergence'], dof=p['dof'])
+
+    def _check(self, values: dict) -> str | None:
+        """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""
+        if (values['law'] == 'jplus' or values['jplus.file']) and not self._jplus_ready:
+            try:
+                J = load_or_learn_jplus(values)
+                self.stage.set_learned_inverse(J.matrix, J.feature_labels)
+            except (OSError, ValueError) as exc:
+                return f'cannot get J⊕: {exc}'
+            self._jplus_ready = True
+            how = f'loaded from {values["jplus.file"]}' if values['jplus.file'] else (
+                f'learned from {J.n_samples} perturbations')
+            self.get_logger().info(f'J⊕ {J.matrix.shape[0]}×{J.matrix.shape[1]} {how}, '
+                                   f'rank(Δs) = {J.rank}')
+        return None
 
     def _on_params(self, changed: dict) -> None:
         self._configure_stage()

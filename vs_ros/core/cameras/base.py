@@ -82,15 +82,37 @@ class CameraModel(ABC):
         self.intrinsics = intrinsics
 
     # --- pixels <-> metric image coordinates (thesis 1.9) -------------------
+    def _pixel_map(self) -> tuple:
+        """``(intrinsics, (u0, v0), (fu, fv))`` as arrays, cached per intrinsics object.
+
+        The per-frame conversions are then two ufuncs on the whole ``(..., 2)``
+        array, with exactly the same operations (bit-for-bit) as per column.
+        """
+        k = self.intrinsics
+        c = self.__dict__.get('_pixel_map_cache')
+        if c is None or c[0] is not k:
+            c = self._pixel_map_cache = (k, np.array([k.u0, k.v0]), np.array([k.fu, k.fv]))
+        return c
+
     def metric_to_pixel(self, m: np.ndarray) -> np.ndarray:
         """``u = fu x + u0``, ``v = fv y + v0`` (thesis 1.9)."""
         m = np.asarray(m, dtype=float)
+        if m.ndim and m.shape[-1] == 2:
+            _, c, f = self._pixel_map()
+            out = np.multiply(m, f)
+            out += c
+            return out
         k = self.intrinsics
         return np.stack([k.fu * m[..., 0] + k.u0, k.fv * m[..., 1] + k.v0], axis=-1)
 
     def pixel_to_metric(self, uv: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`metric_to_pixel` (digest §1.5)."""
         uv = np.asarray(uv, dtype=float)
+        if uv.ndim and uv.shape[-1] == 2:
+            _, c, f = self._pixel_map()
+            out = np.subtract(uv, c)
+            out /= f
+            return out
         k = self.intrinsics
         return np.stack([(uv[..., 0] - k.u0) / k.fu, (uv[..., 1] - k.v0) / k.fv], axis=-1)
 

@@ -26,6 +26,8 @@ from ..control.status import ServoStatus
 from .control_features import FeatureSample
 
 ZERO = np.zeros(6)
+#: the law that applies a learned inverse Jacobian J⊕ as a twist, v = −λ J⊕ e (paper eq. 3)
+JPLUS = 'jplus'
 _isfinite = math.isfinite
 
 
@@ -56,20 +58,22 @@ class ServoStage:
 
     def __init__(self, law: str = 'current', lam: float = 0.2, blend_k: float = 0.5,
                  sv_threshold: float = 1e-6, max_linear: float = 0.0, max_angular: float = 0.0,
-                 convergence_tolerance: float = 1e-5, stop_on_convergence: bool = False):
+                 convergence_tolerance: float = 1e-5, stop_on_convergence: bool = False,
+                 dof=(0, 1, 2, 3, 4, 5)):
         """Configure the law (see :meth:`configure`); no desired features yet."""
         self.desired: FeatureSample | None = None
         self._desired_inv = None        # (sv_threshold, L*⁺, rank, cond) of self.desired
+        self._learned = None            # (J⊕ (6 × k), labels, rank, cond) for law 'jplus'
         self.configure(law=law, lam=lam, blend_k=blend_k, sv_threshold=sv_threshold,
                        max_linear=max_linear, max_angular=max_angular,
                        convergence_tolerance=convergence_tolerance,
-                       stop_on_convergence=stop_on_convergence)
+                       stop_on_convergence=stop_on_convergence, dof=dof)
 
     def configure(self, **kw) -> None:
         """Validate and apply options (all or nothing)."""
         cur = dict(getattr(self, '_opts', {}))
         cur.update(kw)
-        law = InteractionChoice(cur['law'])
+        law = JPLUS if cur['law'] == JPLUS else InteractionChoice(cur['law'])
         for name in ('lam', 'convergence_tolerance', 'sv_threshold'):
             if not (np.isfinite(cur[name]) and cur[name] > 0):
                 raise ValueError(f'{name} must be > 0, got {cur[name]}')
@@ -81,6 +85,13 @@ class ServoStage:
         cur['law'] = law
         self._opts = cur
         self._limited = bool(cur['max_linear'] or cur['max_angular'])
+        dof = sorted(set(int(i) for i in cur.get('dof', range(6))))
+        if not dof or dof[0] < 0 or dof[-1] > 5:
+            raise ValueError(f'dof must be a non-empty subset of 0..5, got {cur.get("dof")}')
+        self._dof = None if dof == list(range(6)) else dof
+        cur['dof'] = dof
+        self._desired_inv = None
+        self._select_desired()
         self._blend_star = None         # (1 − k) L* of the blend law, per desired/k
 
     def set_desired(self, sample: FeatureSample) -> None:
@@ -101,14 +112,32 @@ class ServoStage:
         self._zeros_L = np.zeros(L.size)
         self._desired_inv = None
         self._blend_star = None
+        self._select_desired()
         self._desired_inverse()
+
+    def set_learned_inverse(self, matrix: np.ndarray, labels=()) -> None:
+        """Set the J⊕ used by the ``jplus`` law (6 × k, twist space; paper §2.2)."""
+        A = np.array(matrix, dtype=float)
+        if A.ndim != 2 or A.shape[0] != 6 or A.shape[1] == 0:
+            raise ValueError(f'J⊕ must be 6 × k (twist from features), got {A.shape}')
+        if not np.isfinite(A).all():
+            raise ValueError('J⊕ contains NaN or inf')
+        sv = np.linalg.svd(A, compute_uv=False)
+        rank = int((sv > 1e-10 * sv[0]).sum())
+        cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float('inf')
+        self._learned = (A, tuple(labels), rank, cond)
+
+    def _select_desired(self) -> None:
+        """Cache ``L*`` restricted to the controlled DOF."""
+        d = getattr(self, 'desired', None)
+        self._desired_L_sel = None if d is None or self._dof is None else d.L[:, self._dof]
 
     def _desired_inverse(self):
         """``(L*⁺, rank, cond)`` for the current threshold, computed once."""
         thr = self._opts['sv_threshold']
         c = self._desired_inv
         if c is None or c[0] != thr:
-            p = damped_pinv(self.desired.L, thr)
+            p = damped_pinv(self.desired.L if self._dof is None else self._desired_L_sel, thr)
             c = self._desired_inv = (thr, p.pinv, p.rank, p.cond)
         return c[1], c[2], c[3]
 
@@ -146,20 +175,37 @@ class ServoStage:
             return ServoOutput(ZERO.copy(), ServoStatus.CONVERGED, err, float('nan'), 0,
                                'converged')
         law = o['law']
-        if law is InteractionChoice.DESIRED:
+        sel = self._dof
+        dL = d.L
+        if sel is not None:            # a subset of the DOF (thesis 3.1–3.2): L's columns
+            L = L[:, sel]
+            dL = self._desired_L_sel
+        if law == JPLUS:
+            if self._learned is None:
+                return self._zero(ServoStatus.FEATURES_LOST, 'no learned J⊕ loaded', err)
+            A, labels, rank, cond = self._learned
+            if A.shape[1] != e.size or (labels and tuple(labels) != d.labels):
+                return self._zero(ServoStatus.FEATURES_LOST,
+                                  'the learned J⊕ does not match the features', err)
+            u = A @ e if sel is None else A[sel] @ e
+        elif law is InteractionChoice.DESIRED:
             C, rank, cond = self._desired_inverse()
             u = C @ e
         elif law is InteractionChoice.CURRENT:
             u, rank, cond = pinv_solve(L, e, o['sv_threshold'])
         elif law is InteractionChoice.MEAN:
-            u, rank, cond = pinv_solve(0.5 * (L + d.L), e, o['sv_threshold'])
+            u, rank, cond = pinv_solve(0.5 * (L + dL), e, o['sv_threshold'])
         else:
             k = o['blend_k']
             if self._blend_star is None or self._blend_star[0] != k:
-                self._blend_star = (k, (1.0 - k) * d.L)
+                self._blend_star = (k, (1.0 - k) * dL)
             u, rank, cond = pinv_solve(k * L + self._blend_star[1], e, o['sv_threshold'])
         u *= -o['lam']              # u is a fresh array in every branch
-        v = u
+        if sel is None:
+            v = u
+        else:
+            v = np.zeros(6)
+            v[sel] = u
         if not all(map(_isfinite, v.tolist())):
             return self._zero(ServoStatus.NUMERICAL_ERROR, 'non-finite twist', err)
         if self._limited:

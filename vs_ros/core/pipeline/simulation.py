@@ -21,7 +21,7 @@ from ..cameras.calibration_error import with_calibration_error
 from ..cameras.factory import make_camera
 from ..geometry.se3 import inv, pose_error, pose_from_tu
 from ..sim.render import Renderer
-from ..sim.robots import FreeFlyingCamera
+from ..sim.robots import FreeFlyingCamera, UnicycleRobot
 from ..sim.scene import PointSet
 
 _UNIFIED = ('unified', 'paracatadioptric', 'hyperbolic')
@@ -80,9 +80,17 @@ class SimulationStage:
         self.camera_estimate = estimated_camera(self.camera, p)
         self.target = make_target(p)
         self.oTc_desired = inv(pose_param(p['desired_pose']))
-        self.robot = FreeFlyingCamera(inv(pose_param(p['initial_pose'])),
-                                      max_linear=p['limits.max_linear'] or None,
-                                      max_angular=p['limits.max_angular'] or None)
+        limits = {'max_linear': p['limits.max_linear'] or None,
+                  'max_angular': p['limits.max_angular'] or None}
+        if p['robot.type'] == 'unicycle':
+            x, y, yaw = p['robot.base_pose']
+            h, tilt, azimuth = p['robot.mount']
+            self.robot = UnicycleRobot(x, y, yaw, bTc=UnicycleRobot.mount(h, tilt, azimuth),
+                                       **limits)
+            self.robot_dof = tuple(int(i) for i in p['robot.dof'])
+        else:
+            self.robot = FreeFlyingCamera(inv(pose_param(p['initial_pose'])), **limits)
+            self.robot_dof = None
         opts = {'supersample': p['render.supersample']}
         mark = p['render.mark_radius_px']
         self._mark_renderer = None
@@ -118,6 +126,11 @@ class SimulationStage:
     def step(self, twist: np.ndarray, dt: float) -> np.ndarray:
         """Apply a camera twist for ``dt`` seconds (exact); return the new pose."""
         self.steps += 1
+        if self.robot_dof is not None:      # the base realises two camera DOF (thesis §3.1)
+            twist = np.asarray(twist, dtype=float)
+            if twist.shape != (6,) or not np.isfinite(twist).all():
+                raise ValueError(f'twist must be 6 finite values, got {twist!r}')
+            return self.robot.camera_step(twist[list(self.robot_dof)], dt, self.robot_dof)
         return self.robot.step(twist, dt)
 
     def pose_error(self) -> tuple[float, float]:

@@ -18,7 +18,9 @@ from ..features.base import FeatureError
 from ..pipeline.control_features import ControlFeatureStage
 from ..geometry.se3 import inv
 from ..pipeline.extraction import make_extraction
+from ..learning.jplus import LearnedInverse
 from ..pipeline.families import POINT_FAMILIES
+from ..pipeline.learned import learn_for_scenario
 from ..pipeline.servo import ServoStage
 from ..pipeline.simulation import pose_param, SimulationStage
 
@@ -62,9 +64,22 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
     servo = ServoStage(law=cp['law'], lam=cp['lambda'], blend_k=cp['blend_k'],
                        sv_threshold=cp['sv_threshold'], max_linear=cp['max_linear'],
                        max_angular=cp['max_angular'],
-                       convergence_tolerance=cp['convergence_tolerance'])
+                       convergence_tolerance=cp['convergence_tolerance'], dof=cp['dof'])
     servo.set_desired(feats.desired(cTo_star))
+    if cp['law'] == 'jplus' or cp['jplus.file']:
+        J = load_or_learn_jplus(cp)
+        servo.set_learned_inverse(J.matrix, J.feature_labels)
     return sim, extract, feats, servo
+
+
+def load_or_learn_jplus(cp: Mapping[str, Any]) -> LearnedInverse:
+    """J⊕ from ``jplus.file``, or learned from the model with the ``jplus.*`` settings."""
+    if cp['jplus.file']:
+        return LearnedInverse.load(cp['jplus.file'])
+    return learn_for_scenario(cp, cp['jplus.feature'], n_samples=cp['jplus.samples'],
+                              max_rotation=cp['jplus.max_rotation'],
+                              max_translation=cp['jplus.max_translation'],
+                              seed=cp['jplus.seed'])
 
 
 def _family_options(fp: Mapping[str, Any], camera) -> dict:

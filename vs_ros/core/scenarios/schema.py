@@ -70,6 +70,15 @@ SIM_ROBOT = ParamSchema([
               'reproduces the thesis robustness runs', length=4),
     ParamSpec('initial_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.7853981633974483],
               'initial pose ' + POSE_HELP, length=6),
+    ParamSpec('robot.type', 'free_flying', 'free_flying: a 6-DOF camera; unicycle: a mobile '
+              'base carrying the camera (thesis §3.1), driven through robot.dof',
+              choices=('free_flying', 'unicycle')),
+    ParamSpec('robot.base_pose', [0.0, 0.0, 0.0], 'unicycle: initial base [x, y, yaw] in the '
+              'world (m, rad); replaces initial_pose', length=3),
+    ParamSpec('robot.mount', [0.5, 0.0, 0.0], 'unicycle: camera mount [height (m), tilt of the '
+              'optical axis from vertical (rad), tilt azimuth (rad)] (thesis §3.1.2)', length=3),
+    ParamSpec('robot.dof', [1, 5], 'unicycle: the two camera twist components the base '
+              'realises (default the thesis\'s vy, ωz)', type='int[]', length=2, min=0, max=5),
     ParamSpec('mode', 'lockstep', 'lockstep: one frame per command (deterministic, as fast as '
               'the loop); realtime: frames at rate_hz, latest command integrated',
               choices=('lockstep', 'realtime')),
@@ -136,8 +145,20 @@ SPHERICAL_FEATURES = ParamSchema([
 ])
 
 CONTROLLER = ParamSchema([
-    ParamSpec('law', 'current', 'interaction matrix inverted by the law (thesis 1.15, '
-              '1.26–1.28)', choices=('current', 'desired', 'mean', 'blend'), dynamic=True),
+    ParamSpec('law', 'current', 'the control law: L̂⁺ with L̂ current, desired, mean or blend '
+              '(thesis 1.15, 1.26–1.28), or jplus: the learned inverse Jacobian J⊕ (paper §2)',
+              choices=('current', 'desired', 'mean', 'blend', 'jplus'), dynamic=True),
+    ParamSpec('jplus.file', '', 'J⊕ to load (.npz written by vs-ros learn); empty = learn it '
+              'at start from the target model when the law is jplus'),
+    ParamSpec('jplus.feature', 'point_xy', 'feature family J⊕ is learned on (must be the '
+              "spherical_features node's feature; the labels are checked)", choices=FAMILIES),
+    ParamSpec('jplus.samples', 1000, 'number of random perturbations (paper: 1000)', min=10,
+              max=1000000),
+    ParamSpec('jplus.max_rotation', 0.8726646259971648, 'largest perturbation per rotation '
+              'axis (rad; paper: 50°)', min=0.0, min_exclusive=True, max=3.141592653589793),
+    ParamSpec('jplus.max_translation', 1.0, 'largest perturbation per translation axis (m; '
+              'paper: 1 m)', min=0.0, min_exclusive=True),
+    ParamSpec('jplus.seed', 0, 'seed of the perturbations', min=0),
     ParamSpec('lambda', 0.2, 'control gain λ (1/s)', min=0.0, min_exclusive=True, max=100.0,
               dynamic=True),
     ParamSpec('blend_k', 0.5, 'weight k of the current matrix in the blend law (1.28)',
@@ -148,6 +169,9 @@ CONTROLLER = ParamSchema([
               min=0.0, dynamic=True),
     ParamSpec('max_angular', 0.0, 'norm-preserving angular speed limit (rad/s), 0 = none',
               min=0.0, dynamic=True),
+    ParamSpec('dof', [0, 1, 2, 3, 4, 5], 'controlled twist components (0–5 = vx, vy, vz, ωx, '
+              'ωy, ωz); the others are commanded zero (e.g. a unicycle: [1, 5], thesis 3.2)',
+              type='int[]', min=0, max=5, min_length=1, dynamic=True),
     ParamSpec('feature_timeout', 0.5, 'features older than this (s) → zero twist', min=0.0,
               min_exclusive=True, max=60.0, dynamic=True),
     ParamSpec('watchdog_rate_hz', 20.0, 'rate of the staleness check that publishes zero '
