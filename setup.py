@@ -31,6 +31,7 @@ setup(
             'feature_extractor = vs_ros.nodes.feature_extractor:main',
             'spherical_features = vs_ros.nodes.spherical_features:main',
             'controller = vs_ros.nodes.controller:main',
+            'compose = vs_ros.nodes.compose:main',
             'vs-ros = vs_ros.cli:main',
         ],
     },

@@ -50,7 +50,7 @@ done
 # setup.cfg); for a venv prefix, link the console scripts there too, and register the package
 # in the venv's ament index (AMENT_PREFIX_PATH=$venv finds it).
 mkdir -p "$venv/lib/vs_ros" "$venv/share/ament_index/resource_index/packages" "$venv/share/vs_ros"
-for n in sim_robot feature_extractor spherical_features controller; do
+for n in sim_robot feature_extractor spherical_features controller compose; do
   ln -sf "$venv/bin/$n" "$venv/lib/vs_ros/$n"
 done
 touch "$venv/share/ament_index/resource_index/packages/vs_ros"

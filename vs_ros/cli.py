@@ -22,7 +22,7 @@ def _cmd_run(a) -> int:
     from .launcher import run_scenario
     out = run_scenario(a.config, timeout=a.timeout,
                        log_dir=Path(a.log_dir) if a.log_dir else None, quiet=a.quiet,
-                       record=a.record)
+                       record=a.record, single_process=a.single_process)
     print(out.summary())
     return 0 if out.converged else 1
 
@@ -49,6 +49,51 @@ def params_markdown() -> str:
     return '\n'.join(lines)
 
 
+def _cmd_plot(a) -> int:
+    from .bag.plot import plot_bag
+    out = Path(a.out) if a.out else Path(a.bag).with_name(Path(a.bag).name + '_plots')
+    for f in plot_bag(a.bag, out):
+        print(f)
+    return 0
+
+
+def _cmd_render(a) -> int:
+    """Render the scenario's initial camera image (optionally over the desired one) to PNG."""
+    import cv2
+    import numpy as np
+
+    from .core.pipeline.simulation import SimulationStage
+    from .core.scenarios.schema import load_scenario
+    sim = SimulationStage(load_scenario(a.config)['sim_robot'])
+    img = sim.render()
+    if a.desired:
+        if not hasattr(sim.robot, 'reset'):
+            raise ValueError('--desired needs a free-flying camera')
+        initial = img
+        sim.robot.reset(sim.oTc_desired)
+        img = np.maximum(initial, sim.render() // 2)
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(out), img):
+        raise OSError(f'cannot write {out}')
+    print(out, f'{img.shape[1]}x{img.shape[0]}', repr(sim.camera))
+    return 0
+
+
+def _cmd_learn(a) -> int:
+    from .core.pipeline.learned import learn_for_scenario
+    from .core.scenarios.schema import load_scenario
+    cp = load_scenario(a.config)['controller']
+    feature = a.feature or load_scenario(a.config)['spherical_features']['feature']
+    J = learn_for_scenario(cp, feature, n_samples=a.samples or cp['jplus.samples'],
+                           max_rotation=cp['jplus.max_rotation'],
+                           max_translation=cp['jplus.max_translation'], seed=cp['jplus.seed'])
+    path = J.save(a.out)
+    print(f'{path}: J⊕ {J.matrix.shape[0]}x{J.matrix.shape[1]} on {feature}, '
+          f'rank(Δs) = {J.rank}, {J.n_samples} samples')
+    return 0
+
+
 def _cmd_params(a) -> int:
     print(params_markdown())
     return 0
@@ -64,6 +109,8 @@ def main(argv=None) -> int:
     r.add_argument('--log-dir', default=None, help="write each node's output here")
     r.add_argument('--record', default=None, metavar='BAG', help='record the run to a bag')
     r.add_argument('--quiet', action='store_true')
+    r.add_argument('--single-process', action='store_true',
+                   help='the four nodes in one process and one executor')
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser('sim', help='run a scenario in the core (no DDS)')
     s.add_argument('config')
@@ -71,6 +118,29 @@ def main(argv=None) -> int:
     s.set_defaults(func=_cmd_sim)
     p = sub.add_parser('params', help='print the parameter reference')
     p.set_defaults(func=_cmd_params)
+    sub.add_parser('record', help='record the vs_ros topics to a rosbag2 (MCAP) bag',
+                   add_help=False)
+    sub.add_parser('replay', help="republish a bag's images", add_help=False)
+    pl = sub.add_parser('plot', help='thesis-style figures (PNG + CSV) from a bag')
+    pl.add_argument('bag')
+    pl.add_argument('--out', default=None, help='output folder (default <bag>_plots)')
+    pl.set_defaults(func=_cmd_plot)
+    rd = sub.add_parser('render', help="render a scenario's initial camera image to PNG")
+    rd.add_argument('config')
+    rd.add_argument('--out', required=True)
+    rd.add_argument('--desired', action='store_true', help='overlay the desired image')
+    rd.set_defaults(func=_cmd_render)
+    ln = sub.add_parser('learn', help='learn J⊕ for a scenario from its model (.npz)')
+    ln.add_argument('config')
+    ln.add_argument('--out', required=True)
+    ln.add_argument('--feature', default=None, help="default: the scenario's feature")
+    ln.add_argument('--samples', type=int, default=None)
+    ln.set_defaults(func=_cmd_learn)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in ('record', 'replay'):     # their own argument parsers
+        from .bag.record import record_main
+        from .bag.replay import replay_main
+        return (record_main if argv[0] == 'record' else replay_main)(argv[1:])
     a = ap.parse_args(argv)
     try:
         return a.func(a)

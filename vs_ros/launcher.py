@@ -26,7 +26,7 @@ from .core.pipeline.simulation import pose_param
 from .core.scenarios.runner import ROTATION_TOL, TRANSLATION_TOL
 from .core.scenarios.schema import load_scenario, NODES
 
-NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES}
+NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES + ('compose',)}
 
 
 def node_command(node: str, params_file: str | Path, extra: list[str] | None = None) -> list:
@@ -94,7 +94,8 @@ class RunOutcome:
 
 
 def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | None = None,
-                 quiet: bool = False, record: str | None = None) -> RunOutcome:
+                 quiet: bool = False, record: str | None = None,
+                 single_process: bool = False) -> RunOutcome:
     """Run the four nodes on ``config`` until the camera reaches the desired pose."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -128,13 +129,23 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     node.create_subscription(DiagnosticArray, 'status', on_status, RELIABLE)
     recorder = None
     if record:
+        import json
+
         from .bag.record import BagRecorder
-        recorder = BagRecorder(node, record)
+        from .bag.topics import TARGET_POINTS_KEY
+        from .core.pipeline.targets import make_target
+        target = make_target(params['controller'])
+        meta = {}
+        if target.kind == 'points':      # the plots draw the target in the 3D path
+            meta[TARGET_POINTS_KEY] = json.dumps(target.points_o.tolist())
+        recorder = BagRecorder(node, record, metadata=meta)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     outcome = RunOutcome(False, 0, float('nan'), float('nan'), 'timeout')
     try:
-        for n in ('controller', 'spherical_features', 'feature_extractor', 'sim_robot'):
+        order = (('compose',) if single_process else
+                 ('controller', 'spherical_features', 'feature_extractor', 'sim_robot'))
+        for n in order:
             procs.start(n, config, log_dir)
         t0 = time.monotonic()
         last_print = 0.0

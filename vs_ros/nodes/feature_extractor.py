@@ -72,7 +72,7 @@ class FeatureExtractorNode(Node):
         lost_points = Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool),
                                               prefix='mark' if self.kind == 'marked_sphere'
                                               else 'p')
-        if self.kind == 'points':
+        if self.kind == 'dots':
             return lost_points
         sphere = Measurement(SPHERE_LABELS, np.full(5, np.nan), np.zeros(5))
         return sphere + lost_points if self.kind == 'marked_sphere' else sphere

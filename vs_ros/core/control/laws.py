@@ -27,6 +27,13 @@ from scipy.linalg import lapack as _lapack
 
 _gesdd = _lapack.dgesdd
 _gelss = _lapack.dgelss
+_posv = _lapack.dposv
+_sqrt = math.sqrt
+
+#: the normal-equations fast path (:func:`normal_solve`) is used only below this
+#: Frobenius condition number: its relative error is then below about
+#: ``κ² ε ≈ 1e6 · 1.1e-16 ≈ 1e-10`` (the SVD's is ``κ ε``)
+FAST_MAX_COND = 1e3
 
 
 class InteractionChoice(str, Enum):
@@ -71,8 +78,8 @@ def damped_pinv(L: np.ndarray, rel_threshold: float = 1e-6) -> PinvResult:
     return PinvResult(pinv, int(keep.sum()), cond, sv)
 
 
-def pinv_solve(L: np.ndarray, e: np.ndarray,
-               rel_threshold: float = 1e-6) -> tuple[np.ndarray, int, float]:
+def pinv_solve(L: np.ndarray, e: np.ndarray, rel_threshold: float = 1e-6,
+               norm: str = '2') -> tuple[np.ndarray, int, float]:
     """``(L⁺ e, rank, cond)`` with the truncation rule of :func:`damped_pinv`, in one SVD.
 
     One LAPACK ``dgelss`` call: singular values ``≤ rel_threshold·σ_max`` are
@@ -80,7 +87,8 @@ def pinv_solve(L: np.ndarray, e: np.ndarray,
     the others and ``cond = σ_max/σ_min`` over all of them (``inf`` when
     ``σ_min = 0``).  The hot path of the servo step: ``L`` (``k × n``) and
     ``e`` (``k``) must be finite float arrays (the caller validates them).
-    ``L⁺ e`` is a new array.
+    ``L⁺ e`` is a new array.  ``norm='fro'`` reports the Frobenius condition
+    number instead (:func:`cond_from_singular_values`).
     """
     k, n = L.shape
     if k >= n:
@@ -91,9 +99,56 @@ def pinv_solve(L: np.ndarray, e: np.ndarray,
     _, x, sv, rank, _, info = _gelss(L, b, rel_threshold)
     if info != 0:
         raise np.linalg.LinAlgError('SVD did not converge')
+    if norm != '2':
+        return x[:n], int(rank), cond_from_singular_values(sv, norm)
     smin = float(sv[-1])
     cond = float(sv[0]) / smin if smin > 0 else math.inf
     return x[:n], int(rank), cond
+
+
+def cond_from_singular_values(sv: np.ndarray, norm: str = '2') -> float:
+    """Condition number of a matrix from all its singular values (``inf`` if one is 0).
+
+    ``norm='2'``: ``κ₂ = σ_max/σ_min``.  ``norm='fro'``: the Frobenius-norm
+    condition number ``κ_F = ‖L‖_F ‖L⁺‖_F = √(Σσᵢ² · Σσᵢ⁻²)``; for ``n``
+    singular values ``κ₂ ≤ κ_F ≤ (n/2)(κ₂ + 1/κ₂)``.
+    """
+    smin = float(sv[-1])
+    if not smin > 0:
+        return math.inf
+    if norm == '2':
+        return float(sv[0]) / smin
+    r = sv / sv[0]                      # scaled: no overflow for any finite σ
+    ir = np.reciprocal(r)
+    return _sqrt(float(r @ r) * float(ir @ ir))
+
+
+def normal_solve(G: np.ndarray, rhs: np.ndarray, rel_threshold: float = 1e-6,
+                 max_cond: float = FAST_MAX_COND):
+    """``(L⁺ e, κ_F(L))`` by Cholesky of ``LᵀL``, or ``None`` when the SVD must decide.
+
+    The fast path of the servo step (``k ≥ n``, full column rank).  ``G`` is the
+    Gram matrix ``[e L]ᵀ[e L]`` (``(n+1) × (n+1)``, one matrix product gives
+    ``eᵀe``, ``Lᵀe`` and ``LᵀL``); ``rhs`` is a C-ordered ``(n+1) × n`` work
+    array whose rows ``1…n`` hold the identity (row 0 is overwritten).  One
+    LAPACK ``dposv`` call solves ``LᵀL [x | X] = [Lᵀe | I]``: ``x = L⁺e`` and
+    ``X = (LᵀL)⁻¹``, whose trace is ``‖L⁺‖_F²``, so the **Frobenius condition
+    number** ``κ_F = √(tr(LᵀL) · tr((LᵀL)⁻¹))`` comes exactly, at no extra
+    call.  Since ``κ₂ ≤ κ_F``, ``κ_F < 1/rel_threshold`` proves that the SVD
+    rule of :func:`pinv_solve` would keep every singular value, i.e. that both
+    give the same ``L⁺e``; the result is returned only then and when
+    ``κ_F ≤ max_cond`` (accuracy, see :data:`FAST_MAX_COND`), else ``None``
+    (also when ``LᵀL`` is not numerically positive definite).  ``x`` is a new
+    array.
+    """
+    rhs[0] = G[0, 1:]
+    _, X, info = _posv(G[1:, 1:], rhs.T)
+    if info != 0:
+        return None
+    kf = float(G[1:, 1:].trace()) * float(X.trace(1))
+    if not 0.0 < kf <= max_cond * max_cond or kf * rel_threshold * rel_threshold >= 1.0:
+        return None
+    return X[:, 0], _sqrt(kf)
 
 
 def select_interaction(choice: InteractionChoice | str, L: np.ndarray | None,

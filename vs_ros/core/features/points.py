@@ -15,10 +15,17 @@ constant-depth variant).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..geometry.se3 import skew
 from .base import Feature, FeatureError, SingularConfiguration
+
+_isfinite = math.isfinite
+_INF = math.inf
+#: PointsXY builds L in plain Python up to this many points (fewer calls than numpy)
+_PY_POINTS = 8
 
 
 def _as_points(P: np.ndarray, n: int | None) -> np.ndarray:
@@ -61,9 +68,11 @@ class PointsXY(Feature):
         m = np.asarray(m, dtype=float)
         if m.shape != (self.n_points, 2):
             raise FeatureError(f'expected ({self.n_points}, 2) image points, got {m.shape}')
-        if not np.isfinite(m).all():
+        s = m.flatten()
+        # s·s is finite exactly when every entry is, unless it overflows: then the exact check
+        if not _isfinite(s.dot(s)) and not np.isfinite(s).all():
             raise FeatureError('image points contain NaN or inf')
-        return m.reshape(-1).copy()
+        return s
 
     #: Thesis eq. 2.1 as a constant map: with ``b = (1, x, y, 1/Z, 1)`` per point, the
     #: products ``T = b[:3] ⊗ b[1:]`` = (x, y, 1/Z, 1, x², xy, x/Z, x, yx, y², y/Z, y)
@@ -88,6 +97,8 @@ class PointsXY(Feature):
         if s.shape != (2 * n,):
             raise FeatureError(f'expected s of shape ({2 * n},), got {s.shape}')
         Z = np.asarray(Z, dtype=float)
+        if n <= _PY_POINTS and '_py_points_off' not in self.__dict__:
+            return self._interaction_matrix_py(s, Z)
         tpl = self.__dict__.get('_xy_template')
         if tpl is None or tpl.shape[0] != n:
             tpl = self._xy_template = np.ones((n, 5))
@@ -110,6 +121,44 @@ class PointsXY(Feature):
         b[:, 1:3] = s.reshape(n, 2)
         T = (b[:, :3, None] * b[:, None, 1:]).reshape(n, 12)
         return np.dot(T, self._L_MAP).reshape(2 * n, 6)
+
+    def _interaction_matrix_py(self, s: np.ndarray, Z: np.ndarray) -> np.ndarray:
+        """:meth:`interaction_matrix` for a few points: the 12 entries per point in Python.
+
+        Same products and sums as the formula (bit-for-bit), one numpy call to
+        pack them: for a few points that is cheaper than any sequence of numpy
+        calls (docs/PERFORMANCE.md).
+        """
+        n = self.n_points
+        xy = s.tolist()
+        if Z.ndim == 0:
+            z = float(Z)
+            if not 0.0 < z < _INF:
+                raise FeatureError(f'depths must be finite and > 0, got '
+                                   f'{np.broadcast_to(Z, (n,))}')
+            izs = [1.0 / z] * n
+        else:
+            if Z.shape != (n,):
+                Z = np.broadcast_to(Z, (n,))
+            zs = Z.tolist()
+            if not all(0.0 < z < _INF for z in zs):
+                raise FeatureError(f'depths must be finite and > 0, got {Z}')
+            izs = [1.0 / z for z in zs]
+        rows = []
+        for i in range(n):
+            x = xy[2 * i]
+            y = xy[2 * i + 1]
+            iz = izs[i]
+            xyv = x * y
+            rows += (-iz, 0.0, x * iz, xyv, -1.0 - x * x, y,
+                     0.0, -iz, y * iz, 1.0 + y * y, -xyv, -x)
+        if not _isfinite(sum(rows)):    # a non-finite s or product: NaN rows, as documented
+            self._py_points_off = True
+            try:
+                return self.interaction_matrix(s, Z)
+            finally:
+                del self._py_points_off
+        return np.array(rows).reshape(2 * n, 6)
 
 
 # --------------------------------------------------------------------------

@@ -6,11 +6,23 @@ problem with the input (lost features, wrong size, NaN, labels that differ
 from the desired ones) yields a **zero twist** and a status saying why; the
 stage never raises on bad data and never keeps state from a bad sample.
 
-Cost (``bench/bench_control_step.py``): the desired law's pseudo-inverse is
-computed once per ``s*``/threshold; the other laws make one LAPACK SVD call
-per step (:func:`~..control.laws.pinv_solve`), and the checks are arranged so
-that a valid sample costs a handful of numpy calls (results are identical to
-checking everything up front).
+Cost (``bench/bench_control_step.py``, docs/PERFORMANCE.md): one matrix
+product ``G = [e L̂]ᵀ[e L̂]`` into preallocated work arrays gives ``‖e‖²``,
+``L̂ᵀe`` and ``L̂ᵀL̂``, and the finiteness checks; the desired law's
+pseudo-inverse is computed once per ``s*``/threshold; the current, mean and
+blend laws solve the normal equations with one LAPACK ``dposv`` call
+(:func:`~..control.laws.normal_solve`) when ``L̂`` is provably far from the
+SVD truncation threshold, and otherwise make one SVD call
+(:func:`~..control.laws.pinv_solve`).  Results are those of the SVD (same
+status, reason and rank; twist to ~1e-13 relative).  The work arrays make a
+stage **not re-entrant**: one step at a time per stage (as in the nodes).
+
+``ServoOutput.cond`` is the **Frobenius-norm condition number**
+``κ_F = ‖L̂‖_F ‖L̂⁺‖_F`` of the inverted matrix by default (option
+``cond_norm='fro'``; exact, from the solve; ``κ₂ ≤ κ_F ≤ 3(κ₂ + 1/κ₂)`` for 6
+columns), or the 2-norm ``κ₂ = σ_max/σ_min`` with ``cond_norm='2'`` (then
+every step makes the SVD call).  Both are ``inf`` when ``L̂`` is rank
+deficient.  The ``jplus`` law reports the condition of ``J⊕`` as before.
 """
 
 from __future__ import annotations
@@ -20,7 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control.laws import InteractionChoice, damped_pinv, pinv_solve
+from ..control.laws import (cond_from_singular_values, damped_pinv, InteractionChoice,
+                            normal_solve, pinv_solve)
 from ..control.saturation import saturate_twist
 from ..control.status import ServoStatus
 from .control_features import FeatureSample
@@ -29,6 +42,9 @@ ZERO = np.zeros(6)
 #: the law that applies a learned inverse Jacobian J⊕ as a twist, v = −λ J⊕ e (paper eq. 3)
 JPLUS = 'jplus'
 _isfinite = math.isfinite
+#: laws whose L̂ is built in the step's work array (normal-equations fast path)
+_GRAM_LAWS = frozenset({InteractionChoice.CURRENT, InteractionChoice.MEAN,
+                        InteractionChoice.BLEND})
 
 
 def _all_finite(a: np.ndarray, zeros: np.ndarray) -> bool:
@@ -83,6 +99,9 @@ class ServoStage:
             if not (np.isfinite(cur[name]) and cur[name] >= 0):
                 raise ValueError(f'{name} must be >= 0, got {cur[name]}')
         cur['law'] = law
+        cur.setdefault('cond_norm', 'fro')
+        if cur['cond_norm'] not in ('fro', '2'):
+            raise ValueError(f"cond_norm must be 'fro' or '2', got {cur['cond_norm']!r}")
         self._opts = cur
         self._limited = bool(cur['max_linear'] or cur['max_angular'])
         dof = sorted(set(int(i) for i in cur.get('dof', range(6))))
@@ -110,6 +129,9 @@ class ServoStage:
             mask = mask if mask.any() else None
         self.desired = FeatureSample(tuple(sample.labels), s.copy(), L.copy(), mask)
         self._zeros_L = np.zeros(L.size)
+        # work arrays of the step: [e | L̂] (k × 7) and the dposv right-hand side [L̂ᵀe | I]
+        self._gram_buf = np.zeros((s.size, 7))
+        self._gram_rhs = np.vstack([np.zeros((1, 6)), np.eye(6)])
         self._desired_inv = None
         self._blend_star = None
         self._select_desired()
@@ -134,11 +156,12 @@ class ServoStage:
 
     def _desired_inverse(self):
         """``(L*⁺, rank, cond)`` for the current threshold, computed once."""
-        thr = self._opts['sv_threshold']
+        thr = (self._opts['sv_threshold'], self._opts['cond_norm'])
         c = self._desired_inv
         if c is None or c[0] != thr:
-            p = damped_pinv(self.desired.L if self._dof is None else self._desired_L_sel, thr)
-            c = self._desired_inv = (thr, p.pinv, p.rank, p.cond)
+            p = damped_pinv(self.desired.L if self._dof is None else self._desired_L_sel, thr[0])
+            c = self._desired_inv = (thr, p.pinv, p.rank,
+                                     cond_from_singular_values(p.singular_values, thr[1]))
         return c[1], c[2], c[3]
 
     def _zero(self, status: ServoStatus, reason: str, err: float = float('nan')) -> ServoOutput:
@@ -161,14 +184,31 @@ class ServoStage:
         if s.shape != d.s.shape or L.shape != d.L.shape:
             return self._zero(ServoStatus.FEATURES_LOST,
                               f'features of shape {s.shape}/{L.shape}, expected {d.s.shape}')
-        # s is checked through ‖e‖: with s* finite, a NaN/inf in s makes ‖e‖ non-finite
-        # (the exact check then decides, so an overflowing ‖e‖ is not mistaken for one).
-        if not _all_finite(L, self._zeros_L):
-            return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
-        e = s - d.s
+        # One product G = [e L̂]ᵀ[e L̂] gives ‖e‖², L̂ᵀe and L̂ᵀL̂ (the normal equations of the
+        # fast path).  L is checked through tr(L̂ᵀL̂) and s through ‖e‖: with s*, L* finite, a
+        # NaN/inf in L or s makes them non-finite (the exact checks then decide, so an
+        # overflow is not mistaken for one).
+        W = self._gram_buf
+        Wl = W[:, 1:]                  # L̂ for the current, mean and blend laws (all DOF)
+        gram_law = self._dof is None and o['law'] in _GRAM_LAWS
+        if gram_law and o['law'] is InteractionChoice.MEAN:
+            np.add(L, d.L, out=Wl)
+            Wl *= 0.5
+        elif gram_law and o['law'] is InteractionChoice.BLEND:
+            k = o['blend_k']
+            if self._blend_star is None or self._blend_star[0] != k:
+                self._blend_star = (k, (1.0 - k) * d.L)
+            np.multiply(L, k, out=Wl)
+            Wl += self._blend_star[1]
+        else:
+            Wl[...] = L
+        e = np.subtract(s, d.s, out=W[:, 0])
         if d.angular is not None:      # angle errors wrapped to (−π, π] (digest §6.3)
             e[d.angular] = np.mod(e[d.angular] + math.pi, 2.0 * math.pi) - math.pi
-        err = math.sqrt(float(e @ e))
+        G = W.T @ W
+        if not _isfinite(G[1:, 1:].trace()) and not _all_finite(L, self._zeros_L):
+            return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
+        err = math.sqrt(float(G[0, 0]))
         if not _isfinite(err) and not np.isfinite(s).all():
             return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
         if err < o['convergence_tolerance'] and o['stop_on_convergence']:
@@ -191,15 +231,24 @@ class ServoStage:
         elif law is InteractionChoice.DESIRED:
             C, rank, cond = self._desired_inverse()
             u = C @ e
+        elif gram_law:                 # L̂ is in the work array, L̂ᵀL̂ and L̂ᵀe in G
+            norm = o['cond_norm']
+            r = (normal_solve(G, self._gram_rhs, o['sv_threshold'])
+                 if norm == 'fro' and e.size >= 6 else None)
+            if r is None:              # ill-conditioned, k < 6 or exact κ₂ asked: SVD
+                u, rank, cond = pinv_solve(Wl, e, o['sv_threshold'], norm)
+            else:
+                (u, cond), rank = r, 6
         elif law is InteractionChoice.CURRENT:
-            u, rank, cond = pinv_solve(L, e, o['sv_threshold'])
+            u, rank, cond = pinv_solve(L, e, o['sv_threshold'], o['cond_norm'])
         elif law is InteractionChoice.MEAN:
-            u, rank, cond = pinv_solve(0.5 * (L + dL), e, o['sv_threshold'])
+            u, rank, cond = pinv_solve(0.5 * (L + dL), e, o['sv_threshold'], o['cond_norm'])
         else:
             k = o['blend_k']
             if self._blend_star is None or self._blend_star[0] != k:
                 self._blend_star = (k, (1.0 - k) * dL)
-            u, rank, cond = pinv_solve(k * L + self._blend_star[1], e, o['sv_threshold'])
+            u, rank, cond = pinv_solve(k * L + self._blend_star[1], e, o['sv_threshold'],
+                                       o['cond_norm'])
         u *= -o['lam']              # u is a fresh array in every branch
         if sel is None:
             v = u

@@ -24,6 +24,7 @@ from ..pipeline.families import FAMILIES
 from ..pipeline.targets import TARGET_TYPES
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
+REPRODUCE_SECTION = 'reproduce'
 
 POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame in the camera frame'
 
@@ -220,7 +221,9 @@ def scenario_parameters(sections: Mapping[str, Mapping[str, Any]]) -> dict[str, 
     pass silently).
     """
     shared = dict(sections.get('**', {}))
-    unknown_sections = set(sections) - set(NODES) - {'**'}
+    # a `reproduce:` section describes an experiment for `vs-ros reproduce` (no node has
+    # that name, so ROS ignores it); it is not node parameters and is not validated here
+    unknown_sections = set(sections) - set(NODES) - {'**', REPRODUCE_SECTION}
     if unknown_sections:
         raise ParameterError(f'unknown node section(s): {", ".join(sorted(unknown_sections))}')
     declared = set(SHARED.specs)
