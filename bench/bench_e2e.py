@@ -23,9 +23,13 @@ as the image) and ``cmd_twist``.  Once the first command has arrived it measures
 
 Realtime mode renders at ``rate_hz`` whatever the loop does; lockstep renders the
 next frame as soon as the command for the current one arrives, i.e. the loop's
-maximum rate.  The shared-memory profile of ``shared/design/performance-notes.md``
-(a 32 MB Fast DDS SHM segment) is set through ``FASTRTPS_DEFAULT_PROFILES_FILE`` in
-the environment of the node and monitor processes when a row says ``shm``.
+maximum rate.  Profiles: ``shm`` = the shipped ``config/fastdds_shm.xml`` (a 32 MB
+Fast DDS SHM segment), which the launcher sets for the node processes (not the
+monitor) unless ``VS_ROS_FASTDDS_PROFILE=0``; ``default`` = Fast DDS's defaults.
+Executors: ``events`` (rclpy's EventsExecutor, the nodes' default) or ``single``
+(``VS_ROS_EXECUTOR=single``).  ``--compare`` runs every configuration with
+single/default (the nodes before issue 8), events/default and events/shm, one after
+the other, so the variants share the machine's load.
 """
 
 from __future__ import annotations
@@ -52,24 +56,6 @@ CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 NODE_ORDER = ('controller', 'spherical_features', 'feature_extractor', 'sim_robot')
 CLK_TCK = os.sysconf('SC_CLK_TCK')
 
-SHM_PROFILE = """<?xml version="1.0" encoding="UTF-8"?>
-<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <transport_descriptors>
-    <transport_descriptor>
-      <transport_id>shm_big</transport_id>
-      <type>SHM</type>
-      <segment_size>33554432</segment_size>
-      <maxMessageSize>16777216</maxMessageSize>
-    </transport_descriptor>
-  </transport_descriptors>
-  <participant profile_name="shm_big_participant" is_default_profile="true">
-    <rtps>
-      <userTransports><transport_id>shm_big</transport_id></userTransports>
-      <useBuiltinTransports>true</useBuiltinTransports>
-    </rtps>
-  </participant>
-</profiles>
-"""
 
 
 # ------------------------------------------------------------------ /proc readings
@@ -219,6 +205,24 @@ def run_one(cfg: dict) -> dict:
 
 
 # ------------------------------------------------------------------ the table
+COMPARE = (('single', 'default'), ('events', 'default'), ('events', 'shm'))
+
+
+def compare_configurations() -> list[dict]:
+    """Each configuration with every (executor, profile) of :data:`COMPARE`, adjacent."""
+    rows = []
+    for w, h, mode, rate in ((640, 480, 'realtime', 30), (640, 480, 'realtime', 100),
+                             (640, 480, 'realtime', 200), (640, 480, 'lockstep', 10),
+                             (1280, 720, 'realtime', 30), (1280, 720, 'lockstep', 5)):
+        for ex, prof in COMPARE:
+            rows.append({'width': w, 'height': h, 'mode': mode, 'rate_hz': rate,
+                         'profile': prof, 'executor': ex})
+    for i, r in enumerate(rows):
+        r['name'] = (f'{i:02d}_{r["width"]}x{r["height"]}_{r["mode"]}_{r["rate_hz"]:g}_'
+                     f'{r["executor"]}_{r["profile"]}')
+    return rows
+
+
 def configurations(quick: bool) -> list[dict]:
     """Image size × mode × rate × DDS profile rows."""
     rows = []
@@ -244,7 +248,7 @@ def fmt_row(r: dict) -> str:
     """One result line."""
     head = (f'{r["width"]}x{r["height"]} {r["mode"]:8s} '
             f'{(str(r["rate_hz"]) + " Hz") if r["mode"] == "realtime" else "max":7s} '
-            f'{r["profile"]:7s}')
+            f'{r.get("executor", "events"):6s} {r["profile"]:7s}')
     if 'error' in r:
         return f'{head} ERROR {r["error"]}'
     fr, cm, w = r['frames'], r['cmds'], r['wall']
@@ -264,6 +268,8 @@ def main(argv=None) -> int:
     ap.add_argument('--seconds', type=float, default=8.0, help='measurement window per row')
     ap.add_argument('--quick', action='store_true', help='fewer realtime rates')
     ap.add_argument('--only', default='', help='run rows whose name contains this')
+    ap.add_argument('--compare', action='store_true',
+                    help='single/default vs events/default vs events/shm, interleaved')
     ap.add_argument('--one', help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.one:
@@ -271,16 +277,18 @@ def main(argv=None) -> int:
         return 0
     print(machine_info())
     tmp = Path(tempfile.mkdtemp(prefix='vs_ros_bench_e2e_'))
-    shm = tmp / 'fastdds_shm_big.xml'
-    shm.write_text(SHM_PROFILE)
     print(f'window {a.seconds:g} s per row after the first command + 1 s; logs in {tmp}')
-    rows = [r for r in configurations(a.quick) if a.only in r['name']]
+    rows = [r for r in (compare_configurations() if a.compare else configurations(a.quick))
+            if a.only in r['name']]
     for cfg in rows:
         cfg.update(tmp=str(tmp), seconds=a.seconds, startup_timeout=60.0)
         env = os.environ.copy()
-        env.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
-        if cfg['profile'] == 'shm':
-            env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(shm)
+        for var in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
+                    'VS_ROS_FASTDDS_PROFILE', 'VS_ROS_EXECUTOR'):
+            env.pop(var, None)
+        if cfg['profile'] != 'shm':     # 'shm': the launcher sets the shipped profile
+            env['VS_ROS_FASTDDS_PROFILE'] = '0'
+        env['VS_ROS_EXECUTOR'] = cfg.get('executor', 'events')
         p = subprocess.run([sys.executable, __file__, '--one', json.dumps(cfg)], env=env,
                            capture_output=True, text=True, timeout=a.seconds + 120)
         try:

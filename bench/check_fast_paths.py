@@ -1,4 +1,5 @@
-"""Check that the control-step fast paths give the results of a reference checkout.
+"""
+Check that the control-step fast paths give the results of a reference checkout.
 
 Run: ``python bench/check_fast_paths.py [--ref REV] [--samples N]``.
 
@@ -16,11 +17,11 @@ reference's norm.)
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import pickle
 import subprocess
 import sys
 import tempfile
-from pathlib import Path
 
 import numpy as np
 
@@ -108,7 +109,7 @@ def _run(root: str, n: int) -> list:
 
 
 def _tag(x):
-    """The string tag of a result tuple (``'raised'``, ``'fro'``), else ``None``."""
+    """Return the string tag of a result tuple (``'raised'``, ``'fro'``), else ``None``."""
     return x[0] if isinstance(x, tuple) and x and isinstance(x[0], str) else None
 
 

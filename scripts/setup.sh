@@ -18,10 +18,34 @@ fi
 
 reqs=("$here/requirements.txt")
 [ $want_test = 1 ] && reqs+=("$here/requirements-test.txt")
-stamp_src="$(cat "${reqs[@]}" "$here/setup.py" "$here/setup.cfg" "$here/package.xml"; echo "ros=$ros_sourced")"
+# the editable install maps the packages found at install time: a new package re-installs
+stamp_src="$(cat "${reqs[@]}" "$here/setup.py" "$here/setup.cfg" "$here/package.xml"
+             (cd "$here" && find vs_ros -name __init__.py | sort); echo "ros=$ros_sourced")"
 stamp_hash="$(printf '%s' "$stamp_src" | sha256sum | cut -c1-16)"
 stamp="$venv/.vs_ros_setup_$stamp_hash"
-if [ -f "$stamp" ]; then
+link_ros_layout() {
+  # `ros2 run vs_ros <node>` looks in <prefix>/lib/vs_ros (colcon puts the scripts there via
+  # setup.cfg); for a venv prefix, link the console scripts there too, register the package in
+  # the venv's ament index (AMENT_PREFIX_PATH=$venv finds it) and mirror share/vs_ros (real
+  # directories: ros2 launch does not follow directory links).
+  mkdir -p "$venv/lib/vs_ros" "$venv/share/ament_index/resource_index/packages"
+  for n in sim_robot feature_extractor spherical_features controller compose; do
+    ln -sf "$venv/bin/$n" "$venv/lib/vs_ros/$n"
+  done
+  touch "$venv/share/ament_index/resource_index/packages/vs_ros"
+  rm -rf "$venv/share/vs_ros"
+  mkdir -p "$venv/share/vs_ros"
+  ln -s "$here/package.xml" "$venv/share/vs_ros/package.xml"
+  (cd "$here" && find config launch -type f \( -name '*.yaml' -o -name '*.py' \) 2>/dev/null) |
+    while read -r f; do
+      mkdir -p "$venv/share/vs_ros/$(dirname "$f")"
+      ln -s "$here/$f" "$venv/share/vs_ros/$f"
+    done
+  touch "$venv/AMENT_IGNORE" "$venv/COLCON_IGNORE"
+}
+
+if [ -f "$stamp" ] && [ -x "$venv/bin/python" ]; then
+  link_ros_layout
   exit 0   # already set up for exactly these requirements
 fi
 
@@ -46,18 +70,7 @@ for r in "${reqs[@]}"; do
 done
 "${pip[@]}" --no-deps --no-build-isolation -e "$here"
 
-# `ros2 run vs_ros <node>` looks in <prefix>/lib/vs_ros (colcon puts the scripts there via
-# setup.cfg); for a venv prefix, link the console scripts there too, and register the package
-# in the venv's ament index (AMENT_PREFIX_PATH=$venv finds it).
-mkdir -p "$venv/lib/vs_ros" "$venv/share/ament_index/resource_index/packages" "$venv/share/vs_ros"
-for n in sim_robot feature_extractor spherical_features controller compose; do
-  ln -sf "$venv/bin/$n" "$venv/lib/vs_ros/$n"
-done
-touch "$venv/share/ament_index/resource_index/packages/vs_ros"
-ln -sf "$here/package.xml" "$venv/share/vs_ros/package.xml"
-ln -sfn "$here/config" "$venv/share/vs_ros/config"
-ln -sfn "$here/launch" "$venv/share/vs_ros/launch"
-
+link_ros_layout
 rm -f "$venv"/.vs_ros_setup_*
 touch "$stamp"
 echo "[vs_ros setup] done"

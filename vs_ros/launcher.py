@@ -34,6 +34,46 @@ def node_command(node: str, params_file: str | Path, extra: list[str] | None = N
     return [sys.executable, '-m', NODE_MODULES[node], '--ros-args', '--params-file',
             str(params_file)] + list(extra or [])
 
+#: set to ``0`` (or ``off``/``no``/``false``) to keep Fast DDS's defaults for the nodes
+FASTDDS_PROFILE_ENV = 'VS_ROS_FASTDDS_PROFILE'
+_PROFILE_VARS = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
+
+
+def fastdds_profile() -> Path | None:
+    """Return the shipped ``config/fastdds_shm.xml`` (source tree or share dir), if found."""
+    here = Path(__file__).resolve().parents[1] / 'config' / 'fastdds_shm.xml'
+    if here.is_file():
+        return here
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        shared = Path(get_package_share_directory('vs_ros')) / 'config' / 'fastdds_shm.xml'
+    except Exception:  # noqa: BLE001 - not installed with ament: no profile
+        return None
+    return shared if shared.is_file() else None
+
+
+def child_environment(env=None) -> dict:
+    """Return the environment of a node process: ours, plus the Fast DDS SHM profile.
+
+    ``FASTRTPS_DEFAULT_PROFILES_FILE`` is set to :func:`fastdds_profile` (a
+    32 MB shared-memory segment, so large images cross in one piece;
+    docs/PERFORMANCE.md) only when the user set neither it nor
+    ``FASTDDS_DEFAULT_PROFILES_FILE``, the RMW is Fast DDS (the default) and
+    ``VS_ROS_FASTDDS_PROFILE`` is not ``0``.  This process's own environment
+    is never changed.
+    """
+    env = dict(os.environ if env is None else env)
+    if env.get(FASTDDS_PROFILE_ENV, '1').strip().lower() in ('0', 'off', 'no', 'false'):
+        return env
+    if any(env.get(v) for v in _PROFILE_VARS):
+        return env
+    if env.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp') not in ('', 'rmw_fastrtps_cpp'):
+        return env
+    profile = fastdds_profile()
+    if profile is not None:
+        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)
+    return env
+
 
 class NodeProcesses:
     """The node processes of one run; stops them by process group."""
@@ -49,7 +89,8 @@ class NodeProcesses:
             out = open(log_dir / f'{node}.log', 'w')
         self.procs[node] = subprocess.Popen(node_command(node, params_file, extra),
                                             stdout=out, stderr=subprocess.STDOUT,
-                                            env=os.environ.copy(), start_new_session=True)
+                                            env=child_environment(),
+                                            start_new_session=True)
         return self.procs[node]
 
     def stop(self, node: str, timeout: float = 10.0) -> None:

@@ -124,7 +124,8 @@ def test_older_and_duplicated_features_never_override_newer_ones(rig):
     assert rig.wait_twist(t3) is not None, rig.nodes.log('controller')[-2000:]
     assert rig.twists(t1) == [], 'an older message produced a command'
     assert len(rig.twists(t2)) == 1, 'a duplicated stamp produced a second command'
-    assert not is_zero(rig.twist(t2)) and rig.twist(t2).twist.angular.z < 0
+    # the first t2 (roll +0.3) is the one commanded, not the duplicate (roll −0.5: ωz < 0)
+    assert rig.twist(t2).twist.angular.z > 0
     assert 'older' in rig.nodes.log('controller')
     record_case('lossy: older / duplicated stamps', 'dropped: never override newer features',
                 f'older: {len(rig.twists(t1))} twists, duplicate: '

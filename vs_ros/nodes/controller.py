@@ -11,10 +11,17 @@ Safety: no motion before valid desired and current features; a zero twist
 for every lost/invalid sample; a watchdog publishes zero twists while the
 last valid features are older than ``feature_timeout``; messages older than
 the newest accepted one are dropped (never override newer data).
+
+Real robot (docs/REAL_ROBOT.md): ``~/teach`` (std_srvs/Trigger) makes the
+current features ``s*`` (taught > ``desired.file`` > the model topic, see
+``desired.source``); ``~/save_desired`` writes ``s*`` to ``desired.save_path``
+(YAML).  ``dry_run``: the twist goes to ``cmd_twist_dry_run`` and nothing to
+``cmd_twist`` (one zero twist there when dry run is switched on).
 """
 
 from __future__ import annotations
 
+import re
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -22,16 +29,22 @@ from geometry_msgs.msg import Twist, TwistStamped
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 
 from .runtime import main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_STATUS
 from ..core.control.status import ServoStatus
+from ..core.params import ParameterError
 from ..core.pipeline.control_features import FeatureSample
 from ..core.pipeline.servo import ServoOutput, ServoStage
+from ..core.pipeline.teach import DesiredSelector, save_desired
 from ..core.scenarios.runner import load_or_learn_jplus
 from ..core.scenarios.schema import node_schema
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATCHED, RELIABLE
+
+#: where the twist goes in dry run (same type as ``cmd_twist``)
+TOPIC_CMD_DRY_RUN = TOPIC_CMD + '_dry_run'
 
 
 def sample_from_msg(msg: JointState) -> FeatureSample:
@@ -71,6 +84,18 @@ class ControllerNode(Node):
         self.pub_cmd = self.create_publisher(TwistStamped if stamped else Twist, TOPIC_CMD,
                                              RELIABLE)
         self.pub_status = self.create_publisher(DiagnosticArray, TOPIC_STATUS, RELIABLE)
+        self.pub_dry = self.create_publisher(TwistStamped if stamped else Twist,
+                                             TOPIC_CMD_DRY_RUN, RELIABLE)
+        try:
+            self.desired_sel = DesiredSelector(p['desired.source'], p['desired.file'])
+        except (OSError, ValueError) as exc:
+            raise ParameterError(f'controller: cannot load desired features: {exc}') from None
+        if self.desired_sel.current is not None:
+            self.stage.set_desired(self.desired_sel.current)
+            self.get_logger().info(f'desired features loaded from {p["desired.file"]}')
+        self._current: tuple | None = None   # (FeatureSample, frame_id, monotonic time)
+        self.create_service(Trigger, '~/teach', self._srv_teach)
+        self.create_service(Trigger, '~/save_desired', self._srv_save_desired)
         self.create_subscription(JointState, TOPIC_FEATURES, self._on_features, RELIABLE)
         self.create_subscription(JointState, TOPIC_DESIRED, self._on_desired, LATCHED)
         self._last_valid = None          # monotonic time of the last valid features
@@ -108,9 +133,60 @@ class ControllerNode(Node):
     def _on_params(self, changed: dict) -> None:
         self._configure_stage()
         self.get_logger().info(f'parameters changed: {changed}')
+        if changed.get('dry_run') is True:      # stop the robot once, then stay silent
+            out = ServoOutput(np.zeros(6), ServoStatus.FEATURES_LOST, float('nan'),
+                              float('nan'), 0, 'dry run switched on')
+            self._publish(out, None, force_cmd=True)
+
+    # --------------------------------------------------------------- teaching
+    def _save_path(self) -> str:
+        return self.params['desired.save_path'] or self.params['desired.file']
+
+    def _srv_teach(self, request, response):
+        """``~/teach``: the current features (and their L) become s*, L*."""
+        cur = self._current
+        if cur is None or time.monotonic() - cur[2] > self.params['feature_timeout']:
+            response.success = False
+            response.message = 'no valid current features to teach'
+            return response
+        try:
+            taught = self.desired_sel.teach(cur[0])
+            self.stage.set_desired(taught)
+        except ValueError as exc:
+            response.success, response.message = False, f'teach failed: {exc}'
+            return response
+        self._taught_frame = cur[1]
+        msg = f'taught s* ({len(taught.labels)} components)'
+        if self.params['desired.save_path']:
+            try:
+                written = save_desired(self.params['desired.save_path'], taught, cur[1])
+                msg += f', saved to {written}'
+            except OSError as exc:
+                msg += f', NOT saved: {exc}'
+        self.get_logger().info(msg)
+        response.success, response.message = True, msg
+        return response
+
+    def _srv_save_desired(self, request, response):
+        """``~/save_desired``: write the s* in force to ``desired.save_path``."""
+        path = self._save_path()
+        d = self.stage.desired
+        if not path or d is None:
+            response.success = False
+            response.message = 'no desired.save_path set' if not path else 'no s* to save'
+            return response
+        try:
+            written = save_desired(path, d, getattr(self, '_taught_frame', ''),
+                                   self.desired_sel.origin or '')
+        except OSError as exc:
+            response.success, response.message = False, f'cannot save: {exc}'
+            return response
+        response.success, response.message = True, f'saved s* to {written}'
+        return response
 
     # --------------------------------------------------------------- messages
     def _warn_once(self, key: str, text: str) -> None:
+        key = re.sub(r"'[^']*'?|\d+", '#', key)[:32]   # once per cause, not per value
         if key not in self._warned:
             self._warned.add(key)
             self.get_logger().warning(text)
@@ -118,6 +194,10 @@ class ControllerNode(Node):
     def _on_desired(self, msg: JointState) -> None:
         try:
             sample = sample_from_msg(msg)
+            if not self.desired_sel.offer_model(sample):
+                self._warn_once('desired:ignored', 'features/desired ignored: s* comes from '
+                                f'{self.desired_sel.origin or self.desired_sel.source}')
+                return
             self.stage.set_desired(sample)
         except ValueError as exc:
             self._warn_once('desired:' + str(exc)[:40], f'rejected desired features: {exc}')
@@ -126,8 +206,9 @@ class ControllerNode(Node):
 
     def _on_features(self, msg: JointState) -> None:
         stamp = stamp_to_sec(msg.header.stamp)
-        if stamp < self._last_stamp:
-            self._warn_once('order', 'dropping features older than the newest accepted ones')
+        if stamp <= self._last_stamp:   # older, or a duplicate of the newest: never re-command
+            self._warn_once('order', 'dropping features older than (or as old as) the newest '
+                            'accepted ones')
             return
         self._last_stamp = stamp
         try:
@@ -135,6 +216,8 @@ class ControllerNode(Node):
         except ValueError as exc:
             sample = None
             reason = str(exc)
+        if sample is not None:
+            self._current = (sample, msg.header.frame_id, time.monotonic())
         out = self.stage.step(sample)
         if sample is None and self.stage.desired is not None:
             out = ServoOutput(out.twist, out.status, out.error_norm, out.cond, out.rank, reason)
@@ -157,7 +240,7 @@ class ControllerNode(Node):
             self._stale_reported = True
         self._publish(out, header)
 
-    def _publish(self, out: ServoOutput, header) -> None:
+    def _publish(self, out: ServoOutput, header, force_cmd: bool = False) -> None:
         self.last_output = out
         if self._stamped:
             msg = twist_to_msg(out.twist, stamped=True)
@@ -169,7 +252,8 @@ class ControllerNode(Node):
                                    else self.params['frames.camera'])
         else:
             msg = twist_to_msg(out.twist, stamped=False)
-        self.pub_cmd.publish(msg)
+        dry = self.params['dry_run'] and not force_cmd
+        (self.pub_dry if dry else self.pub_cmd).publish(msg)
         self._publish_status(out, msg.header.stamp if self._stamped else None)
 
     def _publish_status(self, out: ServoOutput, stamp) -> None:
@@ -187,7 +271,9 @@ class ControllerNode(Node):
                      KeyValue(key='condition_number', value=repr(out.cond)),
                      KeyValue(key='rank', value=str(out.rank)),
                      KeyValue(key='law', value=self.params['law']),
-                     KeyValue(key='lambda', value=repr(self.params['lambda']))]
+                     KeyValue(key='lambda', value=repr(self.params['lambda'])),
+                     KeyValue(key='desired_source', value=str(self.desired_sel.origin)),
+                     KeyValue(key='dry_run', value=str(self.params['dry_run']))]
         arr.status = [st]
         self.pub_status.publish(arr)
 

@@ -10,11 +10,15 @@ cause and answered with a lost measurement, so the controller stops.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import CameraInfo, Image, JointState
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS
+from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
+                                        undistort_pixels)
 from ..core.pipeline.extraction import configure_extraction, extractor_kind, make_extraction
 from ..core.pipeline.families import SPHERE_LABELS
 from ..core.pipeline.measurement import Measurement
@@ -22,7 +26,8 @@ from ..core.pipeline.simulation import pose_param
 from ..core.pipeline.targets import make_target
 from ..core.scenarios.schema import node_schema
 from ..core.vision.image_input import as_gray
-from ..ros.camera_info import model_from_camera_info
+from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
+from ..ros.compressed import compressed_to_gray, StampSync
 from ..ros.conversions import features_to_msg, image_to_numpy
 from ..ros.params import DeclaredParameters
 from ..ros.qos import RELIABLE, SENSOR
@@ -41,10 +46,24 @@ class FeatureExtractorNode(Node):
         self._camera_info_key = None
         self._warned: set[str] = set()
         self.pub = self.create_publisher(JointState, TOPIC_MEASUREMENTS, RELIABLE)
-        self.create_subscription(Image, TOPIC_IMAGE, self._on_image, SENSOR)
-        self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_camera_info, SENSOR)
+        # real cameras (docs/REAL_ROBOT.md): compressed transport, CameraInfo paired by stamp,
+        # plumb_bob distortion removed from the measurements (not the image), and the
+        # CameraInfo of the measurements (d = 0) on measurements/camera_info
+        self.sync = StampSync(self.params['image.sync_tolerance'])
+        self._info_seen = False
+        self._distortion = None           # (K, d) of a distorted pinhole
+        self._meas_info = None
+        self.pub_info = self.create_publisher(CameraInfo, TOPIC_MEASUREMENTS + '/camera_info',
+                                              SENSOR)
+        if self.params['image.transport'] == 'compressed':
+            self.create_subscription(CompressedImage, TOPIC_IMAGE + '/compressed',
+                                     self._receive, SENSOR)
+        else:
+            self.create_subscription(Image, TOPIC_IMAGE, self._receive, SENSOR)
+        self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_info_msg, SENSOR)
 
     def _warn_once(self, key: str, text: str) -> None:
+        key = re.sub(r"'[^']*'?|\d+", '#', key)[:32]   # once per cause, not per value
         if key not in self._warned:
             self._warned.add(key)
             self.get_logger().warning(text)
@@ -58,12 +77,17 @@ class FeatureExtractorNode(Node):
         if key == self._camera_info_key:
             return
         try:
-            camera = model_from_camera_info(msg)
+            camera = from_camera_info_fields(msg.width, msg.height, msg.distortion_model,
+                                             list(msg.d), list(msg.k), list(msg.p),
+                                             undistort_points=True)
+            dist = pinhole_distortion(msg.distortion_model, list(msg.d))
             self.stage = make_extraction(self.params, self.target, camera,
                                          pose_param(self.params['desired_pose']))
         except ValueError as exc:
             self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')
             return
+        self._distortion = None if dist is None else (list(msg.k), dist)
+        self._meas_info = camera_info_from_model(camera, msg.header.frame_id)
         self._camera_info_key = key
         self.get_logger().info(f'camera_info received; {self.kind} extractor ready')
 
@@ -77,14 +101,49 @@ class FeatureExtractorNode(Node):
         sphere = Measurement(SPHERE_LABELS, np.full(5, np.nan), np.zeros(5))
         return sphere + lost_points if self.kind == 'marked_sphere' else sphere
 
-    def _on_image(self, msg: Image) -> None:
+    def _on_info_msg(self, msg: CameraInfo) -> None:
+        self._info_seen = True
+        for image, info in self.sync.add_info(msg):
+            self._on_camera_info(info)
+            self._on_image(image)
+
+    def _receive(self, msg) -> None:
+        """Image or CompressedImage: processed once the CameraInfo of its stamp is known."""
+        if not self._info_seen:
+            self._on_image(msg)          # answered with lost measurements
+            return
+        for image, info in self.sync.add_image(msg):
+            self._on_camera_info(info)
+            self._on_image(image)
+
+    def _undistort(self, meas: Measurement) -> Measurement:
+        """Distorted-pinhole pixels of the ``*.u``/``*.v`` entries → ideal pixels of K."""
+        if self._distortion is None:
+            return meas
+        labels = list(meas.labels)
+        iu = [i for i, lbl in enumerate(labels) if lbl.endswith('.u')
+              and lbl[:-2] + '.v' in labels]
+        if self.kind != 'dots':
+            self._warn_once('dist:kind', f'{self.kind}: only point marks are undistorted')
+        if not iu:
+            return meas
+        iv = [labels.index(labels[i][:-2] + '.v') for i in iu]
+        values = np.array(meas.values, dtype=float)
+        uv = undistort_pixels(np.stack([values[iu], values[iv]], axis=1), *self._distortion)
+        values[iu], values[iv] = uv[:, 0], uv[:, 1]
+        return Measurement(meas.labels, values, meas.quality)
+
+    def _on_image(self, msg) -> None:
         meas = None
         if self.stage is None:
             self._warn_once('noinfo', 'image before camera_info: publishing lost measurements')
         else:
             try:
-                gray = as_gray(image_to_numpy(msg), msg.encoding)
-                meas = self.stage.process(gray)
+                if isinstance(msg, CompressedImage):
+                    gray = compressed_to_gray(msg)
+                else:
+                    gray = as_gray(image_to_numpy(msg), msg.encoding)
+                meas = self._undistort(self.stage.process(gray))
             except ValueError as exc:
                 self._warn_once('img:' + str(exc)[:40], f'image rejected: {exc}')
         if meas is None:
@@ -92,6 +151,9 @@ class FeatureExtractorNode(Node):
         out = features_to_msg(meas.labels, meas.values, velocity=meas.quality)
         out.header = msg.header
         self.pub.publish(out)
+        if self._meas_info is not None:
+            self._meas_info.header = msg.header
+            self.pub_info.publish(self._meas_info)
 
 
 def main(args=None) -> int:

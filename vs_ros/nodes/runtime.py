@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Callable
 
@@ -21,6 +22,28 @@ TOPIC_DESIRED = 'features/desired'
 TOPIC_CMD = 'cmd_twist'
 TOPIC_STATUS = 'status'
 
+#: environment variable that picks the executor: ``events`` (default) or ``single``
+EXECUTOR_ENV = 'VS_ROS_EXECUTOR'
+
+
+def make_executor():
+    """Return the executor the nodes spin in.
+
+    rclpy's ``EventsExecutor`` (``rclpy.experimental``, Jazzy) dispatches
+    callbacks from middleware events instead of rebuilding a wait set each
+    time, which cuts the Python cost per callback (docs/PERFORMANCE.md).  Set
+    ``VS_ROS_EXECUTOR=single`` for the ``SingleThreadedExecutor``; it is also
+    the fallback where the events executor does not exist.
+    """
+    if os.environ.get(EXECUTOR_ENV, 'events').strip().lower() != 'single':
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:
+            pass
+        else:
+            return EventsExecutor()
+    return SingleThreadedExecutor()
+
 
 def main_for(factory: Callable[[], Node], args=None) -> int:
     """Init rclpy, build the node, spin until Ctrl-C / SIGTERM, shut down cleanly."""
@@ -28,7 +51,7 @@ def main_for(factory: Callable[[], Node], args=None) -> int:
     node = None
     try:
         node = factory()
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
         executor.spin()
     except ParameterError as exc:

@@ -15,6 +15,7 @@ values, no L), so the controller commands zero velocity.
 from __future__ import annotations
 
 from collections import OrderedDict
+import re
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -62,6 +63,7 @@ class SphericalFeaturesNode(Node):
         self._publish_desired()
 
     def _warn_once(self, key: str, text: str) -> None:
+        key = re.sub(r"'[^']*'?|\d+", '#', key)[:32]   # once per cause, not per value
         if key not in self._warned:
             self._warned.add(key)
             self.get_logger().warning(text)

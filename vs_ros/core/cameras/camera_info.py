@@ -5,10 +5,14 @@ Camera models ↔ the fields of a ROS ``sensor_msgs/CameraInfo`` (pure, no ROS i
 
 * ``'plumb_bob'`` (also ``'rational_polynomial'`` or ``''``) with an all-zero
   ``d`` → :class:`PerspectiveCamera`.  A non-zero ``d`` is a lens-distorted
-  pinhole, which is not one of the central models here:
-  :func:`from_camera_info_fields` raises :class:`UnsupportedDistortion`
-  unless ``use_projection=True``, which builds the perspective model of the
-  *rectified* image from ``P`` (use it with ``image_rect`` topics).
+  pinhole, not one of the central models here: :func:`from_camera_info_fields`
+  raises :class:`UnsupportedDistortion` unless ``undistort_points=True`` --
+  the :class:`PerspectiveCamera` of ``K`` for *undistorted measurements*: the
+  feature extractor undistorts its dot centroids with :func:`undistort_pixels`
+  (``cv2.undistortPoints``, new camera matrix ``K``), never the whole image,
+  and republishes the CameraInfo of its measurements (``d = 0``) -- or
+  ``use_projection=True``, the perspective model of the *rectified* image
+  from ``P`` (use it with ``image_rect`` topics).
 * ``'equidistant'`` (OpenCV fish-eye, ``θ_d = θ(1 + d0θ² + d1θ⁴ + d2θ⁶ + d3θ⁸)``)
   ↔ :class:`FisheyeCamera` with ``ρ`` coefficients ``(1, d0, d1, d2, d3)``.  A
   fish-eye with ``k1 ≠ 1`` is written with ``k1`` folded into the focal
@@ -42,6 +46,41 @@ _PINHOLE = ('plumb_bob', 'rational_polynomial', '')
 
 class UnsupportedDistortion(ValueError):
     """The CameraInfo distortion has no central camera model here."""
+
+
+def pinhole_distortion(distortion_model: str, d: Sequence[float]) -> np.ndarray | None:
+    """
+    OpenCV distortion coefficients of a distorted pinhole CameraInfo, else None.
+
+    ``plumb_bob``: ``(k1, k2, t1, t2, k3)``; ``rational_polynomial``: 8 values.
+    """
+    if distortion_model not in _PINHOLE:
+        return None
+    a = _floats('d', d)
+    if not a.any():
+        return None
+    if a.size not in (4, 5, 8, 12, 14):
+        raise ValueError(f'{distortion_model!r} needs 4, 5, 8, 12 or 14 coefficients, '
+                         f'got {a.size}')
+    return a
+
+
+def undistort_pixels(uv: np.ndarray, k: Sequence[float], d: np.ndarray) -> np.ndarray:
+    """
+    Distorted pixels (N, 2) → ideal pinhole pixels of ``K`` (``cv2.undistortPoints``).
+
+    NaN rows (lost points) stay NaN.
+    """
+    import cv2
+    uv = np.asarray(uv, dtype=float).reshape(-1, 2)
+    K = _floats('k', k, 9).reshape(3, 3)
+    out = np.full_like(uv, np.nan)
+    ok = np.isfinite(uv).all(axis=1)
+    if ok.any():
+        pts = cv2.undistortPoints(uv[ok].reshape(-1, 1, 2), K, np.asarray(d, dtype=float),
+                                  P=K)
+        out[ok] = pts.reshape(-1, 2)
+    return out
 
 
 def _floats(name: str, values, size: int | None = None) -> np.ndarray:
@@ -104,12 +143,14 @@ def _intrinsics_from(name: str, mat: np.ndarray, cols: int, width, height) -> In
 def from_camera_info_fields(width: int, height: int, distortion_model: str,
                             d: Sequence[float], k: Sequence[float],
                             p: Sequence[float] | None = None, *,
-                            use_projection: bool = False) -> CameraModel:
+                            use_projection: bool = False,
+                            undistort_points: bool = False) -> CameraModel:
     """
     Camera model from CameraInfo fields (inverse of :func:`to_camera_info_fields`).
 
     Raises :class:`UnsupportedDistortion` for unknown strings and for a
-    non-zero pinhole distortion (unless ``use_projection``, see module doc).
+    non-zero pinhole distortion, unless ``use_projection`` or
+    ``undistort_points`` (the caller undistorts its measurements; see module doc).
     """
     d = _floats('d', d)
     kmat = _floats('k', k, 9)
@@ -122,9 +163,13 @@ def from_camera_info_fields(width: int, height: int, distortion_model: str,
                 raise ValueError('use_projection=True needs P')
             return PerspectiveCamera(_intrinsics_from('P', _floats('p', p, 12), 4,
                                                       width, height))
+        if undistort_points:
+            pinhole_distortion(distortion_model, d)       # validates the coefficient count
+            return PerspectiveCamera(intr)      # of undistorted measurements (module doc)
         raise UnsupportedDistortion(
             f'{distortion_model!r} with non-zero d={d.tolist()} is a distorted pinhole; '
-            'rectify the image and pass use_projection=True (perspective model from P)')
+            'rectify the image and pass use_projection=True (perspective model from P), or '
+            'undistort the measurements (undistort_points=True)')
     if distortion_model == 'equidistant':
         if d.size > 4:
             raise ValueError(f'equidistant distortion has at most 4 coefficients, got {d.size}')

@@ -107,7 +107,8 @@ def pinv_solve(L: np.ndarray, e: np.ndarray, rel_threshold: float = 1e-6,
 
 
 def cond_from_singular_values(sv: np.ndarray, norm: str = '2') -> float:
-    """Condition number of a matrix from all its singular values (``inf`` if one is 0).
+    """
+    Condition number of a matrix from all its singular values (``inf`` if one is 0).
 
     ``norm='2'``: ``κ₂ = σ_max/σ_min``.  ``norm='fro'``: the Frobenius-norm
     condition number ``κ_F = ‖L‖_F ‖L⁺‖_F = √(Σσᵢ² · Σσᵢ⁻²)``; for ``n``
@@ -124,8 +125,9 @@ def cond_from_singular_values(sv: np.ndarray, norm: str = '2') -> float:
 
 
 def normal_solve(G: np.ndarray, rhs: np.ndarray, rel_threshold: float = 1e-6,
-                 max_cond: float = FAST_MAX_COND):
-    """``(L⁺ e, κ_F(L))`` by Cholesky of ``LᵀL``, or ``None`` when the SVD must decide.
+                 max_cond: float = FAST_MAX_COND, trace_A: float | None = None):
+    """
+    ``(L⁺ e, κ_F(L))`` by Cholesky of ``LᵀL``, or ``None`` when the SVD must decide.
 
     The fast path of the servo step (``k ≥ n``, full column rank).  ``G`` is the
     Gram matrix ``[e L]ᵀ[e L]`` (``(n+1) × (n+1)``, one matrix product gives
@@ -139,13 +141,15 @@ def normal_solve(G: np.ndarray, rhs: np.ndarray, rel_threshold: float = 1e-6,
     give the same ``L⁺e``; the result is returned only then and when
     ``κ_F ≤ max_cond`` (accuracy, see :data:`FAST_MAX_COND`), else ``None``
     (also when ``LᵀL`` is not numerically positive definite).  ``x`` is a new
-    array.
+    array.  ``trace_A``: ``tr(LᵀL)`` if the caller has it already.
     """
     rhs[0] = G[0, 1:]
     _, X, info = _posv(G[1:, 1:], rhs.T)
     if info != 0:
         return None
-    kf = float(G[1:, 1:].trace()) * float(X.trace(1))
+    if trace_A is None:
+        trace_A = sum(G.diagonal().tolist()[1:])
+    kf = trace_A * sum(X.diagonal(1).tolist())      # X[i, i+1] = ((LᵀL)⁻¹)ᵢᵢ
     if not 0.0 < kf <= max_cond * max_cond or kf * rel_threshold * rel_threshold >= 1.0:
         return None
     return X[:, 0], _sqrt(kf)

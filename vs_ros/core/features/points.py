@@ -123,7 +123,8 @@ class PointsXY(Feature):
         return np.dot(T, self._L_MAP).reshape(2 * n, 6)
 
     def _interaction_matrix_py(self, s: np.ndarray, Z: np.ndarray) -> np.ndarray:
-        """:meth:`interaction_matrix` for a few points: the 12 entries per point in Python.
+        """
+        :meth:`interaction_matrix` for a few points: the 12 entries per point in Python.
 
         Same products and sums as the formula (bit-for-bit), one numpy call to
         pack them: for a few points that is cheaper than any sequence of numpy

@@ -69,6 +69,17 @@ class ServoOutput:
     reason: str = ''
 
 
+_new = object.__new__
+
+
+def _fast_output(twist, status, error_norm, cond, rank, reason) -> ServoOutput:
+    """``ServoOutput(...)`` without the frozen dataclass's per-field ``__setattr__`` calls."""
+    out = _new(ServoOutput)
+    out.__dict__.update(twist=twist, status=status, error_norm=error_norm, cond=cond,
+                        rank=rank, reason=reason)
+    return out
+
+
 class ServoStage:
     """A visual-servoing task on stacked features (ViSP ``vpServo`` in spirit)."""
 
@@ -206,9 +217,11 @@ class ServoStage:
         if d.angular is not None:      # angle errors wrapped to (−π, π] (digest §6.3)
             e[d.angular] = np.mod(e[d.angular] + math.pi, 2.0 * math.pi) - math.pi
         G = W.T @ W
-        if not _isfinite(G[1:, 1:].trace()) and not _all_finite(L, self._zeros_L):
+        dg = G.diagonal().tolist()     # ‖e‖², then the diagonal of L̂ᵀL̂
+        tr_A = sum(dg[1:])
+        if not _isfinite(tr_A) and not _all_finite(L, self._zeros_L):
             return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
-        err = math.sqrt(float(G[0, 0]))
+        err = math.sqrt(dg[0])
         if not _isfinite(err) and not np.isfinite(s).all():
             return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
         if err < o['convergence_tolerance'] and o['stop_on_convergence']:
@@ -233,7 +246,7 @@ class ServoStage:
             u = C @ e
         elif gram_law:                 # L̂ is in the work array, L̂ᵀL̂ and L̂ᵀe in G
             norm = o['cond_norm']
-            r = (normal_solve(G, self._gram_rhs, o['sv_threshold'])
+            r = (normal_solve(G, self._gram_rhs, o['sv_threshold'], trace_A=tr_A)
                  if norm == 'fro' and e.size >= 6 else None)
             if r is None:              # ill-conditioned, k < 6 or exact κ₂ asked: SVD
                 u, rank, cond = pinv_solve(Wl, e, o['sv_threshold'], norm)
@@ -262,4 +275,4 @@ class ServoStage:
         status = ServoStatus.CONVERGED if err < o['convergence_tolerance'] else ServoStatus.RUNNING
         if rank < min(L.shape):
             status = ServoStatus.SINGULAR if status is ServoStatus.RUNNING else status
-        return ServoOutput(v, status, err, cond, rank, status.value)
+        return _fast_output(v, status, err, cond, rank, status.value)

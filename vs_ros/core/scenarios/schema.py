@@ -24,6 +24,8 @@ from ..pipeline.families import FAMILIES
 from ..pipeline.targets import TARGET_TYPES
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
+#: nodes run on demand (not part of the servo loop); their sections are checked by the node
+TOOL_NODES = ('jplus_learner',)
 REPRODUCE_SECTION = 'reproduce'
 
 POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame in the camera frame'
@@ -125,6 +127,12 @@ FEATURE_EXTRACTOR = ParamSchema([
               choices=('marked', 'nearest', 'order', 'rigid')),
     ParamSpec('tracker.max_jump_px', 40.0, 'largest motion of a dot between frames after '
               'prediction (px)', min=0.0, min_exclusive=True, dynamic=True),
+    ParamSpec('image.transport', 'raw', 'raw: sensor_msgs/Image on camera/image_raw; '
+              'compressed: sensor_msgs/CompressedImage (JPEG/PNG) on '
+              'camera/image_raw/compressed, as image_transport publishes it',
+              choices=('raw', 'compressed')),
+    ParamSpec('image.sync_tolerance', 0.0, 'an image is processed with the CameraInfo of the '
+              'same stamp (|Δt| ≤ this, s); -1 = with the latest CameraInfo', min=-1.0),
 ])
 
 SPHERICAL_FEATURES = ParamSchema([
@@ -182,6 +190,52 @@ CONTROLLER = ParamSchema([
     ParamSpec('stop_on_convergence', False, 'command zero twist once converged', dynamic=True),
     ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command',
               choices=('twist_stamped', 'twist')),
+    ParamSpec('desired.source', 'model', 's* in force (taught > file > model): model = the '
+              'features/desired topic until a ~/teach; file = desired.file; taught = only '
+              'after a ~/teach (docs/REAL_ROBOT.md)', choices=('model', 'taught', 'file')),
+    ParamSpec('desired.file', '', 'YAML of s*, L* to load when desired.source = file'),
+    ParamSpec('desired.save_path', '', 'where ~/teach and ~/save_desired write s*, L* '
+              '(YAML); empty = desired.file, or not saved', dynamic=True),
+    ParamSpec('dry_run', False, 'compute the twist but publish it on cmd_twist_dry_run and '
+              'nothing on cmd_twist (one zero twist there when switched on)', dynamic=True),
+])
+
+JPLUS_LEARNER = ParamSchema([
+    ParamSpec('learn.samples', 60, 'number of random displacements around the reference',
+              min=1, max=100000),
+    ParamSpec('learn.max_translation', 0.05, 'largest displacement per translation axis (m)',
+              min=0.0, min_exclusive=True, max=1.0),
+    ParamSpec('learn.max_rotation', 0.05, 'largest displacement per rotation axis (rad)',
+              min=0.0, min_exclusive=True, max=1.0),
+    ParamSpec('learn.seed', 0, 'seed of the displacements', min=0),
+    ParamSpec('learn.gain', 1.0, 'gain of the move-to-target law (1/s)', min=0.0,
+              min_exclusive=True, max=100.0),
+    ParamSpec('learn.max_linear', 0.1, 'linear speed limit while learning (m/s)', min=0.0,
+              min_exclusive=True),
+    ParamSpec('learn.max_angular', 0.2, 'angular speed limit while learning (rad/s)', min=0.0,
+              min_exclusive=True),
+    ParamSpec('learn.position_tolerance', 1e-3, 'a target is reached within this (m)',
+              min=0.0, min_exclusive=True),
+    ParamSpec('learn.rotation_tolerance', 1e-3, 'a target is reached within this (rad)',
+              min=0.0, min_exclusive=True),
+    ParamSpec('learn.settle_frames', 1, 'frames within tolerance before a sample is recorded',
+              min=1, max=1000),
+    ParamSpec('learn.bound_margin', 0.5, 'abort when a displacement exceeds (1 + margin) × '
+              'the amplitudes (measured or predicted)', min=0.0, max=10.0),
+    ParamSpec('learn.max_steps_per_target', 500, 'abort when a target is not reached within '
+              'this many frames', min=1),
+    ParamSpec('learn.odometry', 'commanded', 'Δpose source: commanded = the commanded twists '
+              'integrated; pose = camera/pose (PoseStamped oTc, e.g. the simulator)',
+              choices=('commanded', 'pose')),
+    ParamSpec('learn.command_dt', 0.0, 'seconds each command is applied (lockstep sim: its '
+              'dt); 0 = the interval between feature stamps', min=0.0),
+    ParamSpec('learn.feature_timeout', 1.0, 'abort when no features arrive for this long (s)',
+              min=0.0, min_exclusive=True),
+    ParamSpec('learn.output', 'jplus_on_robot.npz', 'where J⊕ is saved (for jplus.file)'),
+    ParamSpec('learn.autostart', True, 'start at the first valid features; false = on '
+              '~/start'),
+    ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command',
+              choices=('twist_stamped', 'twist')),
 ])
 
 NODE_SCHEMAS: dict[str, ParamSchema] = {
@@ -189,6 +243,7 @@ NODE_SCHEMAS: dict[str, ParamSchema] = {
     'feature_extractor': FEATURE_EXTRACTOR,
     'spherical_features': SPHERICAL_FEATURES,
     'controller': CONTROLLER,
+    'jplus_learner': JPLUS_LEARNER,
 }
 
 
@@ -223,7 +278,7 @@ def scenario_parameters(sections: Mapping[str, Mapping[str, Any]]) -> dict[str, 
     shared = dict(sections.get('**', {}))
     # a `reproduce:` section describes an experiment for `vs-ros reproduce` (no node has
     # that name, so ROS ignores it); it is not node parameters and is not validated here
-    unknown_sections = set(sections) - set(NODES) - {'**', REPRODUCE_SECTION}
+    unknown_sections = set(sections) - set(NODES) - set(TOOL_NODES) - {'**', REPRODUCE_SECTION}
     if unknown_sections:
         raise ParameterError(f'unknown node section(s): {", ".join(sorted(unknown_sections))}')
     declared = set(SHARED.specs)
