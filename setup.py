@@ -13,7 +13,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.xml')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.py')),
     ],
@@ -32,6 +32,7 @@ setup(
             'spherical_features = vs_ros.nodes.spherical_features:main',
             'controller = vs_ros.nodes.controller:main',
             'compose = vs_ros.nodes.compose:main',
+            'jplus_learner = vs_ros.nodes.jplus_learner:main',
             'vs-ros = vs_ros.cli:main',
         ],
     },

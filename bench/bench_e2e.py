@@ -26,10 +26,10 @@ next frame as soon as the command for the current one arrives, i.e. the loop's
 maximum rate.  Profiles: ``shm`` = the shipped ``config/fastdds_shm.xml`` (a 32 MB
 Fast DDS SHM segment), which the launcher sets for the node processes (not the
 monitor) unless ``VS_ROS_FASTDDS_PROFILE=0``; ``default`` = Fast DDS's defaults.
-Executors: ``events`` (rclpy's EventsExecutor, the nodes' default) or ``single``
-(``VS_ROS_EXECUTOR=single``).  ``--compare`` runs every configuration with
-single/default (the nodes before issue 8), events/default and events/shm, one after
-the other, so the variants share the machine's load.
+Executors: ``single`` (the nodes' default) or ``events`` (rclpy's EventsExecutor,
+``VS_ROS_EXECUTOR=events``).  ``--compare`` runs every configuration with each
+(executor, profile) of :data:`COMPARE`, one after the other, so the variants share
+the machine's load.
 """
 
 from __future__ import annotations
@@ -55,7 +55,6 @@ from machine import machine_info  # noqa: E402
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 NODE_ORDER = ('controller', 'spherical_features', 'feature_extractor', 'sim_robot')
 CLK_TCK = os.sysconf('SC_CLK_TCK')
-
 
 
 # ------------------------------------------------------------------ /proc readings
@@ -205,14 +204,14 @@ def run_one(cfg: dict) -> dict:
 
 
 # ------------------------------------------------------------------ the table
-COMPARE = (('single', 'default'), ('events', 'default'), ('events', 'shm'))
+COMPARE = (('single', 'default'), ('single', 'shm'))
 
 
 def compare_configurations() -> list[dict]:
     """Each configuration with every (executor, profile) of :data:`COMPARE`, adjacent."""
     rows = []
     for w, h, mode, rate in ((640, 480, 'realtime', 30), (640, 480, 'realtime', 100),
-                             (640, 480, 'realtime', 200), (640, 480, 'lockstep', 10),
+                             (640, 480, 'lockstep', 10),
                              (1280, 720, 'realtime', 30), (1280, 720, 'lockstep', 5)):
         for ex, prof in COMPARE:
             rows.append({'width': w, 'height': h, 'mode': mode, 'rate_hz': rate,
@@ -269,7 +268,7 @@ def main(argv=None) -> int:
     ap.add_argument('--quick', action='store_true', help='fewer realtime rates')
     ap.add_argument('--only', default='', help='run rows whose name contains this')
     ap.add_argument('--compare', action='store_true',
-                    help='single/default vs events/default vs events/shm, interleaved')
+                    help='each configuration with every variant of COMPARE, interleaved')
     ap.add_argument('--one', help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.one:

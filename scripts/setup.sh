@@ -36,7 +36,7 @@ link_ros_layout() {
   rm -rf "$venv/share/vs_ros"
   mkdir -p "$venv/share/vs_ros"
   ln -s "$here/package.xml" "$venv/share/vs_ros/package.xml"
-  (cd "$here" && find config launch -type f \( -name '*.yaml' -o -name '*.py' \) 2>/dev/null) |
+  (cd "$here" && find config launch -type f \( -name '*.yaml' -o -name '*.py' -o -name '*.xml' \) 2>/dev/null) |
     while read -r f; do
       mkdir -p "$venv/share/vs_ros/$(dirname "$f")"
       ln -s "$here/$f" "$venv/share/vs_ros/$f"

@@ -36,6 +36,7 @@ def test_every_node_has_a_console_script_and_a_ros2_run_shim():
         assert (index / 'vs_ros').exists()
 
 
+@pytest.mark.skipif(not _installed(), reason='vs_ros is not installed in this environment')
 def test_package_imports_outside_the_source_tree(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
     res = subprocess.run([sys.executable, '-c', 'import vs_ros.core.pipeline.servo as s; '

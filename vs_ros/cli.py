@@ -9,6 +9,12 @@
     deterministic).
 ``vs-ros params``
     the parameter reference (Markdown), generated from the declarations.
+``vs-ros reproduce [--full|--quick] [--only NAME …] [--out docs/REPRODUCTION.md]``
+    every seed claim from ``config/scenarios/*.yaml``, in the core; writes the
+    report and its figures.
+``vs-ros teach [--save]``
+    call the running controller's ``~/teach`` service: its current features
+    become ``s*`` (docs/REAL_ROBOT.md).
 """
 
 from __future__ import annotations
@@ -33,6 +39,12 @@ def _cmd_sim(a) -> int:
     res = run_closed_loop(load_scenario(a.config), max_iterations=a.max_iterations)
     print(res.summary())
     return 0 if res.converged else 1
+
+
+def _cmd_reproduce(a) -> int:
+    from .core.scenarios import reproduce
+    out = a.out if a.out is not None else (None if a.quick else str(reproduce.DEFAULT_OUT))
+    return reproduce.main(quick=a.quick, only=a.only, out=out or None)
 
 
 def params_markdown() -> str:
@@ -99,6 +111,33 @@ def _cmd_params(a) -> int:
     return 0
 
 
+def _cmd_teach(a) -> int:
+    """Call the controller's ``~/teach`` (and ``~/save_desired``) Trigger service."""
+    import rclpy
+    from std_srvs.srv import Trigger
+    rclpy.init(args=[])
+    node = rclpy.create_node('vs_ros_teach')
+    try:
+        ok = True
+        for srv in [f'{a.node}/teach'] + ([f'{a.node}/save_desired'] if a.save else []):
+            client = node.create_client(Trigger, srv)
+            if not client.wait_for_service(timeout_sec=a.timeout):
+                print(f'vs-ros teach: service {srv} not available', file=sys.stderr)
+                return 1
+            fut = client.call_async(Trigger.Request())
+            rclpy.spin_until_future_complete(node, fut, timeout_sec=a.timeout)
+            res = fut.result()
+            if res is None:
+                print(f'vs-ros teach: no answer from {srv}', file=sys.stderr)
+                return 1
+            print(f'{srv}: {"ok" if res.success else "FAILED"}: {res.message}')
+            ok = ok and res.success
+        return 0 if ok else 1
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
 def main(argv=None) -> int:
     """Entry point of ``vs-ros``."""
     ap = argparse.ArgumentParser(prog='vs-ros', description=__doc__.strip().split('\n')[0])
@@ -116,6 +155,15 @@ def main(argv=None) -> int:
     s.add_argument('config')
     s.add_argument('--max-iterations', type=int, default=1000)
     s.set_defaults(func=_cmd_sim)
+    rp = sub.add_parser('reproduce', help='run the seed-claim reproduction suite (issue 6)')
+    g = rp.add_mutually_exclusive_group()
+    g.add_argument('--full', dest='quick', action='store_false', help='every run (default)')
+    g.add_argument('--quick', dest='quick', action='store_true', help='the reduced CI set')
+    rp.add_argument('--only', nargs='+', default=None, metavar='NAME',
+                    help='only these experiments (scenario file stems)')
+    rp.add_argument('--out', default=None, help='report path (default docs/REPRODUCTION.md '
+                    'for --full, none for --quick)')
+    rp.set_defaults(func=_cmd_reproduce, quick=False)
     p = sub.add_parser('params', help='print the parameter reference')
     p.set_defaults(func=_cmd_params)
     sub.add_parser('record', help='record the vs_ros topics to a rosbag2 (MCAP) bag',
@@ -136,6 +184,12 @@ def main(argv=None) -> int:
     ln.add_argument('--feature', default=None, help="default: the scenario's feature")
     ln.add_argument('--samples', type=int, default=None)
     ln.set_defaults(func=_cmd_learn)
+    tc = sub.add_parser('teach', help="make the controller's current features s* (~/teach)")
+    tc.add_argument('--node', default='/controller', help='controller node (default '
+                    '/controller)')
+    tc.add_argument('--save', action='store_true', help='also call ~/save_desired')
+    tc.add_argument('--timeout', type=float, default=10.0, help='seconds (default 10)')
+    tc.set_defaults(func=_cmd_teach)
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] in ('record', 'replay'):     # their own argument parsers
         from .bag.record import record_main

@@ -34,6 +34,7 @@ def node_command(node: str, params_file: str | Path, extra: list[str] | None = N
     return [sys.executable, '-m', NODE_MODULES[node], '--ros-args', '--params-file',
             str(params_file)] + list(extra or [])
 
+
 #: set to ``0`` (or ``off``/``no``/``false``) to keep Fast DDS's defaults for the nodes
 FASTDDS_PROFILE_ENV = 'VS_ROS_FASTDDS_PROFILE'
 _PROFILE_VARS = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
@@ -53,7 +54,8 @@ def fastdds_profile() -> Path | None:
 
 
 def child_environment(env=None) -> dict:
-    """Return the environment of a node process: ours, plus the Fast DDS SHM profile.
+    """
+    Return the environment of a node process: ours, plus the Fast DDS SHM profile.
 
     ``FASTRTPS_DEFAULT_PROFILES_FILE`` is set to :func:`fastdds_profile` (a
     32 MB shared-memory segment, so large images cross in one piece;
@@ -164,10 +166,16 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             state['status'] = vals.get('status')
             state['err'] = float(vals.get('error_norm', 'nan'))
             state['rank'] = int(vals.get('rank', '0') or 0)
-            state['commands'] += 1
 
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
     node.create_subscription(DiagnosticArray, 'status', on_status, RELIABLE)
+
+    def on_cmd(msg):
+        state['commands'] += 1      # the iterations: one command per control step
+
+    from geometry_msgs.msg import Twist, TwistStamped
+    stamped = params['controller']['cmd_type'] == 'twist_stamped'
+    node.create_subscription(TwistStamped if stamped else Twist, 'cmd_twist', on_cmd, RELIABLE)
     recorder = None
     if record:
         import json

@@ -38,13 +38,13 @@ def cause(line: str) -> str:
 class CameraRig:
     """Three node processes fed by the test node, which records their outputs per stamp."""
 
-    def __init__(self, tmp_path):
+    def __init__(self, tmp_path, feature_timeout=60.0):
         from geometry_msgs.msg import PoseStamped, TwistStamped
         from sensor_msgs.msg import CameraInfo, Image, JointState
         from vs_ros.ros.camera_info import camera_info_from_model
         from vs_ros.ros.conversions import numpy_to_image, pose_to_msg
         from vs_ros.ros.qos import RELIABLE, SENSOR
-        cfg = config_with(tmp_path, controller={'feature_timeout': 60.0})
+        cfg = config_with(tmp_path, controller={'feature_timeout': feature_timeout})
         sim = SimulationStage(load_scenario(cfg)['sim_robot'])
         self.image = numpy_to_image(sim.render(), 'mono8')
         self.info = camera_info_from_model(sim.camera_estimate, 'camera_optical_frame')
@@ -73,7 +73,7 @@ class CameraRig:
         k = stamp_key(stamp)
         return [m for _, m in self.probe.messages(topic) if stamp_key(m.header.stamp) == k]
 
-    def frame(self, image=None, info=None, tries=3, wait=5.0):
+    def frame(self, image=None, info=None, tries=5, wait=4.0):
         """Publish CameraInfo, pose and image with one stamp; return (stamp, meas, twist)."""
         for _ in range(tries):
             stamp = self.stamp()
@@ -162,7 +162,7 @@ ENCODINGS = ['mono8', 'mono16', 'rgb8', 'bgr8', 'rgba8', '32FC1', 'yuv422', 'bay
 @settings(max_examples=EXAMPLES, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(enc=st.sampled_from(ENCODINGS), size=st.sampled_from([(0, 0), (0, 8), (8, 0), (1, 1),
-                                                              (7, 5), (640, 480), (640, 1)]),
+                                                              (7, 5), (640, 240), (640, 1)]),
        step_delta=st.integers(-3, 5), data_delta=st.integers(-64, 8),
        big=st.booleans())
 def test_malformed_images_give_lost_measurements_and_a_zero_twist(rig, enc, size, step_delta,

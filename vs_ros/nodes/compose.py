@@ -12,10 +12,11 @@ from __future__ import annotations
 import sys
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 
 from .controller import ControllerNode
 from .feature_extractor import FeatureExtractorNode
+from .runtime import make_executor
 from .sim_robot import SimRobotNode
 from .spherical_features import SphericalFeaturesNode
 from ..core.params import ParameterError
@@ -28,7 +29,7 @@ def main(args=None) -> int:
     rclpy.init(args=args if args is not None else sys.argv)
     nodes = []
     try:
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         for cls in NODE_CLASSES:
             nodes.append(cls())
             executor.add_node(nodes[-1])

@@ -47,6 +47,9 @@ from ..ros.qos import LATCHED, RELIABLE
 TOPIC_CMD_DRY_RUN = TOPIC_CMD + '_dry_run'
 
 
+#: shortest interval between two status messages with the same status (s)
+STATUS_PERIOD = 0.1
+
 def sample_from_msg(msg: JointState) -> FeatureSample:
     """Decode a control-features message; raises ValueError when malformed."""
     labels, s, vel, eff = msg_to_features(msg)
@@ -103,6 +106,8 @@ class ControllerNode(Node):
         self._stale_reported = False
         self._warned: set[str] = set()
         self.last_output: ServoOutput | None = None
+        self._last_status: tuple | None = None
+        self._last_status_time = -np.inf
         self.create_timer(1.0 / p['watchdog_rate_hz'], self._watchdog)
         self.get_logger().info(f'controller ready: law={p["law"]} λ={p["lambda"]}')
 
@@ -128,6 +133,13 @@ class ControllerNode(Node):
                 f'learned from {J.n_samples} perturbations')
             self.get_logger().info(f'J⊕ {J.matrix.shape[0]}×{J.matrix.shape[1]} {how}, '
                                    f'rank(Δs) = {J.rank}')
+        try:    # the stage's own rules too (the blend law needs blend_k < 1): reject, not crash
+            ServoStage(law=values['law'], lam=values['lambda'], blend_k=values['blend_k'],
+                       sv_threshold=values['sv_threshold'], max_linear=values['max_linear'],
+                       max_angular=values['max_angular'],
+                       convergence_tolerance=values['convergence_tolerance'], dof=values['dof'])
+        except ValueError as exc:
+            return str(exc)
         return None
 
     def _on_params(self, changed: dict) -> None:
@@ -257,6 +269,13 @@ class ControllerNode(Node):
         self._publish_status(out, msg.header.stamp if self._stamped else None)
 
     def _publish_status(self, out: ServoOutput, stamp) -> None:
+        # at most STATUS_PERIOD apart while nothing changes; at once when the status or
+        # its reason does
+        now = time.monotonic()
+        key = (out.status, out.reason)
+        if key == self._last_status and now - self._last_status_time < STATUS_PERIOD:
+            return
+        self._last_status, self._last_status_time = key, now
         arr = DiagnosticArray()
         arr.header.stamp = stamp if stamp is not None else self.get_clock().now().to_msg()
         st = DiagnosticStatus()

@@ -22,20 +22,22 @@ TOPIC_DESIRED = 'features/desired'
 TOPIC_CMD = 'cmd_twist'
 TOPIC_STATUS = 'status'
 
-#: environment variable that picks the executor: ``events`` (default) or ``single``
+#: environment variable that picks the executor: ``single`` (default) or ``events``
 EXECUTOR_ENV = 'VS_ROS_EXECUTOR'
 
 
 def make_executor():
-    """Return the executor the nodes spin in.
-
-    rclpy's ``EventsExecutor`` (``rclpy.experimental``, Jazzy) dispatches
-    callbacks from middleware events instead of rebuilding a wait set each
-    time, which cuts the Python cost per callback (docs/PERFORMANCE.md).  Set
-    ``VS_ROS_EXECUTOR=single`` for the ``SingleThreadedExecutor``; it is also
-    the fallback where the events executor does not exist.
     """
-    if os.environ.get(EXECUTOR_ENV, 'events').strip().lower() != 'single':
+    Return the executor the nodes spin in.
+
+    ``SingleThreadedExecutor`` by default.  ``VS_ROS_EXECUTOR=events`` selects
+    rclpy's experimental ``EventsExecutor`` (Jazzy), which dispatches
+    callbacks from middleware events instead of rebuilding a wait set.  It is
+    opt-in and experimental: with it the four-node closed loop sent no
+    command within 120 s on this machine (docs/PERFORMANCE.md).  Where it
+    does not exist, the single-threaded one is used.
+    """
+    if os.environ.get(EXECUTOR_ENV, 'single').strip().lower() == 'events':
         try:
             from rclpy.experimental import EventsExecutor
         except ImportError:

@@ -67,7 +67,7 @@ class SimRobotNode(Node):
             self._timer.cancel()
             self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
         if 'render.noise_sigma' in changed:
-            self.stage.renderer.noise_sigma = p['render.noise_sigma']
+            self.stage.noise_sigma = p['render.noise_sigma']   # the stage adds the noise
         if {'limits.max_linear', 'limits.max_angular'} & set(changed):
             self.stage.robot.max_linear = p['limits.max_linear'] or None
             self.stage.robot.max_angular = p['limits.max_angular'] or None
@@ -75,8 +75,10 @@ class SimRobotNode(Node):
     # ---------------------------------------------------------------- frames
     def publish_frame(self) -> None:
         """Render the current pose and publish image, camera_info and pose (one stamp)."""
-        stamp = self.get_clock().now().to_msg()
         img = self.stage.render()
+        # stamped once rendered, like a camera driver stamping a finished exposure: the
+        # stamp-to-command latency then measures the pipeline, not the renderer
+        stamp = self.get_clock().now().to_msg()
         msg = numpy_to_image(img, 'mono8')
         msg.header.stamp = stamp
         msg.header.frame_id = self.params['frames.camera']

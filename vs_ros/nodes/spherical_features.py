@@ -90,6 +90,7 @@ class SphericalFeaturesNode(Node):
         except ValueError as exc:
             self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')
             self.camera = None
+            self._camera_info_key = None   # the good CameraInfo, when it returns, is re-read
             return
         self._camera_info_key = key
         self.get_logger().info(f'camera: {self.camera!r}')

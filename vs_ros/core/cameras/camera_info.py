@@ -50,7 +50,7 @@ class UnsupportedDistortion(ValueError):
 
 def pinhole_distortion(distortion_model: str, d: Sequence[float]) -> np.ndarray | None:
     """
-    OpenCV distortion coefficients of a distorted pinhole CameraInfo, else None.
+    Return the OpenCV distortion coefficients of a distorted pinhole, else None.
 
     ``plumb_bob``: ``(k1, k2, t1, t2, k3)``; ``rational_polynomial``: 8 values.
     """

@@ -35,8 +35,8 @@ from enum import Enum
 
 import numpy as np
 
-from .jplus import LearnedInverse, learn_from_samples, Parameterisation, sample_perturbations
-from .jplus import TWIST_LABELS
+from .jplus import (learn_from_samples, LearnedInverse, Parameterisation, sample_perturbations,
+                    TWIST_LABELS)
 from ..control.saturation import saturate_twist
 from ..geometry.se3 import adjoint, exp_se3, inv, log_se3
 
@@ -132,7 +132,7 @@ class OnRobotLearner:
     # ------------------------------------------------------------------ state
     @property
     def finished(self) -> bool:
-        """True once done or aborted."""
+        """Tell whether the learning is over (done or aborted)."""
         return self.state in (LearnState.DONE, LearnState.ABORTED)
 
     def abort(self, reason: str) -> LearnStep:

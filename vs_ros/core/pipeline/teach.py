@@ -102,7 +102,7 @@ class DesiredSelector:
         return True
 
     def teach(self, sample: FeatureSample) -> FeatureSample:
-        """Make the current features ``s*`` (angular flags taken from the model's, if labels match)."""
+        """Make the current features ``s*`` (angular flags from the model's if labels match)."""
         s = np.asarray(sample.s, dtype=float)
         L = np.asarray(sample.L, dtype=float)
         if s.size == 0 or L.shape != (s.size, 6):

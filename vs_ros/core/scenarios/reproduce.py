@@ -29,8 +29,9 @@ with ``vs-ros run``) plus a ``reproduce:`` section that no node reads:
   when none does, *partly* otherwise.
 
 Metrics of a run: ``converged``, ``status``, ``iterations``, ``t_err`` (m),
-``r_err`` (°), ``path`` (m, camera centre), ``chord`` (m, start to end), ``excursion`` (largest change of
-the distance to the target from its desired value, m), ``min_depth`` (m: the
+``r_err`` (°), ``path`` (m, camera centre), ``chord`` (m, start to end),
+``excursion`` (largest change of the distance to the target from its desired
+value, m), ``min_depth`` (m: the
 paper's signed distance to the object plane, otherwise the smallest point
 depth or the distance to the sphere surface), ``initial_rank``,
 ``min_rank``, ``max_jump`` (largest change of the twist between two
@@ -82,7 +83,7 @@ class Variant:
 class Claim:
     """A seed statement and the checks that decide whether it holds."""
 
-    id: str
+    name: str
     source: str
     quote: str
     expect: list
@@ -158,7 +159,7 @@ def discover(directory: str | Path = SCENARIO_DIR) -> list[Experiment]:
 
 
 def apply_overrides(sections: dict, overrides: dict) -> dict:
-    """Validated node parameters of ``sections`` with ``overrides`` applied."""
+    """Return the validated node parameters of ``sections`` with ``overrides`` applied."""
     sec = copy.deepcopy({k: v for k, v in sections.items() if k != 'reproduce'})
     for key, val in overrides.items():
         hit = False
@@ -166,7 +167,8 @@ def apply_overrides(sections: dict, overrides: dict) -> dict:
             sec.setdefault('**', {})[key] = val
             hit = True
         for node in NODES:
-            if key in NODE_SCHEMAS[node].specs or (key in SHARED.specs and key in sec.get(node, {})):
+            own = key in NODE_SCHEMAS[node].specs
+            if own or (key in SHARED.specs and key in sec.get(node, {})):
                 sec.setdefault(node, {})[key] = val
                 hit = True
         if not hit:
@@ -179,7 +181,7 @@ def run_pipeline(params: dict, max_iterations: int = 1000, measurement: str = 'g
                  depth_scale: float | None = None, fov: bool = False, teach: bool = False,
                  divergence_factor: float = 1e3) -> Outcome:
     """
-    The loop of :func:`~vs_ros.core.scenarios.runner.run_closed_loop`, with path metrics.
+    Run the loop of :func:`~vs_ros.core.scenarios.runner.run_closed_loop`, with path metrics.
 
     Same stages, same stop rules; in addition ``depth_scale`` sets the point
     depth estimates to ``k|P*_zi|`` (thesis §3.2.4) and ``fov`` loses the
@@ -244,7 +246,8 @@ def run_pipeline(params: dict, max_iterations: int = 1000, measurement: str = 'g
     m = {'converged': status is ServoStatus.CONVERGED, 'status': status.value,
          'iterations': it, 't_err': float(t_err), 'r_err': math.degrees(r_err),
          'path': float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum()),
-         'chord': float(np.linalg.norm(pos[-1] - pos[0])), 'excursion': float(exc), 'min_depth': float(min_d),
+         'chord': float(np.linalg.norm(pos[-1] - pos[0])), 'excursion': float(exc),
+         'min_depth': float(min_d),
          'initial_rank': int(ranks[0]) if ranks else 0,
          'min_rank': int(min(ranks)) if ranks else 0, 'max_jump': float(jumps)}
     if sim.target.kind != 'points':
@@ -275,8 +278,8 @@ def _axis_angle(sim, oTc: np.ndarray) -> float:
     """Angle (°) between the sphere centre's direction and the optical axis."""
     if sim.target.kind == 'points':
         return math.nan
-    O = inv(oTc)[:3, 3]
-    return math.degrees(math.acos(np.clip(O[2] / np.linalg.norm(O), -1.0, 1.0)))
+    c = inv(oTc)[:3, 3]
+    return math.degrees(math.acos(np.clip(c[2] / np.linalg.norm(c), -1.0, 1.0)))
 
 
 def _in_view(sim) -> bool:
@@ -315,13 +318,13 @@ def random_poses(settings: dict, n: int, seed: int, target, camera) -> list[np.n
         cz = rng.uniform(math.cos(cone), 1.0)
         az = rng.uniform(-math.pi, math.pi)
         sz = math.sqrt(1.0 - cz * cz)
-        O = d * np.array([sz * math.cos(az), sz * math.sin(az), cz])
+        centre = d * np.array([sz * math.cos(az), sz * math.sin(az), cz])
         axis = rng.normal(size=3)
         axis /= np.linalg.norm(axis)
         R = exp_so3(rng.uniform(0.0, rot) * axis) @ R_star[:3, :3]
-        cTo = make_pose(R, O)
+        cTo = make_pose(R, centre)
         P = target.camera_points(cTo)
-        if target.view(cTo).marks_visible() and np.all(camera.visible(np.vstack([O, P]))):
+        if target.view(cTo).marks_visible() and np.all(camera.visible(np.vstack([centre, P]))):
             out.append(cTo)
     return out
 
@@ -332,7 +335,7 @@ def _pose_param(cTo: np.ndarray) -> list:
 
 
 def run_batch(exp: Experiment, v: Variant, base: dict) -> Outcome:
-    """The pipeline from the experiment's random initial poses (same poses for every variant)."""
+    """Run the pipeline from the experiment's random initial poses (the same for every variant)."""
     from ..pipeline.simulation import SimulationStage
     n = int(v.options.get('poses', exp.settings.get('batch.poses', 100)))
     seed = int(v.options.get('seed', exp.settings.get('batch.seed', 0)))
@@ -420,10 +423,10 @@ def run_experiment(exp: Experiment, quick: bool = False) -> list[Outcome]:
                 o = run_pipeline(params, **_pipeline_kwargs(exp, v))
         o.label = v.label
         out.append(o)
-    batch = [o for o in out if o.per_pose]
-    if len(batch) > 1:
-        both = [all(o.per_pose[i]['converged'] for o in batch)
-                for i in range(len(batch[0].per_pose))]
+    sizes = {o.metrics['n'] for o in out if o.per_pose}
+    for n in sizes:         # same seed and size: the same poses (drawn in sequence)
+        batch = [o for o in out if o.per_pose and o.metrics['n'] == n]
+        both = [all(o.per_pose[i]['converged'] for o in batch) for i in range(n)]
         for o in batch:
             paths = [m['path'] for m, b in zip(o.per_pose, both) if b]
             o.metrics['common'] = len(paths)
@@ -513,7 +516,7 @@ TABLE_HEAD = ('| run | outcome | iterations | final t err (m) | final R err (°)
 
 def report(results: list[tuple[Experiment, list[Outcome]]], quick: bool,
            figures: dict | None = None) -> str:
-    """The Markdown report."""
+    """Return the Markdown report."""
     lines = [MARKER, '', '# Reproduction of the seed claims', '',
              f"Generated by `vs-ros reproduce {'--quick' if quick else '--full'}` from "
              '`config/scenarios/*.yaml` (each file also drives the four nodes with '
@@ -527,14 +530,14 @@ def report(results: list[tuple[Experiment, list[Outcome]]], quick: bool,
     for exp, outs in results:
         for c in exp.claims:
             verdict, _ = evaluate(c, outs)
-            lines.append(f'| [{exp.name}](#{exp.name.replace("_", "-")}) | {c.id} | '
+            lines.append(f'| [{exp.name}](#{exp.name}) | {c.name} | '
                          f'{c.source} | **{verdict}** |')
     for exp, outs in results:
         lines += ['', f'## {exp.name}', '', f'**{exp.title}** — {exp.source}.  Scenario: '
                   f'`config/scenarios/{exp.path.name}`.', '']
         for c in exp.claims:
             verdict, checks = evaluate(c, outs)
-            lines.append(f'* **{c.id}** ({c.source}): “{c.quote}” — **{verdict}**.')
+            lines.append(f'* **{c.name}** ({c.source}): “{c.quote}” — **{verdict}**.')
             if c.note:
                 lines.append(f'  {c.note}')
             for ex, ok in checks:
@@ -608,5 +611,5 @@ def main(quick: bool = False, only: list | None = None, out: str | Path | None =
         Path(out).write_text(text, encoding='utf-8')
     for exp, outs in results:
         for c in exp.claims:
-            print(f'{exp.name:28s} {c.id:10s} {evaluate(c, outs)[0]}')
+            print(f'{exp.name:28s} {c.name:10s} {evaluate(c, outs)[0]}')
     return 0
