@@ -18,6 +18,7 @@ pytestmark = pytest.mark.dds
     ('sphere_perspective.yaml', False),     # a sphere: 3 features, 3 DOF fixed
     ('cc_sphere_sn.yaml', True),            # a marked sphere: s_n, pose from one image
     ('unicycle_point.yaml', False),         # a unicycle: 2 DOF (thesis §3.1)
+    ('point_pair_segment.yaml', False),     # two points, s4: 4 DOF fixed
 ])
 def test_scenario_family_converges_through_the_four_nodes(tmp_path, config, full_pose):
     out = run_scenario(ROOT / 'config' / config, timeout=150.0, log_dir=tmp_path, quiet=True)

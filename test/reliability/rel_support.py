@@ -108,7 +108,7 @@ class Nodes(NodeProcesses):
         return node in self.procs and self.procs[node].poll() is None
 
     def log(self, node: str) -> str:
-        """The node's log so far."""
+        """Return the node's log so far."""
         path = self.log_dir / f'{node}.log'
         return path.read_text(errors='replace') if path.exists() else ''
 
@@ -130,7 +130,7 @@ def is_finite(msg) -> bool:
 
 
 def status_of(msg) -> dict:
-    """Key/values of the controller's DiagnosticArray, plus ``message`` and ``level``."""
+    """Return the controller status key/values, plus ``message`` and ``level``."""
     st = msg.status[0]
     out = {kv.key: kv.value for kv in st.values}
     out['message'] = st.message

@@ -1,4 +1,5 @@
-"""The controller fed crafted features over DDS: order, duplicates, fuzzed bad input, singular L.
+"""
+The controller fed crafted features over DDS: order, duplicates, fuzzed bad input, singular L.
 
 One controller process; the test node publishes ``features/desired`` (latched)
 and ``features`` with chosen stamps and records ``cmd_twist`` and ``status``.
@@ -66,7 +67,7 @@ class ControllerRig:
                                  + self.nodes.log('controller')[-2000:])
 
     def next_stamp(self):
-        """A stamp 1 ms after the previous one."""
+        """Return a stamp 1 ms after the previous one."""
         return make_stamp(self.t0 + 1e-3 * next(self._t))
 
     def valid_msg(self, tu=(0.0, 0.0, 0.3), t=(0.05, -0.02, 3.2)):
@@ -81,16 +82,16 @@ class ControllerRig:
         return msg.header.stamp
 
     def twists(self, stamp):
-        """Twists that answer ``stamp``."""
+        """Return the twists that answer ``stamp``."""
         k = stamp_key(stamp)
         return [m for _, m in self.probe.messages('cmd_twist') if stamp_key(m.header.stamp) == k]
 
     def twist(self, stamp):
-        """The (first) twist that answers ``stamp``."""
+        """Return the (first) twist that answers ``stamp``."""
         return self.twists(stamp)[0]
 
     def status(self, stamp):
-        """The status published with ``stamp``."""
+        """Return the status published with ``stamp``."""
         k = stamp_key(stamp)
         for _, m in self.probe.messages('status'):
             if stamp_key(m.header.stamp) == k:
@@ -133,7 +134,7 @@ def test_older_and_duplicated_features_never_override_newer_ones(rig):
 
 
 def _bad_features(kind: str, draw_value, base):
-    """A malformed features message of ``kind`` from the valid ``base`` message."""
+    """Return a malformed features message of ``kind`` from the valid ``base`` message."""
     msg = base
     pos = list(msg.position)
     if kind == 'nan':

@@ -1,4 +1,5 @@
-"""Feature loss seen by the real extraction chain: the test node is the camera.
+"""
+Feature loss seen by the real extraction chain: the test node is the camera.
 
 feature_extractor → spherical_features → controller run as processes; the
 test publishes the rendered image of the 45° scenario, then faulty versions
@@ -51,7 +52,7 @@ def _erase(gray, c, r=9):
 
 
 def faults(gray):
-    """name → faulty image (mono8 arrays)."""
+    """Return {fault name: faulty mono8 image}."""
     dots = _dots(gray)
     out = {'out of the field of view': np.zeros_like(gray)}
     occ = gray.copy()

@@ -1,4 +1,5 @@
-"""The four nodes over DDS under faults: stalled, killed and restarted nodes, a lossy link.
+"""
+The four nodes over DDS under faults: stalled, killed and restarted nodes, a lossy link.
 
 * a stalled (SIGSTOP) then killed feature_extractor: zero twists after
   ``feature_timeout``; continued / restarted: the loop resumes and converges;
@@ -86,6 +87,7 @@ def test_stalled_then_killed_extractor_stops_the_loop_and_it_resumes(tmp_path):
         assert probe.wait_for(lambda p: _first_zero_after(p, t_stop), 10.0)
         dt = _first_zero_after(probe, t_stop) - t_stop
         assert dt <= TIMEOUT + SLACK, dt
+
         def stale_status(p):
             return [status_of(m) for t, m in p.messages('status')
                     if t > t_stop and m.status and 'no valid features' in m.status[0].message]

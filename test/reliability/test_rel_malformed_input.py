@@ -1,4 +1,5 @@
-"""Fuzzed images, CameraInfo and measurements sent to the running extraction nodes.
+"""
+Fuzzed images, CameraInfo and measurements sent to the running extraction nodes.
 
 feature_extractor, spherical_features and controller run as processes; the
 test node plays the camera (CameraInfo, Image and ground-truth pose with one
@@ -30,7 +31,7 @@ NODES3 = ('controller', 'spherical_features', 'feature_extractor')
 
 
 def cause(line: str) -> str:
-    """A log line's cause: numbers and quoted values removed (what "once per cause" means)."""
+    """Return a log line's cause: numbers and quoted values removed ("once per cause")."""
     line = line.split(']: ', 1)[-1]
     return re.sub(r"'[^']*'?|\d+", '#', line)[:60]
 
@@ -65,11 +66,11 @@ class CameraRig:
             assert self.probe.wait_matched(pub, 1, 60.0), 'nodes never subscribed'
 
     def stamp(self):
-        """A new stamp, 1 ms after the previous one."""
+        """Return a new stamp, 1 ms after the previous one."""
         return make_stamp(self.t0 + 1e-3 * next(self._t))
 
     def by_stamp(self, topic, stamp):
-        """Messages on ``topic`` with header ``stamp``."""
+        """Return the messages on ``topic`` with header ``stamp``."""
         k = stamp_key(stamp)
         return [m for _, m in self.probe.messages(topic) if stamp_key(m.header.stamp) == k]
 
@@ -159,14 +160,16 @@ ENCODINGS = ['mono8', 'mono16', 'rgb8', 'bgr8', 'rgba8', '32FC1', 'yuv422', 'bay
              '', '8UC2', 'jpeg', 'mono8 ']
 
 
+SIZES = [(0, 0), (0, 8), (8, 0), (1, 1), (7, 5), (640, 240), (640, 1)]
+
+
 @settings(max_examples=EXAMPLES, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
-@given(enc=st.sampled_from(ENCODINGS), size=st.sampled_from([(0, 0), (0, 8), (8, 0), (1, 1),
-                                                              (7, 5), (640, 240), (640, 1)]),
+@given(enc=st.sampled_from(ENCODINGS), size=st.sampled_from(SIZES),
        step_delta=st.integers(-3, 5), data_delta=st.integers(-64, 8),
        big=st.booleans())
-def test_malformed_images_give_lost_measurements_and_a_zero_twist(rig, enc, size, step_delta,
-                                                                   data_delta, big):
+def test_malformed_images_give_lost_measurements_and_a_zero_twist(
+        rig, enc, size, step_delta, data_delta, big):
     from sensor_msgs.msg import Image
     w, h = size
     img = Image()
@@ -206,8 +209,8 @@ MEAS_KINDS = ('nan', 'inf', 'short', 'labels', 'quality_len', 'quality_zero', 'n
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(kind=st.sampled_from(MEAS_KINDS), index=st.integers(0, 100),
        label=st.text(min_size=1, max_size=6), offset=st.floats(-50, 50))
-def test_malformed_measurements_give_lost_features_and_a_zero_twist(rig, kind, index, label,
-                                                                     offset):
+def test_malformed_measurements_give_lost_features_and_a_zero_twist(
+        rig, kind, index, label, offset):
     from vs_ros.ros.conversions import features_to_msg
     if not hasattr(rig, 'good_meas'):
         rig.good_meas = rig.by_stamp('measurements', rig.frame()[0])[0]

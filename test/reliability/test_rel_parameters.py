@@ -1,4 +1,5 @@
-"""Every parameter of every node, fuzzed through the parameter services of running nodes.
+"""
+Every parameter of every node, fuzzed through the parameter services of running nodes.
 
 Out-of-range, wrong-type, wrong-length, non-finite and unknown-choice values
 must be rejected with a reason and the old value kept; values a spec accepts
@@ -22,7 +23,7 @@ EXAMPLES = 60
 
 
 def pvalue(v):
-    """A ParameterValue holding ``v`` (type from the Python value)."""
+    """Return a ParameterValue holding ``v`` (type from the Python value)."""
     from rcl_interfaces.msg import ParameterType as T, ParameterValue
     if isinstance(v, bool):
         return ParameterValue(type=T.PARAMETER_BOOL, bool_value=v)
@@ -42,7 +43,7 @@ def pvalue(v):
 
 
 def python_value(pv):
-    """The Python value of a ParameterValue."""
+    """Return the Python value of a ParameterValue."""
     from rcl_interfaces.msg import ParameterType as T
     return {T.PARAMETER_BOOL: pv.bool_value, T.PARAMETER_INTEGER: pv.integer_value,
             T.PARAMETER_DOUBLE: pv.double_value, T.PARAMETER_STRING: pv.string_value,
@@ -53,7 +54,7 @@ def python_value(pv):
 
 
 def bad_values(spec) -> list:
-    """Values the spec must reject: wrong type, out of range, wrong length, bad choice."""
+    """Return values the spec must reject: wrong type, out of range, wrong length, bad choice."""
     t = spec.type
     out = []
     if t is float:
@@ -105,7 +106,7 @@ class ParamRig:
                     for n in FOUR}
 
     def values(self, node, names):
-        """Current values of ``names`` on ``node``."""
+        """Return the current values of ``names`` on ``node``."""
         from rcl_interfaces.srv import GetParameters
         res = self.probe.call(self.get[node], GetParameters.Request(names=list(names)), 60.0)
         assert res is not None, (node, self.nodes.log(node)[-2000:])
@@ -163,7 +164,7 @@ def test_bad_values_rejected_with_a_reason_and_old_value_kept(rig, node):
 
 
 def _boundaries(spec) -> list:
-    """Values the spec accepts at its limits (for live parameters)."""
+    """Return values the spec accepts at its limits (for live parameters)."""
     out = []
     if spec.type in (float, int):
         if spec.min is not None and not spec.min_exclusive:

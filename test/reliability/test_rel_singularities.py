@@ -1,4 +1,5 @@
-"""Singular configurations in closed loop (core stages, no DDS): bounded twists, no NaN.
+"""
+Singular configurations in closed loop (core stages, no DDS): bounded twists, no NaN.
 
 * the coplanar symmetric set (thesis Table 3.1 ``cs``) at a centred,
   fronto-parallel goal, started at the goal and slightly off it;

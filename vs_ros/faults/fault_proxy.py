@@ -127,8 +127,8 @@ class FaultRelay:
         self.spec = spec or FaultSpec()
         self.spec.check()
         self.rng = np.random.default_rng(self.spec.seed)
-        self.stats = {k: 0 for k in ('received', 'sent', 'dropped', 'blanked', 'corrupted',
-                                     'duplicated', 'reordered', 'delayed')}
+        self.stats = dict.fromkeys(('received', 'sent', 'dropped', 'blanked', 'corrupted',
+                                    'duplicated', 'reordered', 'delayed'), 0)
         self._heap: list = []
         self._seq = itertools.count()
         self._held = None

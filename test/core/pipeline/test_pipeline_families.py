@@ -42,7 +42,7 @@ def _wrap_diff(family):
     return diff
 
 
-@pytest.mark.parametrize('name', POINT_FAMILIES)
+@pytest.mark.parametrize('name', [f for f in POINT_FAMILIES if not f.startswith('point_pair')])
 def test_point_families_L_is_the_rate_of_s_with_ground_truth_estimates(name):
     target = make_target(TARGET)
     fam = make_family(name, target, depth_source='ground_truth')
@@ -175,3 +175,19 @@ def test_lost_measurements_raise_feature_errors():
         make_family('sphere_centre', target)
     with pytest.raises(ValueError, match='unknown feature family'):
         make_family('magic', target)
+
+
+@pytest.mark.parametrize('name', ['point_pair_segment', 'point_pair_normalised',
+                                  'point_pair_distance_orientation'])
+def test_point_pair_families_L_is_the_rate_of_s(name):
+    target = make_target({**TARGET, 'target.type': 'points',
+                          'target.points': [-0.3, 0.1, 0.0, 0.35, -0.05, 0.1]})
+    fam = make_family(name, target)
+    fam.set_desired(se3.pose_from_tu([0, 0, 2.0], [0, 0, 0]))
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        cTo = _pose(rng, roll=2.5)
+        s, L = fam.compute_truth(cTo)
+        num = numeric_interaction_matrix(lambda oTc: fam.from_truth(se3.inv(oTc)),
+                                         se3.inv(cTo), difference=_wrap_diff(fam))
+        assert np.allclose(L, num, rtol=1e-5, atol=1e-6), name

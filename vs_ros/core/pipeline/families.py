@@ -26,6 +26,8 @@ from ..features.base import Feature, FeatureError
 from ..features.marked_spheres import (MarkedSphereCowan, MarkedSphereImage, MarkedSphereSn,
                                        MarkedSphereTranslation)
 from ..features.point_cloud import PointCloudDecoupled
+from ..features.point_pairs import (PointPairDistance, PointPairOrientation, PointPairSegment,
+                                    PointPairSegmentNormalised)
 from ..features.spheres import (EllipseMomentEstimates, limb_plane, SphereCentre,
                                 sphere_centre_from_ellipse_moments, SphereCylindrical,
                                 SphereEllipseMoments)
@@ -35,14 +37,18 @@ from .targets import Target
 DEPTH_SOURCES = ('ground_truth', 'constant', 'desired')
 
 POINT_FAMILIES = ('point_xy', 'point_cylindrical', 'point_sphere', 'point_spherical',
-                  'point_spherical_cartesian', 'point_catadioptric', 'point_cloud')
+                  'point_spherical_cartesian', 'point_catadioptric', 'point_cloud',
+                  'point_pair_segment', 'point_pair_normalised', 'point_pair_distance_orientation')
 SPHERE_FAMILIES = ('sphere_centre', 'sphere_cylindrical', 'sphere_s1')
 MARKED_FAMILIES = ('marked_sphere_sn', 'marked_sphere_cowan', 'marked_sphere_translation')
 FAMILIES = POINT_FAMILIES + SPHERE_FAMILIES + MARKED_FAMILIES
 KIND_OF = {**{f: 'points' for f in POINT_FAMILIES}, **{f: 'sphere' for f in SPHERE_FAMILIES},
            **{f: 'marked_sphere' for f in MARKED_FAMILIES}}
 #: families that need a perspective camera (their value is tied to the image plane)
-PERSPECTIVE_ONLY = ('point_xy', 'point_cylindrical', 'sphere_s1')
+PERSPECTIVE_ONLY = ('point_xy', 'point_cylindrical', 'sphere_s1', 'point_pair_segment',
+                    'point_pair_normalised')
+#: image-plane families whose value comes from the perspective (x, y) of the points
+_FROM_XY = ('point_cylindrical', 'point_pair_segment', 'point_pair_normalised')
 
 SPHERE_LABELS = ('sphere.gu', 'sphere.gv', 'sphere.n20', 'sphere.n11', 'sphere.n02')
 
@@ -126,14 +132,20 @@ class PointControlFamily(ControlFamily):
         n = target.n_points
         if name == 'point_catadioptric':
             self._feature = fpoints.PointsCatadioptric(n, xi)
+        elif name in ('point_pair_segment', 'point_pair_normalised'):
+            self._feature = (PointPairSegment() if name == 'point_pair_segment'
+                             else PointPairSegmentNormalised())
+        elif name == 'point_pair_distance_orientation':
+            self._feature = PairDistanceOrientation()
         elif name == 'point_cloud':
             self._feature = PointCloudDecoupled(n, distance_pairs=tuple(map(tuple, cloud_pairs)),
                                                 frame_pair=tuple(cloud_frame))
         else:
             self._feature = self._CLASSES[name](n)
         # which estimate the matrix takes: depth Z, distance ‖P‖, or the points P
-        self._estimate = ('Z' if name in ('point_xy', 'point_cylindrical')
-                          else 'P' if name == 'point_cloud' else 'dist')
+        self._estimate = ('Z' if name in ('point_xy',) + _FROM_XY
+                          else 'P' if name in ('point_cloud', 'point_pair_distance_orientation')
+                          else 'dist')
         self._P_star: np.ndarray | None = None
 
     @property
@@ -148,7 +160,7 @@ class PointControlFamily(ControlFamily):
             if np.any(p[:, 2] <= 0):
                 raise FeatureError('a point is behind the image plane')
             return (p[:, :2] / p[:, 2:3]).reshape(-1)
-        if self.name == 'point_cylindrical':
+        if self.name in _FROM_XY:
             p = P_or_ps
             if np.any(p[:, 2] <= 0):
                 raise FeatureError('a point is behind the image plane')
@@ -183,7 +195,7 @@ class PointControlFamily(ControlFamily):
         """Fix the desired pose; return ``(s*, L*)`` (true desired depths)."""
         P = self.target.camera_points(cTo_star)
         self._P_star = P
-        if self.name == 'point_cloud':
+        if self.name in ('point_cloud', 'point_pair_distance_orientation'):
             s = self._feature.set_desired(P)
         else:
             s = self._value(P, on_sphere=False)
@@ -215,6 +227,45 @@ class PointControlFamily(ControlFamily):
         s = self._value(ps, on_sphere=True)
         P_true = None if cTo_true is None else self.target.camera_points(cTo_true)
         return s, self._feature.interaction_matrix(s, self._estimates(ps, P_true))
+
+
+class PairDistanceOrientation(Feature):
+    """
+    Two points as ``(d12, ζ)``: distance on the sphere (thesis 2.19) and orientation (2.20–2.22).
+
+    Four components: d12 controls translation only (rotation invariant), ζ is
+    tied to the rotation by −I3; together they fix 4 of the 6 DOF.
+    """
+
+    name = 'point_pair_distance_orientation'
+    cameras = frozenset({'perspective', 'unified', 'fisheye'})
+
+    def __init__(self):
+        self._d = PointPairDistance()
+        self._zeta = PointPairOrientation()
+
+    def labels(self) -> tuple[str, ...]:
+        """Return ``d12`` then the ζ components."""
+        return self._d.labels() + self._zeta.labels()
+
+    def set_desired(self, P_star: np.ndarray) -> np.ndarray:
+        """Fix V* from the desired points; return s*."""
+        self._zeta.set_desired(P_star)
+        return self.from_geometry(P_star)
+
+    def from_sphere(self, ps: np.ndarray) -> np.ndarray:
+        """Return ``s`` from the two unit vectors (2, 3)."""
+        return np.concatenate([self._d.from_sphere(ps), self._zeta.from_sphere(ps)])
+
+    def from_geometry(self, P: np.ndarray) -> np.ndarray:
+        """Return ``s`` from the two points in the camera frame."""
+        return self.from_sphere(P / np.linalg.norm(P, axis=1, keepdims=True))
+
+    def interaction_matrix(self, s: np.ndarray, P_hat: np.ndarray) -> np.ndarray:
+        """Stack (2.19) and the exact ζ matrix ``L_ω⁻(ζ)[L_ωv, −I3]``."""
+        s = np.asarray(s, dtype=float)
+        return np.vstack([self._d.interaction_matrix(s[:1], P_hat),
+                          self._zeta.interaction_matrix(s[1:], P_hat)])
 
 
 # ------------------------------------------------------------------------------ spheres
