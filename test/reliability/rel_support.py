@@ -159,3 +159,25 @@ def wait_until(pred, timeout: float, period: float = 0.01) -> bool:
             return False
         time.sleep(period)
     return True
+
+
+def _sec(stamp) -> float:
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+def status_at(probe, stamp, wait: float = 0.5):
+    """
+    Return the controller status that holds for the command stamped ``stamp``.
+
+    The controller publishes a status with the command's stamp, but may skip
+    one that repeats the previous (status, reason) within its status period:
+    then the latest earlier status is the one in force.
+    """
+    k = stamp_key(stamp)
+
+    def exact(p):
+        return [m for _, m in p.messages('status') if stamp_key(m.header.stamp) == k]
+    if probe.wait_for(exact, wait):
+        return status_of(exact(probe)[0])
+    earlier = [m for _, m in probe.messages('status') if _sec(m.header.stamp) <= _sec(stamp)]
+    return status_of(earlier[-1]) if earlier else None

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from rel_support import (config_with, is_finite, is_zero, make_stamp, Nodes, record_case,
-                         RelProbe, stamp_key, status_of)
+                         RelProbe, stamp_key, status_at)
 
 from vs_ros.core.geometry.se3 import pose_from_tu
 from vs_ros.core.pipeline.control_features import ControlFeatureStage
@@ -91,16 +91,12 @@ class ControllerRig:
         return self.twists(stamp)[0]
 
     def status(self, stamp):
-        """Return the status published with ``stamp``."""
-        k = stamp_key(stamp)
-        for _, m in self.probe.messages('status'):
-            if stamp_key(m.header.stamp) == k:
-                return status_of(m)
-        return None
+        """Return the status in force for the command of ``stamp``."""
+        return status_at(self.probe, stamp)
 
     def wait_twist(self, stamp, timeout=10.0):
-        """Wait for the twist (and status) answering ``stamp``."""
-        ok = self.probe.wait_for(lambda p: self.twists(stamp) and self.status(stamp), timeout)
+        """Wait for the twist answering ``stamp``."""
+        ok = self.probe.wait_for(lambda p: self.twists(stamp), timeout)
         return self.twist(stamp) if ok else None
 
     def close(self):

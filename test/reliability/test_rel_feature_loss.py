@@ -16,7 +16,7 @@ import time
 import numpy as np
 import pytest
 
-from rel_support import is_zero, record_case, stamp_key, status_of
+from rel_support import is_zero, record_case, stamp_key, status_at, status_of
 from test_rel_malformed_input import CameraRig
 
 from vs_ros.core.vision.dots import detect_dots
@@ -77,11 +77,7 @@ def faults(gray):
 
 
 def _status(rig, stamp):
-    k = stamp_key(stamp)
-    for _, m in rig.probe.messages('status'):
-        if stamp_key(m.header.stamp) == k:
-            return status_of(m)
-    return None
+    return status_at(rig.probe, stamp)
 
 
 def test_lost_features_stop_within_one_control_period_and_resume(rig):

@@ -50,6 +50,7 @@ TOPIC_CMD_DRY_RUN = TOPIC_CMD + '_dry_run'
 #: shortest interval between two status messages with the same status (s)
 STATUS_PERIOD = 0.1
 
+
 def sample_from_msg(msg: JointState) -> FeatureSample:
     """Decode a control-features message; raises ValueError when malformed."""
     labels, s, vel, eff = msg_to_features(msg)
