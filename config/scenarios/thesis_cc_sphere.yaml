@@ -34,7 +34,7 @@ controller:
   ros__parameters:
     law: current
     lambda: 0.1
-    convergence_tolerance: 1.0e-5
+    convergence_tolerance: 2.0e-3  # image measurement (nodes); the geometry runs set 1.0e-5
 
 reproduce:
   ros__parameters:
@@ -49,15 +49,15 @@ reproduce:
     batch.max_rotation_deg: 150.0
     quick_variants: ['s_cc (30 random poses)', 's_n (30 random poses)']
     variants:
-    - 's_cc (100 random poses); engine=batch; poses=100; feature=marked_sphere_cowan'
-    - 's_n (100 random poses); engine=batch; poses=100; feature=marked_sphere_sn'
-    - 's_cc (30 random poses); engine=batch; poses=30; feature=marked_sphere_cowan'
-    - 's_n (30 random poses); engine=batch; poses=30; feature=marked_sphere_sn'
-    - 's_cc ideal; feature=marked_sphere_cowan'
-    - 's_n ideal; feature=marked_sphere_sn'
-    - 's ideal; feature=marked_sphere_translation'
-    - 's_cc R̂=0.5R; feature=marked_sphere_cowan; radius.estimate=0.0475'
-    - 's_n R̂=0.5R; feature=marked_sphere_sn; radius.estimate=0.0475'
+    - 's_cc (100 random poses); engine=batch; poses=100; feature=marked_sphere_cowan; convergence_tolerance=1.0e-5'
+    - 's_n (100 random poses); engine=batch; poses=100; feature=marked_sphere_sn; convergence_tolerance=1.0e-5'
+    - 's_cc (30 random poses); engine=batch; poses=30; feature=marked_sphere_cowan; convergence_tolerance=1.0e-5'
+    - 's_n (30 random poses); engine=batch; poses=30; feature=marked_sphere_sn; convergence_tolerance=1.0e-5'
+    - 's_cc ideal; feature=marked_sphere_cowan; convergence_tolerance=1.0e-5'
+    - 's_n ideal; feature=marked_sphere_sn; convergence_tolerance=1.0e-5'
+    - 's ideal; feature=marked_sphere_translation; convergence_tolerance=1.0e-5'
+    - 's_cc R̂=0.5R; feature=marked_sphere_cowan; radius.estimate=0.0475; convergence_tolerance=1.0e-5'
+    - 's_n R̂=0.5R; feature=marked_sphere_sn; radius.estimate=0.0475; convergence_tolerance=1.0e-5'
     - 's_n calibration errors (image, s* taught); measurement=image; teach=true; feature=marked_sphere_sn; convergence_tolerance=2.0e-3; camera_info.error=[0.35, 0.30, -0.25, 0.27]'
     - 's_cc calibration errors (image, s* taught); measurement=image; teach=true; feature=marked_sphere_cowan; convergence_tolerance=2.0e-3; camera_info.error=[0.35, 0.30, -0.25, 0.27]'
     claims: [CCtable, CCpath, CCs, CCR, CCcal]

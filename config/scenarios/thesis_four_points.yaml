@@ -36,7 +36,7 @@ controller:
   ros__parameters:
     law: current
     lambda: 0.5
-    convergence_tolerance: 1.0e-6
+    convergence_tolerance: 1.0e-4  # image measurement (nodes); the geometry runs set 1.0e-6
 
 reproduce:
   ros__parameters:
@@ -46,23 +46,23 @@ reproduce:
     max_iterations: 3000
     quick_variants: ['C1 CA k=2 d02', 'C1 CA k=2 d23', 'R CS exact']
     variants:
-    - 'R CA exact; target.type=ca; initial_pose=[-0.21, -0.03, 0.14, 0.66, -0.82, -1.01]'
-    - 'R NS exact; target.type=ns; initial_pose=[-0.21, -0.03, 0.14, 0.66, -0.82, -1.01]'
-    - 'R CS exact; target.type=cs; initial_pose=[-0.21, -0.03, 0.14, 0.66, -0.82, -1.01]'
-    - 'B CA exact; target.type=ca; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]'
-    - 'B NS exact; target.type=ns; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]'
-    - 'B CS exact; target.type=cs; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]'
-    - 'B CA k=0.5; target.type=ca; depth_scale=0.5; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]'
-    - 'B NS k=0.5; target.type=ns; depth_scale=0.5; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]'
-    - 'F NA exact; target.type=na; initial_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 3.14]'
-    - 'F NS exact; target.type=ns; initial_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 3.14]'
-    - 'C1 CA k=2 d02; target.type=ca; depth_scale=2.0; initial_pose=[0.45, 0.40, 0.07, -0.43, 0.43, -0.02]'
-    - 'C1 CA k=2 d23; target.type=ca; depth_scale=2.0; point_cloud.pairs=[0, 1, 2, 3]; initial_pose=[0.45, 0.40, 0.07, -0.43, 0.43, -0.02]'
-    - 'C1 CA k=2 d02 (printed θu_z = +0.02); target.type=ca; depth_scale=2.0; initial_pose=[0.45, 0.40, 0.07, -0.43, 0.43, 0.02]'
-    - 'C1 CA k=2 d23 (printed θu_z = +0.02); target.type=ca; depth_scale=2.0; point_cloud.pairs=[0, 1, 2, 3]; initial_pose=[0.45, 0.40, 0.07, -0.43, 0.43, 0.02]'
-    - 'C2 CS k=0.5; target.type=cs; depth_scale=0.5; initial_pose=[0.21, 0.19, 0.01, 0.44, 0.35, 0.79]; desired_pose=[0.0, 0.0, 0.75, 0.0, 0.0, 0.0]'
-    - 'C2 NS k=0.5; target.type=ns; depth_scale=0.5; initial_pose=[0.21, 0.19, 0.01, 0.44, 0.35, 0.79]; desired_pose=[0.0, 0.0, 0.75, 0.0, 0.0, 0.0]'
-    - 'C3 NA k=2; target.type=na; depth_scale=2.0; initial_pose=[0.57, -0.46, 0.18, 0.40, 0.64, -0.62]'
+    - 'R CA exact; target.type=ca; initial_pose=[-0.21, -0.03, 0.14, 0.66, -0.82, -1.01]; convergence_tolerance=1.0e-6'
+    - 'R NS exact; target.type=ns; initial_pose=[-0.21, -0.03, 0.14, 0.66, -0.82, -1.01]; convergence_tolerance=1.0e-6'
+    - 'R CS exact; target.type=cs; initial_pose=[-0.21, -0.03, 0.14, 0.66, -0.82, -1.01]; convergence_tolerance=1.0e-6'
+    - 'B CA exact; target.type=ca; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-6'
+    - 'B NS exact; target.type=ns; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-6'
+    - 'B CS exact; target.type=cs; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-6'
+    - 'B CA k=0.5; target.type=ca; depth_scale=0.5; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-6'
+    - 'B NS k=0.5; target.type=ns; depth_scale=0.5; initial_pose=[0.0, 0.0, 0.25, 0.0, 0.0, 3.14]; desired_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-6'
+    - 'F NA exact; target.type=na; initial_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 3.14]; convergence_tolerance=1.0e-6'
+    - 'F NS exact; target.type=ns; initial_pose=[0.0, 0.0, 0.85, 0.0, 0.0, 3.14]; convergence_tolerance=1.0e-6'
+    - 'C1 CA k=2 d02; target.type=ca; depth_scale=2.0; initial_pose=[0.45, 0.40, 0.07, -0.43, 0.43, -0.02]; convergence_tolerance=1.0e-6'
+    - 'C1 CA k=2 d23; target.type=ca; depth_scale=2.0; point_cloud.pairs=[0, 1, 2, 3]; initial_pose=[0.45, 0.40, 0.07, -0.43, 0.43, -0.02]; convergence_tolerance=1.0e-6'
+    - 'C1 CA k=2 d02 (printed θu_z = +0.02); target.type=ca; depth_scale=2.0; initial_pose=[0.45, 0.40, 0.07, -0.43, 0.43, 0.02]; convergence_tolerance=1.0e-6'
+    - 'C1 CA k=2 d23 (printed θu_z = +0.02); target.type=ca; depth_scale=2.0; point_cloud.pairs=[0, 1, 2, 3]; initial_pose=[0.45, 0.40, 0.07, -0.43, 0.43, 0.02]; convergence_tolerance=1.0e-6'
+    - 'C2 CS k=0.5; target.type=cs; depth_scale=0.5; initial_pose=[0.21, 0.19, 0.01, 0.44, 0.35, 0.79]; desired_pose=[0.0, 0.0, 0.75, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-6'
+    - 'C2 NS k=0.5; target.type=ns; depth_scale=0.5; initial_pose=[0.21, 0.19, 0.01, 0.44, 0.35, 0.79]; desired_pose=[0.0, 0.0, 0.75, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-6'
+    - 'C3 NA k=2; target.type=na; depth_scale=2.0; initial_pose=[0.57, -0.46, 0.18, 0.40, 0.64, -0.62]; convergence_tolerance=1.0e-6'
     claims: [TR, TRcs, TB, TBk, TF, TC1, TC2, TC3]
     claim:
       TR:

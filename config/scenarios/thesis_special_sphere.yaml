@@ -31,7 +31,7 @@ controller:
   ros__parameters:
     law: current
     lambda: 0.1
-    convergence_tolerance: 1.0e-5
+    convergence_tolerance: 2.0e-3  # image measurement (nodes); the geometry runs set 1.0e-5
 
 reproduce:
   ros__parameters:
@@ -40,10 +40,10 @@ reproduce:
     quick: false
     max_iterations: 1500
     variants:
-    - 'ideal'
-    - 'R̂=0.5R; radius.estimate=0.0475'
+    - 'ideal; convergence_tolerance=1.0e-5'
+    - 'R̂=0.5R; radius.estimate=0.0475; convergence_tolerance=1.0e-5'
     - 'R̂=2R + calibration errors (image, s* taught); measurement=image; teach=true; radius.estimate=0.19; convergence_tolerance=2.0e-3; camera_info.error=[-0.25, 0.25, -0.47, 0.20]'
-    - 'fish-eye (geometry only); camera.model=fisheye; camera.k=[1.0, -0.05]; camera.fu=250.0; camera.fv=250.0'
+    - 'fish-eye (geometry only); camera.model=fisheye; camera.k=[1.0, -0.05]; camera.fu=250.0; camera.fv=250.0; convergence_tolerance=1.0e-5'
     claims: [SPideal, SPR, SPcal, SPfish]
     claim:
       SPideal:

@@ -35,7 +35,7 @@ controller:
   ros__parameters:
     law: current
     lambda: 0.5
-    convergence_tolerance: 1.0e-4
+    convergence_tolerance: 2.0e-3  # image measurement (nodes); the geometry runs set 1.0e-4
 
 reproduce:
   ros__parameters:
@@ -45,13 +45,13 @@ reproduce:
     max_iterations: 5000
     quick_variants: ['perspective ideal', 'paracatadioptric ideal', 'paracatadioptric R̂=0.2R']
     variants:
-    - 'perspective ideal'
-    - 'perspective R̂=10R; radius.estimate=0.2'
-    - 'perspective calibration errors (image, s* taught); measurement=image; teach=true; camera_info.error=[0.35, -0.47, -0.25, 0.57]'
-    - 'paracatadioptric ideal; camera.model=paracatadioptric; camera.fu=200.0; camera.fv=200.0; target.radius=0.04; lambda=0.1; dt=1.0; desired_pose=[0.2, 0.1, 0.5, 0.0, 0.0, 0.0]; initial_pose=[-0.1, 0.25, 0.7, 0.0, 0.0, 0.0]'
-    - 'paracatadioptric R̂=0.2R; camera.model=paracatadioptric; camera.fu=200.0; camera.fv=200.0; target.radius=0.04; radius.estimate=0.008; lambda=0.1; dt=1.0; desired_pose=[0.2, 0.1, 0.5, 0.0, 0.0, 0.0]; initial_pose=[-0.1, 0.25, 0.7, 0.0, 0.0, 0.0]'
+    - 'perspective ideal; convergence_tolerance=1.0e-4'
+    - 'perspective R̂=10R; radius.estimate=0.2; convergence_tolerance=1.0e-4'
+    - 'perspective calibration errors (image, s* taught); measurement=image; teach=true; camera_info.error=[0.35, -0.47, -0.25, 0.57]; convergence_tolerance=1.0e-4'
+    - 'paracatadioptric ideal; camera.model=paracatadioptric; camera.fu=200.0; camera.fv=200.0; target.radius=0.04; lambda=0.1; dt=1.0; desired_pose=[0.2, 0.1, 0.5, 0.0, 0.0, 0.0]; initial_pose=[-0.1, 0.25, 0.7, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-4'
+    - 'paracatadioptric R̂=0.2R; camera.model=paracatadioptric; camera.fu=200.0; camera.fv=200.0; target.radius=0.04; radius.estimate=0.008; lambda=0.1; dt=1.0; desired_pose=[0.2, 0.1, 0.5, 0.0, 0.0, 0.0]; initial_pose=[-0.1, 0.25, 0.7, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-4'
     - 'paracatadioptric ideal (image); measurement=image; max_iterations=600; convergence_tolerance=2.0e-3; camera.model=paracatadioptric; camera.fu=200.0; camera.fv=200.0; target.radius=0.04; lambda=0.1; dt=1.0; desired_pose=[0.2, 0.1, 0.5, 0.0, 0.0, 0.0]; initial_pose=[-0.1, 0.25, 0.7, 0.0, 0.0, 0.0]'
-    - 'fish-eye ideal (geometry only); camera.model=fisheye; camera.k=[1.0, -0.05]; camera.fu=250.0; camera.fv=250.0; target.radius=0.095; lambda=0.1; dt=1.0; desired_pose=[0.1, 0.0, 0.6, 0.0, 0.0, 0.0]; initial_pose=[-0.2, 0.15, 0.9, 0.0, 0.0, 0.0]'
+    - 'fish-eye ideal (geometry only); camera.model=fisheye; camera.k=[1.0, -0.05]; camera.fu=250.0; camera.fv=250.0; target.radius=0.095; lambda=0.1; dt=1.0; desired_pose=[0.1, 0.0, 0.6, 0.0, 0.0, 0.0]; initial_pose=[-0.2, 0.15, 0.9, 0.0, 0.0, 0.0]; convergence_tolerance=1.0e-4'
     claims: [S1, S10R, Scal, Spara, Sslow, Sfish]
     claim:
       S1:

@@ -82,7 +82,10 @@ def _status(rig, stamp):
 
 def test_lost_features_stop_within_one_control_period_and_resume(rig):
     gray = _gray(rig)
-    stamp, meas, twist = rig.frame()
+    for _ in range(20):        # until the latched desired features reached the controller
+        stamp, meas, twist = rig.frame()
+        if not is_zero(twist):
+            break
     assert not is_zero(twist), 'the nominal frame does not move the robot'
     rows = []
     for name, img in faults(gray).items():

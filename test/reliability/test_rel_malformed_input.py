@@ -82,7 +82,9 @@ class CameraRig:
                              (self.pub_image, image or self.image)):
                 msg.header.stamp = stamp
                 pub.publish(msg)
-            if self.probe.wait_for(lambda p: self.by_stamp('cmd_twist', stamp), wait):
+            if self.probe.wait_for(lambda p: self.by_stamp('cmd_twist', stamp)
+                                   and self.by_stamp('measurements', stamp)
+                                   and self.by_stamp('features', stamp), wait):
                 return stamp, self.by_stamp('measurements', stamp)[0], \
                     self.by_stamp('cmd_twist', stamp)[0]
         raise AssertionError('no answer to a frame (best-effort image lost every time?)\n'
@@ -241,7 +243,8 @@ def test_malformed_measurements_give_lost_features_and_a_zero_twist(
     stamp = rig.stamp()
     msg.header.stamp = stamp
     rig.pub_meas.publish(msg)
-    assert rig.probe.wait_for(lambda p: rig.by_stamp('cmd_twist', stamp), 10.0), kind
+    assert rig.probe.wait_for(lambda p: rig.by_stamp('cmd_twist', stamp)
+                              and rig.by_stamp('features', stamp), 10.0), kind
     assert _all_nan(rig.by_stamp('features', stamp)[0]), kind
     assert is_zero(rig.by_stamp('cmd_twist', stamp)[0]), kind
     assert all(rig.nodes.alive(nd) for nd in NODES3)

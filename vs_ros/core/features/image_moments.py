@@ -106,8 +106,8 @@ def central_image_moments(m: ImageMoments) -> ImageMoments:
     gx, gy = image_centroid(m)
     out = {}
     for (i, j) in image_moment_exponents(_order(m)):
-        out[(i, j)] = float(sum(comb(i, k) * comb(j, l) * (-gx) ** (i - k) * (-gy) ** (j - l)
-                                * m[(k, l)] for k in range(i + 1) for l in range(j + 1)))
+        out[(i, j)] = float(sum(comb(i, k) * comb(j, q) * (-gx) ** (i - k) * (-gy) ** (j - q)
+                                * m[(k, q)] for k in range(i + 1) for q in range(j + 1)))
     return out
 
 
@@ -142,7 +142,7 @@ def polygon_quadrature(vertices, n: int = 6) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plane_parameters(cP) -> np.ndarray:
-    """``n`` with ``n·P = 1`` (so ``1/Z = n_x x + n_y y + n_z``) through coplanar points (N >= 3)."""
+    """``n`` with ``n·P = 1`` (``1/Z = n_x x + n_y y + n_z``) through N >= 3 coplanar points."""
     cP = np.asarray(cP, dtype=float)
     if cP.ndim != 2 or cP.shape[1] != 3 or cP.shape[0] < 3:
         raise FeatureError(f'need >= 3 points (N, 3), got shape {cP.shape}')
@@ -207,7 +207,8 @@ def image_moments_interaction(m: ImageMoments, n, kind: str = REGION,
                               order: int | None = None) -> dict:
     """``{(i, j): L_m_ij}`` up to ``order`` (default: one below the moments' order)."""
     order = _order(m) - 1 if order is None else int(order)
-    return {e: image_moment_interaction_matrix(m, e, n, kind) for e in image_moment_exponents(order)}
+    return {e: image_moment_interaction_matrix(m, e, n, kind)
+            for e in image_moment_exponents(order)}
 
 
 def centroid_interaction_matrix_2d(m: ImageMoments, Lm: dict) -> np.ndarray:
@@ -223,7 +224,8 @@ def central_moments_interaction_chain(m: ImageMoments, Lm: dict,
     """
     ``{(i, j): L_μ_ij}`` by the chain rule through the raw moments (regions and clouds).
 
-    ``dμ_ij = Σ_kl C(i,k)C(j,l)(−g_x)^(i−k)(−g_y)^(j−l) dm_kl − iμ_{i−1,j} dg_x − jμ_{i,j−1} dg_y``.
+    ``dμ_ij = Σ_kl C(i,k)C(j,l)(−g_x)^(i−k)(−g_y)^(j−l) dm_kl − iμ_{i−1,j} dg_x
+    − jμ_{i,j−1} dg_y``.
     """
     order = max(i + j for (i, j) in Lm) if order is None else int(order)
     mu = central_image_moments(m)
@@ -231,8 +233,8 @@ def central_moments_interaction_chain(m: ImageMoments, Lm: dict,
     Lg = centroid_interaction_matrix_2d(m, Lm)
     out = {}
     for (i, j) in image_moment_exponents(order):
-        L = sum(comb(i, k) * comb(j, l) * (-gx) ** (i - k) * (-gy) ** (j - l) * Lm[(k, l)]
-                for k in range(i + 1) for l in range(j + 1))
+        L = sum(comb(i, k) * comb(j, q) * (-gx) ** (i - k) * (-gy) ** (j - q) * Lm[(k, q)]
+                for k in range(i + 1) for q in range(j + 1))
         L = L - i * _get(mu, i - 1, j) * Lg[0] - j * _get(mu, i, j - 1) * Lg[1]
         out[(i, j)] = np.asarray(L, dtype=float)
     return out
@@ -242,11 +244,16 @@ def central_moment_interaction_matrix(m: ImageMoments, ij, n) -> np.ndarray:
     """
     Row ``L_μ_ij`` of a centred moment of a region, closed form of thesis (2.91).
 
+    Checked as printed (the ``4n_kl`` ω terms included) against finite
+    differences and the raw-moment chain rule.
+
     ``n_kl = μ_kl/m00``; ``v_x: −(i+1)n_xμ_ij − i n_yμ_{i−1,j+1}``,
     ``v_y: −j n_xμ_{i+1,j−1} − (j+1)n_yμ_ij``,
     ``v_z: −n_x μ_ij,ωy + n_y μ_ij,ωx + (i+j+2)n_zμ_ij``,
-    ``ω_x: (i+j+3)μ_{i,j+1} + i g_xμ_{i−1,j+1} + (i+2j+3)g_yμ_ij − 4i n11μ_{i−1,j} − 4j n02μ_{i,j−1}``,
-    ``ω_y: −(i+j+3)μ_{i+1,j} − (2i+j+3)g_xμ_ij − j g_yμ_{i+1,j−1} + 4i n20μ_{i−1,j} + 4j n11μ_{i,j−1}``,
+    ``ω_x: (i+j+3)μ_{i,j+1} + i g_xμ_{i−1,j+1} + (i+2j+3)g_yμ_ij − 4i n11μ_{i−1,j}
+    − 4j n02μ_{i,j−1}``,
+    ``ω_y: −(i+j+3)μ_{i+1,j} − (2i+j+3)g_xμ_ij − j g_yμ_{i+1,j−1} + 4i n20μ_{i−1,j}
+    + 4j n11μ_{i,j−1}``,
     ``ω_z: iμ_{i−1,j+1} − jμ_{i+1,j−1}``.  Needs moments to order ``i+j+1``.
     """
     nx, ny, nz = _as_plane(n)
