@@ -122,7 +122,11 @@ def test_no_frames_at_all_gives_zero_within_the_timeout(rig):
     dt = next(t for t, m in rig.probe.messages('cmd_twist') if t > t_last and is_zero(m)) \
         - t_last
     assert dt <= 0.5 + 1.5, dt
-    st = status_of(rig.probe.messages('status')[-1][1])
-    assert 'no valid features' in st['message']
+
+    def stale(p):
+        return [status_of(m) for t, m in p.messages('status') if t > t_last and m.status
+                and 'no valid features' in m.status[0].message]
+    assert rig.probe.wait_for(stale, 5.0), 'no status saying why'
+    st = stale(rig.probe)[0]
     record_case('feature stream stops (no frame)', 'watchdog zero twist after feature_timeout',
                 f'zero twist {dt:.2f} s after the last frame ("{st["message"]}")')

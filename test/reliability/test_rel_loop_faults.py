@@ -169,12 +169,15 @@ def test_killed_controller_robot_stops_and_no_leftover_twist(tmp_path):
         # controller was restarted, i.e. a fresh command, not a re-sent old one
         kill_wall = time.time() - (time.monotonic() - t_kill)
         assert first_stamp > kill_wall + settle, 'a twist from before the kill was re-sent'
-        # the pose did not change from the stop until the frame the first new command answers
+        # nothing moved the robot between the stop and the restart: the first pose that
+        # differs from the stopped one was rendered after the new controller started
+        # (the probe may discover the new controller later than the simulator does)
         from vs_ros.ros.conversions import msg_to_pose
-        between = [msg_to_pose(m) for t, m in probe.messages('camera/pose')
-                   if t > t_kill + settle
-                   and m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec <= first_stamp]
-        assert between and all(np.abs(T - ref).max() == 0.0 for T in between)
+        restart_wall = time.time() - (time.monotonic() - t_restart)
+        moved = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+                 for t, m in probe.messages('camera/pose')
+                 if t > t_kill + settle and np.abs(msg_to_pose(m) - ref).max() > 0.0]
+        assert moved and moved[0] > restart_wall, 'the robot moved before the restart'
         record_case('controller SIGKILL (sim realtime, cmd_timeout 0.3 s) and restart',
                     'robot stops within cmd_timeout; no leftover twist after restart',
                     f'pose constant {t_still:.2f} s after the kill ({len(still)} frames, drift '
