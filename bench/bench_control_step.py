@@ -1,4 +1,5 @@
-"""Benchmark of one 4-point IBVS control step: vs_ros, Corke's toolbox, plain numpy.
+"""
+Benchmark of one 4-point IBVS control step: vs_ros, Corke's toolbox, plain numpy.
 
 Run: ``python bench/bench_control_step.py [--rounds R] [--calls N]`` (about a minute).
 
@@ -30,8 +31,8 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from pathlib import Path
+import sys
 
 import numpy as np
 
@@ -39,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
-from machine import interleaved, machine_info, stats  # noqa: E402
+from machine import interleaved, machine_info, stats  # noqa: E402, I100
 
 from vs_ros.core.features.points import PointsXY  # noqa: E402
 from vs_ros.core.pipeline.control_features import FeatureSample  # noqa: E402

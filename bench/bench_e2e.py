@@ -1,4 +1,5 @@
-"""End-to-end benchmark over DDS: the four nodes as separate processes, a monitor here.
+"""
+End-to-end benchmark over DDS: the four nodes as separate processes, a monitor here.
 
 Run (every process that calls ``rclpy.init`` must be in a private network namespace):
 ``/work/shared/bin/rosns python bench/bench_e2e.py [--seconds S] [--quick]`` (3–5 min).
@@ -37,11 +38,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from pathlib import Path
 import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 import yaml
@@ -50,7 +51,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
-from machine import machine_info  # noqa: E402
+from machine import machine_info  # noqa: E402, I100
 
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 NODE_ORDER = ('controller', 'spherical_features', 'feature_extractor', 'sim_robot')

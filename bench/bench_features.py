@@ -1,4 +1,5 @@
-"""Benchmark of every feature family in ``vs_ros.core.features``: value and ``L``, µs per call.
+"""
+Benchmark of every feature family in ``vs_ros.core.features``: value and ``L``, µs per call.
 
 Run: ``python bench/bench_features.py [--rounds R] [--calls N]`` (about a minute).
 
@@ -13,8 +14,8 @@ skipped with the reason (the benchmark never hides a failure).
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
+import sys
 
 import numpy as np
 
@@ -22,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
-from machine import machine_info, stats, time_calls  # noqa: E402
+from machine import machine_info, stats, time_calls  # noqa: E402, I100
 
 from vs_ros.core.geometry.se3 import exp_so3, make_pose  # noqa: E402
 

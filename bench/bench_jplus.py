@@ -1,4 +1,5 @@
-"""Benchmark of learning J⊕ (paper §2.1, §3.2) on the 4-point pixel features.
+"""
+Benchmark of learning J⊕ (paper §2.1, §3.2) on the 4-point pixel features.
 
 Run: ``python bench/bench_jplus.py [--repeats R]`` (about a minute).
 
@@ -14,9 +15,9 @@ which part a faster implementation would have to attack.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -24,10 +25,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
-from machine import machine_info, stats  # noqa: E402
+from machine import machine_info, stats  # noqa: E402, I100
 
-from vs_ros.core.experiments.four_points import (PixelPoints, camera_points,  # noqa: E402
-                                                 desired_pose, square_points)
+from vs_ros.core.experiments.four_points import (camera_points, desired_pose,  # noqa: E402
+                                                 PixelPoints, square_points)
 from vs_ros.core.learning.jplus import (learn_from_samples, learn_pose_inverse,  # noqa: E402
                                         perturbed_pose, sample_perturbations)
 

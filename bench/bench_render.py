@@ -1,4 +1,5 @@
-"""Benchmark the simulator's renderer: ms per 640×480 frame per camera model and scene.
+"""
+Benchmark the simulator's renderer: ms per 640×480 frame per camera model and scene.
 
 Run: ``python bench/bench_render.py [--frames N]``.  Prints machine info, then
 median / p99 / min / max milliseconds per rendered frame (noise-free mono8)

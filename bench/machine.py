@@ -1,4 +1,5 @@
-"""Shared helpers of the benchmarks: what machine ran them, and timing statistics.
+"""
+Shared helpers of the benchmarks: what machine ran them, and timing statistics.
 
 Every benchmark prints :func:`machine_info` first, so a figure is never separated
 from the platform, CPU, core count, load and library versions it was measured on.
@@ -81,7 +82,8 @@ def time_calls(fn: Callable[[], object], n: int) -> np.ndarray:
 
 
 def interleaved(candidates: dict, rounds: int, per_round: int) -> dict:
-    """Time every candidate ``rounds`` times, ``per_round`` calls each, interleaved.
+    """
+    Time every candidate ``rounds`` times, ``per_round`` calls each, interleaved.
 
     Interleaving spreads the load of other processes evenly over the candidates,
     so their ratios stay meaningful on a shared machine.

@@ -15,7 +15,7 @@ CAMERAS = {
     'perspective': {'model': 'perspective', 'fu': 200.0},
     'hyperbolic mirror (unified, xi = 0.8)': {'model': 'hyperbolic', 'fu': 150.0, 'xi': 0.8},
     'parabolic mirror (xi = 1), dead zone': {'model': 'paracatadioptric', 'fu': 110.0,
-                                            'dead_zone_px': 20.0},
+                                             'dead_zone_px': 20.0},
     'equidistant fish-eye': {'model': 'equidistant', 'fu': 110.0},
 }
 

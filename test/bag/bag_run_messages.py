@@ -1,4 +1,5 @@
-"""A synthetic servo run: the values of message ``i`` of each vs_ros topic (pure numpy).
+"""
+A synthetic servo run: the values of message ``i`` of each vs_ros topic (pure numpy).
 
 Both the DDS tests (which publish them) and the offline tests (which write
 them with rosbags) build their messages from these functions and compare

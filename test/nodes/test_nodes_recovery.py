@@ -23,7 +23,7 @@ pytestmark = pytest.mark.dds
 
 
 def _slow_config(tmp_path) -> Path:
-    """The 45° scenario with λ = 0.05: ~200 iterations, time to act mid-run."""
+    """Write the 45° scenario with λ = 0.05: ~200 iterations, time to act mid-run."""
     import yaml
     doc = yaml.safe_load(CONFIG.read_text())
     doc['controller']['ros__parameters']['lambda'] = 0.05

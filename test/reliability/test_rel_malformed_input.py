@@ -151,7 +151,7 @@ def test_bad_camera_info_is_rejected_logged_once_and_no_twist_is_computed(rig):
     # ... until the good one is back (the node must not keep the rejected state)
     _, meas, twist = rig.frame()
     assert not is_zero(twist), 'features never recover after a rejected CameraInfo'
-    record_case('malformed CameraInfo (zero/negative/NaN focal, unknown or distorted model, '
+    record_case('malformed CameraInfo (zero/negative/NaN focal, unknown model, '
                 'zero size)',
                 'rejected, logged once per cause, zero twist, recovers',
                 f'{len(INFO_KINDS)} kinds × 2: zero twists; extractor {len(counts)} causes '

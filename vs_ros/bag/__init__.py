@@ -1,4 +1,5 @@
-"""Recording, reading, plotting and replay of rosbag2 bags of the vs_ros topics.
+"""
+Recording, reading, plotting and replay of rosbag2 bags of the vs_ros topics.
 
 * :mod:`.topics` — which topics a bag holds, their types and QoS roles;
 * :mod:`.cdr` — the header stamp of a serialized message, without decoding it;

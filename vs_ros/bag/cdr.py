@@ -1,4 +1,5 @@
-"""Header stamp of a serialized (CDR) message without deserialising it.
+"""
+Header stamp of a serialized (CDR) message without deserialising it.
 
 Every vs_ros message type except plain ``Twist`` starts with a
 ``std_msgs/Header`` whose first field is ``builtin_interfaces/Time``
@@ -18,7 +19,8 @@ _LITTLE = {b'\x00\x01', b'\x00\x07', b'\x00\x11'}
 
 
 def header_stamp_ns(data: bytes | memoryview) -> int:
-    """Nanoseconds of the leading ``header.stamp`` of a CDR payload.
+    """
+    Nanoseconds of the leading ``header.stamp`` of a CDR payload.
 
     Only meaningful for types whose first field is a ``std_msgs/Header``.
     Raises :class:`ValueError` for payloads too short or with an unknown

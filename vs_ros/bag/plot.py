@@ -1,4 +1,5 @@
-"""Thesis-style figures of a servoing run from its bag (PNG + the plotted data as CSV).
+"""
+Thesis-style figures of a servoing run from its bag (PNG + the plotted data as CSV).
 
 :func:`plot_bag` writes, for each figure whose topics are in the bag,
 ``<name>.png`` and ``<name>.csv`` (the exact numbers drawn, one column per
@@ -279,7 +280,8 @@ def _condition(data: BagData, out: Path, t0: int) -> Path | None:
 
 
 def plot_bag(path, out_dir, namespace: str | None = None) -> list[Path]:
-    """Write the figures (see module doc) of the bag at ``path`` into ``out_dir``.
+    """
+    Write the figures (see module doc) of the bag at ``path`` into ``out_dir``.
 
     Returns the PNG paths in a fixed order (feature_error, camera_velocity,
     image_trajectories, camera_path, condition_number), omitting figures

@@ -1,4 +1,5 @@
-"""Read a rosbag2 bag of the vs_ros topics into numpy time series (rosbags only, no rclpy).
+"""
+Read a rosbag2 bag of the vs_ros topics into numpy time series (rosbags only, no rclpy).
 
 :func:`read_bag` decodes every message of the vs_ros topics with rosbags
 (message definitions from the bag; rosbags' Jazzy typestore for bags that
@@ -216,7 +217,8 @@ class BagData:
 # -- opening ---------------------------------------------------------------
 
 def bag_dir(path) -> Path:
-    """Return what rosbags should open for ``path``.
+    """
+    Return what rosbags should open for ``path``.
 
     A bag directory (with ``metadata.yaml``); the ``.mcap``/``.db3`` file
     inside one (→ its directory); a bare storage file; or a directory of an
@@ -346,7 +348,8 @@ def _ns(c: _Collector):
 
 
 def read_bag(path, namespace: str | None = None, images: bool = True) -> BagData:
-    """Decode the vs_ros topics of the bag at ``path`` into a :class:`BagData`.
+    """
+    Decode the vs_ros topics of the bag at ``path`` into a :class:`BagData`.
 
     ``images=False`` skips decoding the first/last frame (stamps are still
     read, from the raw bytes).  Raises :class:`FileNotFoundError` for a

@@ -1,4 +1,5 @@
-"""Record the vs_ros topics into a rosbag2 bag (MCAP or sqlite3), serialized, without loss.
+"""
+Record the vs_ros topics into a rosbag2 bag (MCAP or sqlite3), serialized, without loss.
 
 :class:`BagRecorder` subscribes with ``raw=True`` (the callback gets the CDR
 bytes, nothing is deserialised) and hands ``(topic, time, bytes)`` to a
@@ -101,7 +102,8 @@ class _Channel:
 
 
 class BagRecorder:
-    """Record vs_ros topics of ``node``'s namespace into a new bag at ``path``.
+    """
+    Record vs_ros topics of ``node``'s namespace into a new bag at ``path``.
 
     ``topics``: relative (or absolute) names, default all of
     :data:`vs_ros.bag.topics.TOPICS`.  ``storage``: ``'mcap'`` or
@@ -294,7 +296,8 @@ class BagRecorder:
             on_message(taken[0])
 
     def close(self) -> dict[str, int]:
-        """Stop subscribing, write what is queued, finalise the bag; return :meth:`counts`.
+        """
+        Stop subscribing, write what is queued, finalise the bag; return :meth:`counts`.
 
         Safe to call twice.  Raises :class:`RecorderError` if writing failed
         (the bag is then aborted).
@@ -347,7 +350,8 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def record_main(argv: list[str] | None = None) -> int:
-    """Run ``vs-ros record <bag> [options] [--ros-args ...]``; ``argv`` excludes the program.
+    """
+    Run ``vs-ros record <bag> [options] [--ros-args ...]``; ``argv`` excludes the program.
 
     Spins a recorder node until SIGINT/SIGTERM, then finalises the bag and
     prints the per-topic counts on stderr.  Returns the process exit code.

@@ -1,4 +1,5 @@
-"""Republish recorded topics (by default the camera) so the vision/control chain re-runs.
+"""
+Republish recorded topics (by default the camera) so the vision/control chain re-runs.
 
 :func:`replay_bag` reads the serialized messages of the chosen topics and
 publishes the bytes unchanged — the original header stamps, frame ids and
@@ -43,7 +44,8 @@ def _wait_subscribers(pubs, count: int, timeout: float, stop) -> None:
 def replay_bag(node: Node, path, topics=DEFAULT_TOPICS, rate: float = 1.0, *,
                namespace: str | None = None, wait_for_subscribers: int = 0,
                timeout: float = 10.0, stop: threading.Event | None = None) -> dict[str, int]:
-    """Publish the recorded ``topics`` (relative names) of the bag; return counts per topic.
+    """
+    Publish the recorded ``topics`` (relative names) of the bag; return counts per topic.
 
     ``namespace``: which bag namespace to take the topics from (see
     :func:`vs_ros.bag.reader.find_topic`).  ``wait_for_subscribers``: wait

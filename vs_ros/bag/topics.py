@@ -1,4 +1,5 @@
-"""The vs_ros topics a bag records: relative name, message type and QoS role.
+"""
+The vs_ros topics a bag records: relative name, message type and QoS role.
 
 The names repeat :mod:`vs_ros.nodes.runtime` (a test keeps them equal) so
 that reading and plotting a bag does not need rclpy.  ``msgtype`` ``None``

@@ -83,7 +83,8 @@ class CameraModel(ABC):
 
     # --- pixels <-> metric image coordinates (thesis 1.9) -------------------
     def _pixel_map(self) -> tuple:
-        """``(intrinsics, (u0, v0), (fu, fv))`` as arrays, cached per intrinsics object.
+        """
+        ``(intrinsics, (u0, v0), (fu, fv))`` as arrays, cached per intrinsics object.
 
         The per-frame conversions are then two ufuncs on the whole ``(..., 2)``
         array, with exactly the same operations (bit-for-bit) as per column.

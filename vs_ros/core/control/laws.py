@@ -1,4 +1,5 @@
-"""Classical visual-servoing control laws (thesis §1.2).
+"""
+Classical visual-servoing control laws (thesis §1.2).
 
 ``v_c = −λ L̂⁺ e`` (thesis 1.15/1.16) with ``L̂`` the current matrix, the
 desired one ``L̂_{s*}`` (1.26), the mean ``(L̂ + L̂*)/2`` (1.27) or the blend
@@ -18,9 +19,9 @@ measured too: with a condition number that is honest (the eigenvalues of
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from enum import Enum
+import math
 
 import numpy as np
 from scipy.linalg import lapack as _lapack
@@ -56,7 +57,8 @@ class PinvResult:
 
 
 def damped_pinv(L: np.ndarray, rel_threshold: float = 1e-6) -> PinvResult:
-    """Moore–Penrose pseudo-inverse, singular values below ``rel_threshold·σ_max`` dropped.
+    """
+    Moore–Penrose pseudo-inverse, singular values below ``rel_threshold·σ_max`` dropped.
 
     ``cond`` is ``σ_max/σ_min`` over *all* singular values (``inf`` when rank
     deficient), so a caller can see how close to singular ``L`` is.
@@ -80,7 +82,8 @@ def damped_pinv(L: np.ndarray, rel_threshold: float = 1e-6) -> PinvResult:
 
 def pinv_solve(L: np.ndarray, e: np.ndarray, rel_threshold: float = 1e-6,
                norm: str = '2') -> tuple[np.ndarray, int, float]:
-    """``(L⁺ e, rank, cond)`` with the truncation rule of :func:`damped_pinv`, in one SVD.
+    """
+    ``(L⁺ e, rank, cond)`` with the truncation rule of :func:`damped_pinv`, in one SVD.
 
     One LAPACK ``dgelss`` call: singular values ``≤ rel_threshold·σ_max`` are
     treated as zero (exactly the rule of :func:`damped_pinv`), ``rank`` counts

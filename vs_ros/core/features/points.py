@@ -1,4 +1,5 @@
-"""Image-point features (thesis §2.1).
+"""
+Image-point features (thesis §2.1).
 
 * :class:`PointsXY`: ``s1 = (x, y)``, normalised perspective coordinates (2.1).
 * :class:`PointsCatadioptric`: ``s1`` in the unified-model image, parameter ξ (2.2).
@@ -19,8 +20,8 @@ import math
 
 import numpy as np
 
-from ..geometry.se3 import skew
 from .base import Feature, FeatureError, SingularConfiguration
+from ..geometry.se3 import skew
 
 _isfinite = math.isfinite
 _INF = math.inf
@@ -87,7 +88,8 @@ class PointsXY(Feature):
     del _src, _dst, _sign
 
     def interaction_matrix(self, s: np.ndarray, Z) -> np.ndarray:
-        """Thesis eq. 2.1 stacked over the points; ``Z`` a scalar or (N,) depths.
+        """
+        Thesis eq. 2.1 stacked over the points; ``Z`` a scalar or (N,) depths.
 
         ``s`` is expected finite (as :meth:`from_image` and :meth:`from_geometry`
         give it): a NaN or inf in ``s`` makes that point's two rows NaN.
@@ -204,7 +206,8 @@ def spherical_projection(P: np.ndarray, n: int | None = None) -> np.ndarray:
 
 
 def distance_from_depth_guess(ps: np.ndarray, z_hat) -> np.ndarray:
-    """``‖cP‖^ = |P̂z|·√((p_sx/p_sz)² + (p_sy/p_sz)² + 1) = |P̂z|/|p_sz|`` (thesis §3.1.2).
+    """
+    ``‖cP‖^ = |P̂z|·√((p_sx/p_sz)² + (p_sy/p_sz)² + 1) = |P̂z|/|p_sz|`` (thesis §3.1.2).
 
     The thesis's constant-estimate variant: a guessed depth ``|P̂z|`` (0.8 m in
     §3.1.2, ``k|P*z|`` in §3.2) turned into a distance along the measured ray.
@@ -218,7 +221,8 @@ def distance_from_depth_guess(ps: np.ndarray, z_hat) -> np.ndarray:
 
 
 def estimated_points(ps: np.ndarray, distances) -> np.ndarray:
-    """``cP̂ = ‖cP̂‖ p_s``: measured directions scaled by estimated distances, ``(N, 3)``.
+    """
+    ``cP̂ = ‖cP̂‖ p_s``: measured directions scaled by estimated distances, ``(N, 3)``.
 
     The point-pair, point-cloud and line families take such estimated points
     as the ``estimates`` of :meth:`Feature.interaction_matrix`.
@@ -241,7 +245,7 @@ def lift_unified(m: np.ndarray, xi: float) -> np.ndarray:
 
 
 def project_unified(ps: np.ndarray, xi: float) -> np.ndarray:
-    """Unit vectors → unified-model metric image points ``p_s,xy/(p_sz + ξ)`` (thesis 1.3)."""
+    """Project unit vectors to unified-model metric image points ``p_s,xy/(p_sz + ξ)`` (1.3)."""
     den = ps[:, 2] + xi
     if np.any(den < SINGULAR_TOLERANCE):
         raise FeatureError('a point is outside the unified model field of view (p_sz + xi <= 0)')
@@ -299,7 +303,7 @@ class _SphericalPoints(Feature):
         raise NotImplementedError
 
     def to_sphere(self, s: np.ndarray) -> np.ndarray:
-        """Unit vectors ``p_s`` ``(N, 3)`` back from ``s``."""
+        """Return the unit vectors ``p_s`` ``(N, 3)`` back from ``s``."""
         raise NotImplementedError
 
     def _rows(self, ps: np.ndarray, inv_n: np.ndarray) -> np.ndarray:
@@ -313,7 +317,8 @@ class _SphericalPoints(Feature):
 
 
 class PointsSphere(_SphericalPoints):
-    """``s = (p_s0, …, p_sN−1)``, the unit vectors themselves (thesis 2.7, 2.11).
+    """
+    ``s = (p_s0, …, p_sN−1)``, the unit vectors themselves (thesis 2.7, 2.11).
 
     Redundant (3 values per point, ``‖p_s‖ = 1``) but singularity-free; the
     2-parameter charts are :class:`PointsSphericalCartesian` and
@@ -342,7 +347,8 @@ class PointsSphere(_SphericalPoints):
 
 
 class PointsSphericalCartesian(_SphericalPoints):
-    """``s_n1 = (φx, φy)`` per point, ``φx = atan2(p_sx, p_sz)``, ``φy = atan2(p_sy, p_sz)``.
+    """
+    ``s_n1 = (φx, φy)`` per point, ``φx = atan2(p_sx, p_sz)``, ``φy = atan2(p_sy, p_sz)``.
 
     Spherical-Cartesian coordinates (thesis 2.12), with ``atan2`` so the chart
     covers the whole sphere except ``p_sx = p_sz = 0`` and ``p_sy = p_sz = 0``.
@@ -395,7 +401,8 @@ class PointsSphericalCartesian(_SphericalPoints):
 
 
 def chart_inverse_cartesian(phi: np.ndarray) -> np.ndarray:
-    """Unit vectors ``(N, 3)`` from ``(N, 2)`` spherical-Cartesian angles (inverse of 2.12/2.35).
+    """
+    Return unit vectors ``(N, 3)`` from ``(N, 2)`` spherical-Cartesian angles (2.12/2.35⁻¹).
 
     ``v ∝ (sin φx |cos φy|, |cos φx| sin φy, cos φx |cos φy|)``; both cosines
     must share the sign of ``v_z``, and ``v_z = 0`` is not invertible.
@@ -412,7 +419,8 @@ def chart_inverse_cartesian(phi: np.ndarray) -> np.ndarray:
 
 
 class PointsSpherical(_SphericalPoints):
-    """``s_n2 = (φ, θ)`` per point, ``φ = arccos p_sz``, ``θ = atan2(p_sy, p_sx)`` (thesis 2.14).
+    """
+    ``s_n2 = (φ, θ)`` per point, ``φ = arccos p_sz``, ``θ = atan2(p_sy, p_sx)`` (thesis 2.14).
 
     Singular only at the poles ``p_sx = p_sy = 0`` (never reached on sensors
     with a central dead zone); ``φ`` is computed as ``atan2(√(p_sx²+p_sy²), p_sz)``.
@@ -463,7 +471,8 @@ class PointsSpherical(_SphericalPoints):
 
 
 def points_spherical_to_cartesian(s: np.ndarray) -> np.ndarray:
-    """Chart change ``(φ, θ) → (φx, φy)`` per point (digest §3.1, by analogy with 2.37).
+    """
+    Chart change ``(φ, θ) → (φx, φy)`` per point (digest §3.1, by analogy with 2.37).
 
     Satisfies ``tan θ = tan φy/tan φx`` and ``tan²φ = tan²φx + tan²φy``.
     """
@@ -482,7 +491,8 @@ def points_cartesian_to_spherical(s: np.ndarray) -> np.ndarray:
 
 
 class PointsCatadioptric(_SphericalPoints):
-    """``s1 = (x, y)`` per point in the unified-model metric image, parameter ξ (thesis 2.2).
+    """
+    ``s1 = (x, y)`` per point in the unified-model metric image, parameter ξ (thesis 2.2).
 
     ``x = p_sx/(p_sz + ξ)``, ``y = p_sy/(p_sz + ξ)`` (thesis 1.3); ``ξ = 0`` is
     the perspective :class:`PointsXY` except that the estimates are distances
@@ -555,7 +565,8 @@ class PointsCatadioptric(_SphericalPoints):
 
 
 class PointsCylindrical(_SphericalPoints):
-    """``s2 = (ρ, θ)`` per point: cylindrical coordinates of the perspective image (thesis 2.3).
+    """
+    ``s2 = (ρ, θ)`` per point: cylindrical coordinates of the perspective image (thesis 2.3).
 
     ``ρ = √(x² + y²)``, ``θ = atan2(y, x)`` with ``x = X/Z``, ``y = Y/Z``
     [Iwatsuki 05]; the estimates are depths ``Z``.  Singular at ``ρ = 0``.

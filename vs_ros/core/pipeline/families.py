@@ -1,4 +1,5 @@
-"""Feature families as the pipeline uses them: value from measurements, L with estimates.
+"""
+Feature families as the pipeline uses them: value from measurements, L with estimates.
 
 Each :class:`ControlFamily` wraps one feature class of :mod:`vs_ros.core.features`
 for one target kind and knows (a) how to turn the extractor's
@@ -20,6 +21,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from .measurement import Measurement
+from .targets import Target
 from ..cameras.base import CameraModel
 from ..features import points as fpoints
 from ..features.base import Feature, FeatureError
@@ -28,11 +31,9 @@ from ..features.marked_spheres import (MarkedSphereCowan, MarkedSphereImage, Mar
 from ..features.point_cloud import PointCloudDecoupled
 from ..features.point_pairs import (PointPairDistance, PointPairOrientation, PointPairSegment,
                                     PointPairSegmentNormalised)
-from ..features.spheres import (EllipseMomentEstimates, limb_plane, SphereCentre,
-                                sphere_centre_from_ellipse_moments, SphereCylindrical,
-                                SphereEllipseMoments)
-from .measurement import Measurement
-from .targets import Target
+from ..features.spheres import (EllipseMomentEstimates, limb_plane,
+                                sphere_centre_from_ellipse_moments, SphereCentre,
+                                SphereCylindrical, SphereEllipseMoments)
 
 DEPTH_SOURCES = ('ground_truth', 'constant', 'desired')
 
@@ -42,8 +43,8 @@ POINT_FAMILIES = ('point_xy', 'point_cylindrical', 'point_sphere', 'point_spheri
 SPHERE_FAMILIES = ('sphere_centre', 'sphere_cylindrical', 'sphere_s1')
 MARKED_FAMILIES = ('marked_sphere_sn', 'marked_sphere_cowan', 'marked_sphere_translation')
 FAMILIES = POINT_FAMILIES + SPHERE_FAMILIES + MARKED_FAMILIES
-KIND_OF = {**{f: 'points' for f in POINT_FAMILIES}, **{f: 'sphere' for f in SPHERE_FAMILIES},
-           **{f: 'marked_sphere' for f in MARKED_FAMILIES}}
+KIND_OF = {**dict.fromkeys(POINT_FAMILIES, 'points'), **dict.fromkeys(SPHERE_FAMILIES, 'sphere'),
+           **dict.fromkeys(MARKED_FAMILIES, 'marked_sphere')}
 #: families that need a perspective camera (their value is tied to the image plane)
 PERSPECTIVE_ONLY = ('point_xy', 'point_cylindrical', 'sphere_s1', 'point_pair_segment',
                     'point_pair_normalised')
@@ -91,7 +92,7 @@ class ControlFamily(ABC):
     @property
     @abstractmethod
     def feature(self) -> Feature:
-        """The feature-library object."""
+        """Return the feature-library object."""
 
     def labels(self) -> tuple[str, ...]:
         """Component labels."""
@@ -150,7 +151,7 @@ class PointControlFamily(ControlFamily):
 
     @property
     def feature(self) -> Feature:
-        """The feature-library object."""
+        """Return the feature-library object."""
         return self._feature
 
     def _value(self, P_or_ps: np.ndarray, on_sphere: bool) -> np.ndarray:
@@ -221,8 +222,9 @@ class PointControlFamily(ControlFamily):
         if not valid.all():
             lost = ', '.join(str(i) for i in np.flatnonzero(~valid))
             raise FeatureError(f'point(s) {lost} lost')
-        if self.name == 'point_catadioptric' and abs((camera.xi or 0.0) - self._feature.xi) > 1e-12:
-            self._feature = fpoints.PointsCatadioptric(self.target.n_points, camera.xi or 0.0)
+        xi = camera.xi or 0.0
+        if self.name == 'point_catadioptric' and abs(xi - self._feature.xi) > 1e-12:
+            self._feature = fpoints.PointsCatadioptric(self.target.n_points, xi)
         ps = camera.lift(uv)
         s = self._value(ps, on_sphere=True)
         P_true = None if cTo_true is None else self.target.camera_points(cTo_true)
@@ -298,12 +300,12 @@ class SphereControlFamily(ControlFamily):
 
     @property
     def feature(self) -> Feature:
-        """The feature-library object."""
+        """Return the feature-library object."""
         return self._feature
 
     @property
     def R_hat(self) -> float:
-        """The radius used in ``L`` (``radius.estimate``, 0 = the true radius)."""
+        """Return the radius used in ``L`` (``radius.estimate``, 0 = the true radius)."""
         return self.radius_estimate or self.target.radius
 
     def _value_from_centre(self, s_n1, mu=None):
@@ -369,13 +371,13 @@ class MarkedSphereControlFamily(ControlFamily):
 
     @property
     def feature(self) -> Feature:
-        """The feature-library object (built from the desired image)."""
+        """Return the feature-library object (built from the desired image)."""
         if self._feature is None:
             raise FeatureError('the marked-sphere features need set_desired() first')
         return self._feature
 
     def labels(self) -> tuple[str, ...]:
-        """Component labels (known without a desired pose)."""
+        """Return the component names (known without a desired pose)."""
         return {'marked_sphere_sn': ('Ox/R', 'Oy/R', 'Oz/R', 'tux', 'tuy', 'tuz'),
                 'marked_sphere_translation': ('tx/R', 'ty/R', 'tz/R', 'tux', 'tuy', 'tuz'),
                 'marked_sphere_cowan': ('r', 'osx', 'osy', 'osz', 'zeta_x', 'zeta_y',
@@ -383,7 +385,7 @@ class MarkedSphereControlFamily(ControlFamily):
 
     @property
     def R_hat(self) -> float:
-        """The radius used in ``L`` (``radius.estimate``, 0 = the true radius)."""
+        """Return the radius used in ``L`` (``radius.estimate``, 0 = the true radius)."""
         return self.radius_estimate or self.target.radius
 
     def set_desired(self, cTo_star):
@@ -415,7 +417,7 @@ class MarkedSphereControlFamily(ControlFamily):
 
 
 def make_family(name: str, target: Target, **kw) -> ControlFamily:
-    """The control family ``name`` for ``target`` (see :data:`FAMILIES`)."""
+    """Build the control family ``name`` for ``target`` (see :data:`FAMILIES`)."""
     kind = KIND_OF.get(name)
     if kind is None:
         raise ValueError(f'unknown feature family {name!r}; expected one of {FAMILIES}')

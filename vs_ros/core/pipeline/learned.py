@@ -19,7 +19,7 @@ import numpy as np
 from .families import make_family
 from .simulation import pose_param
 from .targets import make_target
-from ..learning.jplus import LearnedInverse, learn_pose_inverse, Parameterisation
+from ..learning.jplus import learn_pose_inverse, LearnedInverse, Parameterisation
 
 
 def learn_for_scenario(params: Mapping[str, Any], feature: str, n_samples: int = 1000,

@@ -1,4 +1,5 @@
-"""Stage 1 for spheres and marked spheres: image → moments (+ marks) measurements.
+"""
+Stage 1 for spheres and marked spheres: image → moments (+ marks) measurements.
 
 * :class:`SphereExtractionStage` — the largest blob's normalised centred
   moments ``(g_u, g_v, n20, n11, n02)`` in pixels (:func:`vision.blobs.measure_blob`,
@@ -15,10 +16,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ..vision.blobs import extract_region, measure_blob
-from ..vision.marks import detect_marks
 from .families import SPHERE_LABELS
 from .measurement import Measurement
+from ..vision.blobs import extract_region, measure_blob
+from ..vision.marks import detect_marks
 
 
 def _lost_sphere() -> Measurement:

@@ -1,4 +1,5 @@
-"""Stage 3: control features → camera twist (what the ``controller`` node wraps).
+"""
+Stage 3: control features → camera twist (what the ``controller`` node wraps).
 
 ``v_c = −λ L̂⁺ (s − s*)`` (thesis 1.15–1.16) with ``L̂`` current, desired,
 mean or blend (1.26–1.28), norm-preserving saturation, and a status.  Any
@@ -27,16 +28,16 @@ deficient.  The ``jplus`` law reports the condition of ``J⊕`` as before.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
+from .control_features import FeatureSample
 from ..control.laws import (cond_from_singular_values, damped_pinv, InteractionChoice,
                             normal_solve, pinv_solve)
 from ..control.saturation import saturate_twist
 from ..control.status import ServoStatus
-from .control_features import FeatureSample
 
 ZERO = np.zeros(6)
 #: the law that applies a learned inverse Jacobian J⊕ as a twist, v = −λ J⊕ e (paper eq. 3)
@@ -48,7 +49,8 @@ _GRAM_LAWS = frozenset({InteractionChoice.CURRENT, InteractionChoice.MEAN,
 
 
 def _all_finite(a: np.ndarray, zeros: np.ndarray) -> bool:
-    """``np.isfinite(a).all()`` for a float array in one BLAS dot (``zeros``: ``a.size`` zeros).
+    """
+    ``np.isfinite(a).all()`` for a float array in one BLAS dot (``zeros``: ``a.size`` zeros).
 
     ``0·x`` is ``±0`` for every finite ``x`` and NaN for NaN and ±inf, so
     ``a·0`` is NaN exactly when ``a`` has a non-finite entry (no overflow is
@@ -115,7 +117,7 @@ class ServoStage:
             raise ValueError(f"cond_norm must be 'fro' or '2', got {cur['cond_norm']!r}")
         self._opts = cur
         self._limited = bool(cur['max_linear'] or cur['max_angular'])
-        dof = sorted(set(int(i) for i in cur.get('dof', range(6))))
+        dof = sorted({int(i) for i in cur.get('dof', range(6))})
         if not dof or dof[0] < 0 or dof[-1] > 5:
             raise ValueError(f'dof must be a non-empty subset of 0..5, got {cur.get("dof")}')
         self._dof = None if dof == list(range(6)) else dof

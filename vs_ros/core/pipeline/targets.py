@@ -1,4 +1,5 @@
-"""The scenario's target: what the simulator renders and what the features are made of.
+"""
+The scenario's target: what the simulator renders and what the features are made of.
 
 One object, in the world frame (which is the target's own frame):
 
@@ -21,7 +22,7 @@ import numpy as np
 
 from ..features.marked_spheres import MarkedSphere, MarkedSphereView
 from ..params import ParameterError
-from ..sim.scene import CCSphere, PointSet, Sphere, SpecialSphere
+from ..sim.scene import CCSphere, PointSet, SpecialSphere, Sphere
 
 POINT_KINDS = ('square', 'points', 'cs', 'ca', 'ns', 'na')
 TARGET_TYPES = POINT_KINDS + ('sphere', 'cc_sphere', 'special_sphere')
@@ -31,7 +32,7 @@ TARGET_TYPES = POINT_KINDS + ('sphere', 'cc_sphere', 'special_sphere')
 class Target:
     """A target model: its kind, simulator object and camera-frame geometry."""
 
-    type: str
+    type: str  # noqa: A003 - the scenario's target.type
     scene_object: Any
     radius: float = 0.0
     marked: MarkedSphere | None = None
@@ -45,14 +46,14 @@ class Target:
 
     @property
     def points_o(self) -> np.ndarray:
-        """The points (N, 3) of a point target (object frame)."""
+        """Return the points (N, 3) of a point target (object frame)."""
         if self.kind != 'points':
             raise ValueError(f'a {self.type} target has no point set')
         return self.scene_object.points_o
 
     @property
     def n_points(self) -> int:
-        """Number of points (point targets), marks (marked spheres) or 0."""
+        """Return the number of points (point targets), marks (marked spheres) or 0."""
         if self.kind == 'points':
             return len(self.scene_object)
         return 2 if self.kind == 'marked_sphere' else 0
@@ -76,7 +77,7 @@ class Target:
 
 
 def make_target(params: Mapping[str, Any]) -> Target:
-    """The target named by ``target.*`` parameters."""
+    """Build the target named by ``target.*`` parameters."""
     kind = params['target.type']
     R = float(params['target.radius'])
     if kind == 'square':

@@ -15,10 +15,10 @@ import numpy as np
 
 from ..control.status import ServoStatus
 from ..features.base import FeatureError
-from ..pipeline.control_features import ControlFeatureStage
 from ..geometry.se3 import inv
-from ..pipeline.extraction import make_extraction
 from ..learning.jplus import LearnedInverse
+from ..pipeline.control_features import ControlFeatureStage
+from ..pipeline.extraction import make_extraction
 from ..pipeline.families import POINT_FAMILIES
 from ..pipeline.learned import learn_for_scenario
 from ..pipeline.servo import ServoStage

@@ -81,7 +81,7 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('robot.mount', [0.5, 0.0, 0.0], 'unicycle: camera mount [height (m), tilt of the '
               'optical axis from vertical (rad), tilt azimuth (rad)] (thesis §3.1.2)', length=3),
     ParamSpec('robot.dof', [1, 5], 'unicycle: the two camera twist components the base '
-              'realises (default the thesis\'s vy, ωz)', type='int[]', length=2, min=0, max=5),
+              "realises (default the thesis's vy, ωz)", type='int[]', length=2, min=0, max=5),
     ParamSpec('mode', 'lockstep', 'lockstep: one frame per command (deterministic, as fast as '
               'the loop); realtime: frames at rate_hz, latest command integrated',
               choices=('lockstep', 'realtime')),
