@@ -174,10 +174,15 @@ def test_killed_controller_robot_stops_and_no_leftover_twist(tmp_path):
         # (the probe may discover the new controller later than the simulator does)
         from vs_ros.ros.conversions import msg_to_pose
         restart_wall = time.time() - (time.monotonic() - t_restart)
-        moved = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
-                 for t, m in probe.messages('camera/pose')
-                 if t > t_kill + settle and np.abs(msg_to_pose(m) - ref).max() > 0.0]
-        assert moved and moved[0] > restart_wall, 'the robot moved before the restart'
+
+        def moved_stamps(p):
+            return [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+                    for t, m in p.messages('camera/pose')
+                    if t > t_kill + settle and np.abs(msg_to_pose(m) - ref).max() > 0.0]
+        # the first moving command shows in the pose one frame later: wait for it
+        assert probe.wait_for(lambda p: bool(moved_stamps(p)), 30.0), \
+            'the robot did not move after the restart'
+        assert moved_stamps(probe)[0] > restart_wall, 'the robot moved before the restart'
         record_case('controller SIGKILL (sim realtime, cmd_timeout 0.3 s) and restart',
                     'robot stops within cmd_timeout; no leftover twist after restart',
                     f'pose constant {t_still:.2f} s after the kill ({len(still)} frames, drift '

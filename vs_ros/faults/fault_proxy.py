@@ -227,7 +227,7 @@ class FaultProxyNode(Node):
 def main(args=None) -> int:
     """Entry point: ``python -m vs_ros.faults.fault_proxy --ros-args -p …``."""
     from ..nodes.runtime import main_for
-    return main_for(FaultProxyNode, args)
+    return main_for(FaultProxyNode, args=args)
 
 
 if __name__ == '__main__':

@@ -21,7 +21,6 @@ current features ``s*`` (taught > ``desired.file`` > the model topic, see
 
 from __future__ import annotations
 
-import re
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -31,7 +30,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from .runtime import main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_STATUS
+from .runtime import (main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_STATUS,
+                      WarnOnce)
 from ..core.control.status import ServoStatus
 from ..core.params import ParameterError
 from ..core.pipeline.control_features import FeatureSample
@@ -105,7 +105,7 @@ class ControllerNode(Node):
         self._last_valid = None          # monotonic time of the last valid features
         self._last_stamp = -np.inf       # newest accepted feature stamp (s)
         self._stale_reported = False
-        self._warned: set[str] = set()
+        self._warn_once = WarnOnce(self.get_logger())
         self.last_output: ServoOutput | None = None
         self._last_status: tuple | None = None
         self._last_status_time = -np.inf
@@ -198,11 +198,6 @@ class ControllerNode(Node):
         return response
 
     # --------------------------------------------------------------- messages
-    def _warn_once(self, key: str, text: str) -> None:
-        key = re.sub(r"'[^']*'?|\d+", '#', key)[:32]   # once per cause, not per value
-        if key not in self._warned:
-            self._warned.add(key)
-            self.get_logger().warning(text)
 
     def _on_desired(self, msg: JointState) -> None:
         try:
@@ -300,7 +295,7 @@ class ControllerNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run vs_ros controller``."""
-    return main_for(ControllerNode, args)
+    return main_for(ControllerNode, args=args)
 
 
 if __name__ == '__main__':

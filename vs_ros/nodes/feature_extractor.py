@@ -10,13 +10,13 @@ cause and answered with a lost measurement, so the controller stops.
 
 from __future__ import annotations
 
-import re
 
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 
-from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS
+from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS,
+                      WarnOnce)
 from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                         undistort_pixels)
 from ..core.pipeline.extraction import configure_extraction, extractor_kind, make_extraction
@@ -44,7 +44,7 @@ class FeatureExtractorNode(Node):
         self.kind = extractor_kind(self.params['extractor'], self.target.kind)
         self.stage = None
         self._camera_info_key = None
-        self._warned: set[str] = set()
+        self._warn_once = WarnOnce(self.get_logger())
         self.pub = self.create_publisher(JointState, TOPIC_MEASUREMENTS, RELIABLE)
         # real cameras (docs/REAL_ROBOT.md): compressed transport, CameraInfo paired by stamp,
         # plumb_bob distortion removed from the measurements (not the image), and the
@@ -61,12 +61,6 @@ class FeatureExtractorNode(Node):
         else:
             self.create_subscription(Image, TOPIC_IMAGE, self._receive, SENSOR)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_info_msg, SENSOR)
-
-    def _warn_once(self, key: str, text: str) -> None:
-        key = re.sub(r"'[^']*'?|\d+", '#', key)[:32]   # once per cause, not per value
-        if key not in self._warned:
-            self._warned.add(key)
-            self.get_logger().warning(text)
 
     def _on_params(self, changed: dict) -> None:
         if self.stage is not None:
@@ -158,7 +152,7 @@ class FeatureExtractorNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run vs_ros feature_extractor``."""
-    return main_for(FeatureExtractorNode, args)
+    return main_for(FeatureExtractorNode, args=args)
 
 
 if __name__ == '__main__':

@@ -237,7 +237,7 @@ class JPlusLearnerNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run vs_ros jplus_learner``."""
-    return main_for(JPlusLearnerNode, args)
+    return main_for(JPlusLearnerNode, args=args)
 
 
 if __name__ == '__main__':

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 from typing import Callable
 
@@ -26,6 +27,26 @@ TOPIC_STATUS = 'status'
 EXECUTOR_ENV = 'VS_ROS_EXECUTOR'
 
 
+class WarnOnce:
+    """
+    Log a warning once per *cause*, not once per message.
+
+    The cause is the key with numbers and quoted values removed (a stream of
+    malformed inputs that differ only in their values logs one line).
+    """
+
+    def __init__(self, logger):
+        self._logger = logger
+        self._seen: set[str] = set()
+
+    def __call__(self, key: str, text: str) -> None:
+        """Log ``text`` unless a warning with the same cause was already logged."""
+        cause = re.sub(r"'[^']*'?|\d+", '#', key)[:32]
+        if cause not in self._seen:
+            self._seen.add(cause)
+            self._logger.warning(text)
+
+
 def make_executor():
     """
     Return the executor the nodes spin in.
@@ -47,14 +68,20 @@ def make_executor():
     return SingleThreadedExecutor()
 
 
-def main_for(factory: Callable[[], Node], args=None) -> int:
-    """Init rclpy, build the node, spin until Ctrl-C / SIGTERM, shut down cleanly."""
+def main_for(*factories: Callable[[], Node], args=None) -> int:
+    """
+    Init rclpy, build the node(s), spin them in one executor, shut down cleanly.
+
+    One factory for a node's own process; several for ``compose`` (all nodes
+    in one process).  Returns 2 on a parameter error, 0 otherwise.
+    """
     rclpy.init(args=args if args is not None else sys.argv)
-    node = None
+    nodes: list[Node] = []
     try:
-        node = factory()
         executor = make_executor()
-        executor.add_node(node)
+        for factory in factories:
+            nodes.append(factory())
+            executor.add_node(nodes[-1])
         executor.spin()
     except ParameterError as exc:
         print(f'[vs_ros] parameter error: {exc}', file=sys.stderr)
@@ -62,7 +89,7 @@ def main_for(factory: Callable[[], Node], args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
+        for node in nodes:
             stop = getattr(node, 'on_shutdown', None)
             if stop is not None:
                 try:

@@ -127,7 +127,7 @@ class SimRobotNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run vs_ros sim_robot``."""
-    return main_for(SimRobotNode, args)
+    return main_for(SimRobotNode, args=args)
 
 
 if __name__ == '__main__':

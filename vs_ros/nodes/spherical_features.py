@@ -15,7 +15,6 @@ values, no L), so the controller commands zero velocity.
 from __future__ import annotations
 
 from collections import OrderedDict
-import re
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -23,7 +22,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, JointState
 
 from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_DESIRED, TOPIC_FEATURES,
-                      TOPIC_MEASUREMENTS, TOPIC_POSE)
+                      TOPIC_MEASUREMENTS, TOPIC_POSE, WarnOnce)
 from ..core.features.base import FeatureError
 from ..core.geometry.se3 import pose_from_tu
 from ..core.pipeline.control_features import ControlFeatureStage
@@ -54,19 +53,13 @@ class SphericalFeaturesNode(Node):
         self.camera = None
         self._camera_info_key = None
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()
-        self._warned: set[str] = set()
+        self._warn_once = WarnOnce(self.get_logger())
         self.pub_features = self.create_publisher(JointState, TOPIC_FEATURES, RELIABLE)
         self.pub_desired = self.create_publisher(JointState, TOPIC_DESIRED, LATCHED)
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, RELIABLE)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_camera_info, SENSOR)
         self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose, RELIABLE)
         self._publish_desired()
-
-    def _warn_once(self, key: str, text: str) -> None:
-        key = re.sub(r"'[^']*'?|\d+", '#', key)[:32]   # once per cause, not per value
-        if key not in self._warned:
-            self._warned.add(key)
-            self.get_logger().warning(text)
 
     def _on_params(self, changed: dict) -> None:
         self.stage.configure(self.params['depth.source'], self.params['depth.constant'],
@@ -131,7 +124,7 @@ class SphericalFeaturesNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run vs_ros spherical_features``."""
-    return main_for(SphericalFeaturesNode, args)
+    return main_for(SphericalFeaturesNode, args=args)
 
 
 if __name__ == '__main__':
