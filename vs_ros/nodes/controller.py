@@ -37,7 +37,7 @@ from ..core.params import ParameterError
 from ..core.pipeline.control_features import FeatureSample
 from ..core.pipeline.servo import ServoOutput, ServoStage
 from ..core.pipeline.teach import DesiredSelector, save_desired
-from ..core.scenarios.runner import load_or_learn_jplus
+from ..core.scenarios.runner import learn_jplus_bank, load_or_learn_jplus
 from ..core.scenarios.schema import node_schema
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
@@ -79,6 +79,7 @@ class ControllerNode(Node):
         super().__init__('controller', **kwargs)
         self.stage = ServoStage()
         self._jplus_ready = False
+        self._bank_ready = False
         self.params = DeclaredParameters(self, node_schema('controller'),
                                          on_change=self._on_params, extra=self._check)
         p = self.params
@@ -123,6 +124,16 @@ class ControllerNode(Node):
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""
+        if values['law'] == 'jplus_bank' and not self._bank_ready:
+            try:
+                bank = learn_jplus_bank(values)
+                self.stage.set_learned_bank([j.matrix for j in bank.inverses],
+                                            bank.error_scales, bank.inverses[0].feature_labels)
+            except ValueError as exc:
+                return f'cannot learn the J⊕ bank: {exc}'
+            self._bank_ready = True
+            self.get_logger().info(f'J⊕ bank of {len(bank.inverses)} learned '
+                                   f'(error scales {bank.error_scales.round(4).tolist()})')
         if (values['law'] == 'jplus' or values['jplus.file']) and not self._jplus_ready:
             try:
                 J = load_or_learn_jplus(values)

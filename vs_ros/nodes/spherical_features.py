@@ -59,11 +59,12 @@ class SphericalFeaturesNode(Node):
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, RELIABLE)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_camera_info, SENSOR)
         self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose, RELIABLE)
+        self._on_params({})
         self._publish_desired()
 
     def _on_params(self, changed: dict) -> None:
         self.stage.configure(self.params['depth.source'], self.params['depth.constant'],
-                             self.params['radius.estimate'])
+                             self.params['radius.estimate'], self.params['depth.scale'])
 
     def _publish_desired(self) -> None:
         d = self.stage.desired(pose_from_tu(self.params['desired_pose'][:3],

@@ -161,3 +161,44 @@ def test_measurement_validation():
     with pytest.raises(ValueError):
         m.points(3)
     assert isinstance(ExtractionStage, type)
+
+
+def test_jplus_bank_law_converges_at_a_180_degree_roll_in_geometry():
+    """Our J⊕ bank chosen by ‖e‖ (docs/REPRODUCTION.md); a single J⊕ does not."""
+    params = load_scenario(CONFIG)
+    params['sim_robot']['initial_pose'][5] = np.pi
+    params['controller']['law'] = 'jplus_bank'
+    params['controller']['jplus.samples'] = 300
+    res = run_closed_loop(params, max_iterations=600, measurement='geometry')
+    assert res.converged, res.summary()
+    params['controller']['law'] = 'jplus'
+    single = run_closed_loop(params, max_iterations=600, measurement='geometry')
+    assert not single.converged
+
+
+def test_jplus_bank_with_other_features_commands_zero():
+    stage = ServoStage(law='jplus_bank')
+    d = _sample()
+    stage.set_desired(d)
+    out = stage.step(FeatureSample(d.labels, d.s + 0.1, d.L))
+    assert np.all(out.twist == 0) and 'bank' in out.reason
+    stage.set_learned_bank([np.ones((6, 8)), 2 * np.ones((6, 8))], [0.5, 0.1],
+                           labels=tuple(f'x{i}' for i in range(8)))
+    out = stage.step(FeatureSample(d.labels, d.s + 0.1, d.L))
+    assert np.all(out.twist == 0) and 'does not match' in out.reason
+    with pytest.raises(ValueError):
+        stage.set_learned_bank([np.ones((6, 8))], [0.5, 0.1])
+
+
+def test_desired_depth_scale_scales_the_depths():
+    params = scenario_parameters({})
+    sim = SimulationStage(params['sim_robot'])
+    stage = ControlFeatureStage('point_xy', sim.target, 'desired', 1.0)
+    stage.configure('desired', 1.0, 0.0, 0.5)
+    stage.desired(se3.pose_from_tu([0, 0, 3.0], [0, 0, 0]))
+    oTc = se3.inv(se3.pose_from_tu([0, 0, 2.5], [0, 0, 0]))
+    uv = sim.camera.project(sim.target.camera_points(se3.inv(oTc)))
+    L = stage.compute(Measurement.from_points(uv, np.ones(4, bool)), sim.camera, None).L
+    assert np.allclose(L[0, 0], -1 / (0.5 * 3.0))
+    with pytest.raises(ValueError):
+        stage.configure('desired', 1.0, 0.0, 0.0)

@@ -44,9 +44,9 @@ class ControlFeatureStage:
             radius_estimate=radius_estimate, **family_options)
 
     def configure(self, depth_source: str, depth_constant: float,
-                  radius_estimate: float = 0.0) -> None:
+                  radius_estimate: float = 0.0, depth_scale: float = 1.0) -> None:
         """Change the estimates used in the current ``L``."""
-        self.family.configure(depth_source, depth_constant, radius_estimate)
+        self.family.configure(depth_source, depth_constant, radius_estimate, depth_scale)
 
     def labels(self) -> tuple[str, ...]:
         """Component labels of ``s``."""

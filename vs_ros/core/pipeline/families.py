@@ -70,8 +70,10 @@ class ControlFamily(ABC):
         self._desired_cTo: np.ndarray | None = None
 
     def configure(self, depth_source: str, depth_constant: float,
-                  radius_estimate: float = 0.0) -> None:
-        """Change the estimates used in the current ``L``."""
+                  radius_estimate: float = 0.0, depth_scale: float = 1.0) -> None:
+        """Change the estimates used in ``L`` (``depth_scale``: k of |P̂z| = k|P*z|)."""
+        if not (np.isfinite(depth_scale) and depth_scale > 0):
+            raise ValueError(f'depth scale must be > 0, got {depth_scale}')
         if depth_source not in DEPTH_SOURCES:
             raise ValueError(f'depth source must be one of {DEPTH_SOURCES}, got {depth_source!r}')
         if not (np.isfinite(depth_constant) and depth_constant > 0):
@@ -82,6 +84,7 @@ class ControlFamily(ABC):
         self.depth_source = depth_source
         self.depth_constant = float(depth_constant)
         self.radius_estimate = float(radius_estimate)
+        self.depth_scale = float(depth_scale)
 
     def check_camera(self, camera: CameraModel) -> None:
         """Raise FeatureError when the family cannot use this camera model."""
@@ -178,9 +181,11 @@ class PointControlFamily(ControlFamily):
         elif self.depth_source == 'desired':
             if self._P_star is None:
                 raise FeatureError('desired depths are unknown before set_desired()')
-            P = fpoints.estimated_points(ps, np.linalg.norm(self._P_star, axis=1))
+            # thesis §3.2: |P̂zi| = k |P*zi| (k = depth.scale)
+            k = self.depth_scale
+            P = fpoints.estimated_points(ps, k * np.linalg.norm(self._P_star, axis=1))
             if kind == 'Z':
-                return self._P_star[:, 2]
+                return k * self._P_star[:, 2]
         else:
             if kind == 'Z':
                 return np.full(len(ps), self.depth_constant)

@@ -20,6 +20,7 @@ from .families import make_family
 from .simulation import pose_param
 from .targets import make_target
 from ..learning.jplus import learn_pose_inverse, LearnedInverse, Parameterisation
+from ..learning.multiscale import MultiScaleInverse
 
 
 def learn_for_scenario(params: Mapping[str, Any], feature: str, n_samples: int = 1000,
@@ -46,3 +47,28 @@ def learn_for_scenario(params: Mapping[str, Any], feature: str, n_samples: int =
                               max_rotation=max_rotation, max_translation=max_translation,
                               seed=seed, difference=difference,
                               feature_labels=family.labels())
+
+
+def learn_bank_for_scenario(params: Mapping[str, Any], feature: str,
+                            scales=(1.0, 0.4, 0.1, 0.02), n_samples: int = 1000,
+                            max_rotation: float = np.deg2rad(50.0), max_translation: float = 1.0,
+                            seed: int = 0) -> MultiScaleInverse:
+    """
+    Learn a bank of J⊕ at several perturbation scales (our design, not the paper's).
+
+    Each J⊕ is learned as :func:`learn_for_scenario` with the amplitudes scaled
+    by one of ``scales``; the controller uses the one whose training error scale
+    (median ‖Δs‖) is the smallest above the current ‖e‖, so the loop keeps a
+    fast decay near the goal where a single 50°/1 m J⊕ has eigenvalues of
+    J⊕L* down to 0.003 (docs/REPRODUCTION.md).
+    """
+    inverses, err_scales = [], []
+    for k, sc in enumerate(scales):
+        if not sc > 0:
+            raise ValueError(f'scales must be > 0, got {sc}')
+        J = learn_for_scenario(params, feature, n_samples=n_samples,
+                               max_rotation=sc * max_rotation,
+                               max_translation=sc * max_translation, seed=seed + k)
+        inverses.append(J)
+        err_scales.append(float(J.metadata['median_feature_change']))
+    return MultiScaleInverse(inverses, err_scales)

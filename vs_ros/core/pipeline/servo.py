@@ -42,6 +42,8 @@ from ..control.status import ServoStatus
 ZERO = np.zeros(6)
 #: the law that applies a learned inverse Jacobian J⊕ as a twist, v = −λ J⊕ e (paper eq. 3)
 JPLUS = 'jplus'
+#: J⊕ chosen from a multi-scale bank by ‖e‖ (our design; docs/REPRODUCTION.md)
+JPLUS_BANK = 'jplus_bank'
 _isfinite = math.isfinite
 #: laws whose L̂ is built in the step's work array (normal-equations fast path)
 _GRAM_LAWS = frozenset({InteractionChoice.CURRENT, InteractionChoice.MEAN,
@@ -93,6 +95,7 @@ class ServoStage:
         self.desired: FeatureSample | None = None
         self._desired_inv = None        # (sv_threshold, L*⁺, rank, cond) of self.desired
         self._learned = None            # (J⊕ (6 × k), labels, rank, cond) for law 'jplus'
+        self._bank = None               # (error scales, [(J⊕, rank, cond)], labels)
         self.configure(law=law, lam=lam, blend_k=blend_k, sv_threshold=sv_threshold,
                        max_linear=max_linear, max_angular=max_angular,
                        convergence_tolerance=convergence_tolerance,
@@ -102,7 +105,7 @@ class ServoStage:
         """Validate and apply options (all or nothing)."""
         cur = dict(getattr(self, '_opts', {}))
         cur.update(kw)
-        law = JPLUS if cur['law'] == JPLUS else InteractionChoice(cur['law'])
+        law = cur['law'] if cur['law'] in (JPLUS, JPLUS_BANK) else InteractionChoice(cur['law'])
         for name in ('lam', 'convergence_tolerance', 'sv_threshold'):
             if not (np.isfinite(cur[name]) and cur[name] > 0):
                 raise ValueError(f'{name} must be > 0, got {cur[name]}')
@@ -161,6 +164,24 @@ class ServoStage:
         rank = int((sv > 1e-10 * sv[0]).sum())
         cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float('inf')
         self._learned = (A, tuple(labels), rank, cond)
+
+    def set_learned_bank(self, matrices, error_scales, labels=()) -> None:
+        """Set the J⊕ bank of the ``jplus_bank`` law: one 6 × k matrix per error scale."""
+        scales = np.asarray(error_scales, dtype=float)
+        if len(matrices) == 0 or len(matrices) != scales.size:
+            raise ValueError('the bank needs one error scale per J⊕')
+        if not (np.isfinite(scales).all() and (scales > 0).all()):
+            raise ValueError('bank error scales must be finite and > 0')
+        order = np.argsort(scales)
+        entries = []
+        for i in order:
+            self.set_learned_inverse(matrices[i], labels)     # validates, gives rank/cond
+            A, _, rank, cond = self._learned
+            entries.append((A, rank, cond))
+        shapes = {a.shape for a, _, _ in entries}
+        if len(shapes) != 1:
+            raise ValueError('all J⊕ of a bank must have the same shape')
+        self._bank = (scales[order], entries, tuple(labels))
 
     def _select_desired(self) -> None:
         """Cache ``L*`` restricted to the controlled DOF."""
@@ -235,7 +256,16 @@ class ServoStage:
         if sel is not None:            # a subset of the DOF (thesis 3.1–3.2): L's columns
             L = L[:, sel]
             dL = self._desired_L_sel
-        if law == JPLUS:
+        if law == JPLUS_BANK:
+            if self._bank is None:
+                return self._zero(ServoStatus.FEATURES_LOST, 'no learned J⊕ bank loaded', err)
+            scales, entries, labels = self._bank
+            A, rank, cond = entries[min(int(np.searchsorted(scales, err)), len(entries) - 1)]
+            if A.shape[1] != e.size or (labels and tuple(labels) != d.labels):
+                return self._zero(ServoStatus.FEATURES_LOST,
+                                  'the learned J⊕ bank does not match the features', err)
+            u = A @ e if sel is None else A[sel] @ e
+        elif law == JPLUS:
             if self._learned is None:
                 return self._zero(ServoStatus.FEATURES_LOST, 'no learned J⊕ loaded', err)
             A, labels, rank, cond = self._learned

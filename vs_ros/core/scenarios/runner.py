@@ -20,7 +20,7 @@ from ..learning.jplus import LearnedInverse
 from ..pipeline.control_features import ControlFeatureStage
 from ..pipeline.extraction import make_extraction
 from ..pipeline.families import POINT_FAMILIES
-from ..pipeline.learned import learn_for_scenario
+from ..pipeline.learned import learn_bank_for_scenario, learn_for_scenario
 from ..pipeline.servo import ServoStage
 from ..pipeline.simulation import pose_param, SimulationStage
 
@@ -65,10 +65,16 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
                        sv_threshold=cp['sv_threshold'], max_linear=cp['max_linear'],
                        max_angular=cp['max_angular'],
                        convergence_tolerance=cp['convergence_tolerance'], dof=cp['dof'])
+    feats.configure(fp['depth.source'], fp['depth.constant'], fp['radius.estimate'],
+                    fp['depth.scale'])
     servo.set_desired(feats.desired(cTo_star))
     if cp['law'] == 'jplus' or cp['jplus.file']:
         J = load_or_learn_jplus(cp)
         servo.set_learned_inverse(J.matrix, J.feature_labels)
+    if cp['law'] == 'jplus_bank':
+        bank = learn_jplus_bank(cp)
+        servo.set_learned_bank([j.matrix for j in bank.inverses], bank.error_scales,
+                               bank.inverses[0].feature_labels)
     return sim, extract, feats, servo
 
 
@@ -80,6 +86,15 @@ def load_or_learn_jplus(cp: Mapping[str, Any]) -> LearnedInverse:
                               max_rotation=cp['jplus.max_rotation'],
                               max_translation=cp['jplus.max_translation'],
                               seed=cp['jplus.seed'])
+
+
+def learn_jplus_bank(cp: Mapping[str, Any]):
+    """Learn the multi-scale J⊕ bank of the ``jplus_bank`` law from the ``jplus.*`` settings."""
+    return learn_bank_for_scenario(cp, cp['jplus.feature'], scales=cp['jplus.scales'],
+                                   n_samples=cp['jplus.samples'],
+                                   max_rotation=cp['jplus.max_rotation'],
+                                   max_translation=cp['jplus.max_translation'],
+                                   seed=cp['jplus.seed'])
 
 
 def _family_options(fp: Mapping[str, Any], camera) -> dict:

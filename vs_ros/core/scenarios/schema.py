@@ -144,6 +144,8 @@ SPHERICAL_FEATURES = ParamSchema([
     ParamSpec('depth.constant', 0.8, 'constant depth estimate |P̂z| (m; thesis §3.1.2 uses '
               '0.8); spherical families use the distance |P̂z|/|p_sz| along each ray', min=0.0,
               min_exclusive=True, dynamic=True),
+    ParamSpec('depth.scale', 1.0, 'depth.source desired: |P̂zi| = k |P*zi| (thesis §3.2 uses '
+              'k = 0.5 and 2)', min=0.0, min_exclusive=True, dynamic=True),
     ParamSpec('radius.estimate', 0.0, 'sphere radius estimate R̂ in L (m); 0 = the true '
               'radius (thesis §3.3 uses R̂ = kR)', min=0.0, dynamic=True),
     ParamSpec('point_cloud.pairs', [0, 1, 0, 2], 'point cloud: the two point pairs whose '
@@ -156,7 +158,12 @@ SPHERICAL_FEATURES = ParamSchema([
 CONTROLLER = ParamSchema([
     ParamSpec('law', 'current', 'the control law: L̂⁺ with L̂ current, desired, mean or blend '
               '(thesis 1.15, 1.26–1.28), or jplus: the learned inverse Jacobian J⊕ (paper §2)',
-              choices=('current', 'desired', 'mean', 'blend', 'jplus'), dynamic=True),
+              choices=('current', 'desired', 'mean', 'blend', 'jplus', 'jplus_bank'),
+              dynamic=True),
+    ParamSpec('jplus.scales', [1.0, 0.4, 0.1, 0.02], 'jplus_bank: perturbation scales of the '
+              'bank (× jplus.max_rotation / max_translation); the J⊕ whose training ‖Δs‖ '
+              'matches ‖e‖ is used (our design, docs/REPRODUCTION.md)', min=0.0,
+              min_exclusive=True, min_length=1),
     ParamSpec('jplus.file', '', 'J⊕ to load (.npz written by vs-ros learn); empty = learn it '
               'at start from the target model when the law is jplus'),
     ParamSpec('jplus.feature', 'point_xy', 'feature family J⊕ is learned on (must be the '
