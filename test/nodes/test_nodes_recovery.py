@@ -108,8 +108,9 @@ def test_kill_the_feature_node_then_restart_it(tmp_path):
                                             p.messages('cmd_twist')[n0:]), 10.0)
         t_zero = next(t for t, m in probe.messages('cmd_twist')[n0:] if _is_zero(m))
         assert t_zero - t_kill <= 0.5 + 1.0
-        st = probe.messages('status')[-1][1]
-        assert 'no valid features' in st.status[0].message
+        assert probe.wait_for(lambda p: any(
+            t > t_kill and 'no valid features' in m.status[0].message
+            for t, m in p.messages('status')), 10.0), 'no status saying why the robot stopped'
         _, r_before = _pose_error(probe)
         assert r_before > np.deg2rad(0.1)          # killed before the end of the run
         procs.start('spherical_features', config, tmp_path)      # restart: the loop resumes
