@@ -39,8 +39,8 @@ from math import comb
 import numpy as np
 
 from .base import Feature, FeatureError
+from .moments import _as_plane, _check_kind, CLOUD, REGION  # noqa: F401 (CLOUD re-exported)
 
-REGION, CLOUD = 'region', 'cloud'
 
 ImageMoments = dict  # {(i, j): float}
 
@@ -165,19 +165,6 @@ def planar_polygon_moments(cP, order: int = 2) -> ImageMoments:
 
 
 # --------------------------------------------------------------------------- interaction
-def _check_kind(kind: str) -> str:
-    if kind not in (REGION, CLOUD):
-        raise FeatureError(f"kind must be 'region' or 'cloud', got {kind!r}")
-    return kind
-
-
-def _as_plane(n) -> np.ndarray:
-    n = np.asarray(n, dtype=float).reshape(-1)
-    if n.shape != (3,) or not np.isfinite(n).all():
-        raise FeatureError(f'the plane parameters n must be a finite 3-vector, got {n!r}')
-    return n
-
-
 def image_moment_interaction_matrix(m: ImageMoments, ij, n, kind: str = REGION) -> np.ndarray:
     """
     Row ``L_m_ij`` (6,) of a raw image moment, plane ``1/Z = Ax + By + C`` (Chaumette 2004).

@@ -34,7 +34,8 @@ import numpy as np
 from .base import Feature, FeatureError, SingularConfiguration
 from .point_pairs import (_split_estimates, distance_translation_rows, orientation_frame,
                           orientation_translation_matrix, projector)
-from .points import as_unit_vectors, SINGULAR_TOLERANCE, spherical_projection
+from .points import (as_unit_vectors, lift_image_points, SINGULAR_TOLERANCE,
+                     spherical_projection)
 from ..geometry.se3 import L_omega_minus, log_so3
 
 
@@ -114,13 +115,7 @@ class PointCloudDecoupled(Feature):
 
     def from_image(self, m: np.ndarray, camera) -> np.ndarray:
         """``s_n`` from metric image points ``(N, 2)`` lifted by ``camera``."""
-        m = np.asarray(m, dtype=float)
-        if m.shape != (self.n_points, 2) or not np.isfinite(m).all():
-            raise FeatureError(f'expected finite ({self.n_points}, 2) image points, '
-                               f'got shape {m.shape}')
-        if camera.name not in self.cameras:
-            raise FeatureError(f'{self.name} does not support camera model {camera.name!r}')
-        return self.from_sphere(camera.lift_metric(m))
+        return self.from_sphere(lift_image_points(self, m, camera))
 
     # --- interaction matrix ---------------------------------------------------------
     def blocks(self, P_hat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

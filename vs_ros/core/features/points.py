@@ -257,6 +257,21 @@ def as_points(P: np.ndarray, n: int | None = None) -> np.ndarray:
     return _as_points(P, n)
 
 
+def lift_image_points(feature: Feature, m: np.ndarray, camera) -> np.ndarray:
+    """
+    Lift ``feature.n_points`` metric image points ``(N, 2)`` to the sphere with ``camera``.
+
+    Checks the shape, finiteness and that the family supports the camera model.
+    """
+    m = np.asarray(m, dtype=float)
+    n = feature.n_points
+    if m.shape != (n, 2) or not np.isfinite(m).all():
+        raise FeatureError(f'expected finite ({n}, 2) image points, got shape {m.shape}')
+    if camera.name not in feature.cameras:
+        raise FeatureError(f'{feature.name} does not support camera model {camera.name!r}')
+    return camera.lift_metric(m)
+
+
 class _SphericalPoints(Feature):
     """Shared machinery of the per-point families computed from ``p_s``."""
 
@@ -290,13 +305,7 @@ class _SphericalPoints(Feature):
 
     def from_image(self, m: np.ndarray, camera) -> np.ndarray:
         """``s`` from metric image points ``(N, 2)`` lifted by ``camera`` (thesis 2.16)."""
-        m = np.asarray(m, dtype=float)
-        if m.shape != (self.n_points, 2) or not np.isfinite(m).all():
-            raise FeatureError(f'expected finite ({self.n_points}, 2) image points, '
-                               f'got shape {m.shape}')
-        if camera.name not in self.cameras:
-            raise FeatureError(f'{self.name} does not support camera model {camera.name!r}')
-        return self.from_sphere(camera.lift_metric(m))
+        return self.from_sphere(lift_image_points(self, m, camera))
 
     def from_sphere(self, ps: np.ndarray) -> np.ndarray:
         """``s`` from unit vectors ``p_s`` ``(N, 3)`` (lifted image points)."""
