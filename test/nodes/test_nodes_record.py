@@ -29,6 +29,9 @@ def test_recorded_run_reads_back_and_plots(tmp_path):
     meas = set(data.measurements.stamp_ns.tolist())
     feats = set(data.features.stamp_ns.tolist())
     cmds = set(data.cmd.stamp_ns.tolist())
+    # a publisher that has not yet discovered the recorder's subscription (discovery can
+    # take ~2.5 s here) is not a loss: compare from the first recorded measurement on
+    feats = {t for t in feats if t >= min(meas)}
     assert len(feats - meas) <= 2          # (messages in flight when recording started)
     assert len(cmds & feats) >= out.iterations - 2
     assert np.allclose(data.target_points[:, 2], 0.0) and len(data.target_points) == 4
