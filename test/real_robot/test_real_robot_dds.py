@@ -1,7 +1,7 @@
 """From simulation to a real robot, over DDS: teach, dry run, on-robot J⊕, compressed input."""
 
-from pathlib import Path
 import os
+from pathlib import Path
 import subprocess
 import sys
 
