@@ -171,7 +171,9 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     node.create_subscription(DiagnosticArray, 'status', on_status, RELIABLE)
 
     def on_cmd(msg):
-        state['commands'] += 1      # the iterations: one command per control step
+        t = msg.twist if hasattr(msg, 'twist') else msg
+        if any((t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z)):
+            state['commands'] += 1  # the iterations: control steps that commanded a motion
 
     from geometry_msgs.msg import Twist, TwistStamped
     stamped = params['controller']['cmd_type'] == 'twist_stamped'
