@@ -73,7 +73,7 @@ GOAL = inv(pose_param([0.0, 0.0, 3.0, 0.0, 0.0, 0.0]))
 
 
 def test_stalled_then_killed_extractor_stops_the_loop_and_it_resumes(tmp_path):
-    cfg = config_with(tmp_path, controller={'lambda': 0.05, 'feature_timeout': TIMEOUT,
+    cfg = config_with(tmp_path, controller={'lambda': 0.02, 'feature_timeout': TIMEOUT,
                                             'watchdog_rate_hz': 50.0})
     probe = _probe('rel_upstream_probe')
     nodes = Nodes(cfg, tmp_path)
