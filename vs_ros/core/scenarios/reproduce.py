@@ -53,10 +53,9 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .runner import build_stages, ROTATION_TOL, TRANSLATION_TOL
+from .runner import build_stages, measure, ROTATION_TOL, TRANSLATION_TOL
 from .schema import load_parameter_file, NODE_SCHEMAS, NODES, scenario_parameters, SHARED
 from ..control.status import ServoStatus
-from ..features.base import FeatureError
 from ..geometry.se3 import exp_so3, inv, make_pose, pose_from_tu
 
 REPO = Path(__file__).resolve().parents[3]
@@ -205,16 +204,8 @@ def run_pipeline(params: dict, max_iterations: int = 1000, measurement: str = 'g
     axis = [_axis_angle(sim, sim.pose)]
     e0, it = None, 0
     for k in range(max_iterations):
-        try:
-            if fov and not _in_view(sim):
-                raise FeatureError('out of view')
-            if measurement == 'image':
-                sample = feats.compute(extract.process(sim.render()), sim.camera_estimate,
-                                       sim.pose)
-            else:
-                sample = feats.compute_truth(sim.pose)
-        except FeatureError:
-            sample = None
+        in_view = not fov or _in_view(sim)
+        sample = measure(sim, extract, feats, measurement) if in_view else None
         out = servo.step(sample)
         if out.status is ServoStatus.FEATURES_LOST:
             status = out.status

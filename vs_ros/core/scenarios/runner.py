@@ -127,14 +127,7 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
     full_rank = np.linalg.matrix_rank(servo.desired.L) == 6
     e0 = None
     for k in range(max_iterations):
-        try:
-            if measurement == 'image':
-                sample = feats.compute(extract.process(sim.render()), sim.camera_estimate,
-                                       sim.pose)
-            else:
-                sample = feats.compute_truth(sim.pose)
-        except FeatureError:
-            sample = None
+        sample = measure(sim, extract, feats, measurement)
         out = servo.step(sample)
         if record:
             result.error_norms.append(out.error_norm)
@@ -168,6 +161,21 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
     result.path_length = float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum())
     result.positions = pos
     return result
+
+
+def measure(sim, extract, feats, measurement: str = 'image'):
+    """
+    Return the control features of the current frame (None when lost).
+
+    ``'image'`` renders, extracts and lifts through the estimated camera (what the
+    nodes do); ``'geometry'`` computes them from the true pose.
+    """
+    try:
+        if measurement == 'image':
+            return feats.compute(extract.process(sim.render()), sim.camera_estimate, sim.pose)
+        return feats.compute_truth(sim.pose)
+    except FeatureError:
+        return None
 
 
 def _target_depth(sim: SimulationStage) -> float:
