@@ -248,7 +248,7 @@ def fmt_row(r: dict) -> str:
     """One result line."""
     head = (f'{r["width"]}x{r["height"]} {r["mode"]:8s} '
             f'{(str(r["rate_hz"]) + " Hz") if r["mode"] == "realtime" else "max":7s} '
-            f'{r.get("executor", "events"):6s} {r["profile"]:7s}')
+            f'{r.get("executor", "single"):6s} {r["profile"]:7s}')
     if 'error' in r:
         return f'{head} ERROR {r["error"]}'
     fr, cm, w = r['frames'], r['cmds'], r['wall']
@@ -288,7 +288,7 @@ def main(argv=None) -> int:
             env.pop(var, None)
         if cfg['profile'] != 'shm':     # 'shm': the launcher sets the shipped profile
             env['VS_ROS_FASTDDS_PROFILE'] = '0'
-        env['VS_ROS_EXECUTOR'] = cfg.get('executor', 'events')
+        env['VS_ROS_EXECUTOR'] = cfg.get('executor', 'single')
         p = subprocess.run([sys.executable, __file__, '--one', json.dumps(cfg)], env=env,
                            capture_output=True, text=True, timeout=a.seconds + 120)
         try:

@@ -19,8 +19,8 @@ from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMEN
                       WarnOnce)
 from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                         undistort_pixels)
-from ..core.pipeline.extraction import configure_extraction, extractor_kind, make_extraction
-from ..core.pipeline.families import SPHERE_LABELS
+from ..core.pipeline.extraction import (configure_extraction, extractor_kind, lost_measurement,
+                                        make_extraction)
 from ..core.pipeline.measurement import Measurement
 from ..core.pipeline.simulation import pose_param
 from ..core.pipeline.targets import make_target
@@ -86,14 +86,7 @@ class FeatureExtractorNode(Node):
         self.get_logger().info(f'camera_info received; {self.kind} extractor ready')
 
     def _lost(self) -> Measurement:
-        n = self.target.n_points
-        lost_points = Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool),
-                                              prefix='mark' if self.kind == 'marked_sphere'
-                                              else 'p')
-        if self.kind == 'dots':
-            return lost_points
-        sphere = Measurement(SPHERE_LABELS, np.full(5, np.nan), np.zeros(5))
-        return sphere + lost_points if self.kind == 'marked_sphere' else sphere
+        return lost_measurement(self.kind, self.target)
 
     def _on_info_msg(self, msg: CameraInfo) -> None:
         self._info_seen = True

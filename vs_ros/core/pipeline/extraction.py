@@ -95,9 +95,25 @@ class ExtractionStage:
         return Measurement.from_points(res.uv, res.valid)
 
 
+#: the extractor of each target kind (``extractor: auto``)
+EXTRACTOR_OF_KIND = {'points': 'dots', 'sphere': 'sphere', 'marked_sphere': 'marked_sphere'}
+
+
+def lost_measurement(kind: str, target) -> Measurement:
+    """All-lost measurement of extractor ``kind`` for ``target`` (no image, no camera_info)."""
+    from .families import SPHERE_LABELS
+    n = target.n_points
+    points = Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool),
+                                     prefix='mark' if kind == 'marked_sphere' else 'p')
+    if kind == 'dots':
+        return points
+    sphere = Measurement(SPHERE_LABELS, np.full(5, np.nan), np.zeros(5))
+    return sphere + points if kind == 'marked_sphere' else sphere
+
+
 def extractor_kind(name: str, target_kind: str) -> str:
     """Resolve ``extractor: auto`` from the target kind; check an explicit choice fits."""
-    wanted = {'points': 'dots', 'sphere': 'sphere', 'marked_sphere': 'marked_sphere'}[target_kind]
+    wanted = EXTRACTOR_OF_KIND[target_kind]
     if name == 'auto':
         return wanted
     if name != wanted:

@@ -426,6 +426,9 @@ def make_family(name: str, target: Target, **kw) -> ControlFamily:
     kind = KIND_OF.get(name)
     if kind is None:
         raise ValueError(f'unknown feature family {name!r}; expected one of {FAMILIES}')
-    cls = {'points': PointControlFamily, 'sphere': SphereControlFamily,
-           'marked_sphere': MarkedSphereControlFamily}[kind]
-    return cls(name, target, **kw)
+    return FAMILY_CLASS_OF_KIND[kind](name, target, **kw)
+
+
+#: the :class:`ControlFamily` class of each target kind (extended by the other target kinds)
+FAMILY_CLASS_OF_KIND = {'points': PointControlFamily, 'sphere': SphereControlFamily,
+                        'marked_sphere': MarkedSphereControlFamily}

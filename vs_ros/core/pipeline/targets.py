@@ -26,6 +26,9 @@ from ..sim.scene import CCSphere, PointSet, SpecialSphere, Sphere
 
 POINT_KINDS = ('square', 'points', 'cs', 'ca', 'ns', 'na')
 TARGET_TYPES = POINT_KINDS + ('sphere', 'cc_sphere', 'special_sphere')
+#: the kind of each target type (what the extractor and the feature families dispatch on)
+KIND_OF_TYPE = {**dict.fromkeys(POINT_KINDS, 'points'), 'sphere': 'sphere',
+                'cc_sphere': 'marked_sphere', 'special_sphere': 'marked_sphere'}
 
 
 @dataclass
@@ -39,10 +42,8 @@ class Target:
 
     @property
     def kind(self) -> str:
-        """``'points'``, ``'sphere'`` or ``'marked_sphere'``."""
-        if self.type in POINT_KINDS:
-            return 'points'
-        return 'sphere' if self.type == 'sphere' else 'marked_sphere'
+        """``'points'``, ``'sphere'`` or ``'marked_sphere'`` (see :data:`KIND_OF_TYPE`)."""
+        return KIND_OF_TYPE[self.type]
 
     @property
     def points_o(self) -> np.ndarray:

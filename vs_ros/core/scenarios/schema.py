@@ -20,6 +20,7 @@ import yaml
 
 from ..cameras.factory import MODELS
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
+from ..pipeline.extraction import EXTRACTOR_OF_KIND
 from ..pipeline.families import FAMILIES
 from ..pipeline.targets import TARGET_TYPES
 
@@ -112,7 +113,7 @@ SIM_ROBOT = ParamSchema([
 FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('extractor', 'auto', 'which extractor runs; auto = from target.type (dots for '
               'points, sphere moments, sphere moments + marks)',
-              choices=('auto', 'dots', 'sphere', 'marked_sphere')),
+              choices=('auto',) + tuple(dict.fromkeys(EXTRACTOR_OF_KIND.values()))),
     ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
               'lost, or fit an ellipse to the visible edge', choices=('lost', 'fit'),
               dynamic=True),
