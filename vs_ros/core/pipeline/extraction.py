@@ -96,12 +96,20 @@ class ExtractionStage:
 
 
 #: the extractor of each target kind (``extractor: auto``)
-EXTRACTOR_OF_KIND = {'points': 'dots', 'sphere': 'sphere', 'marked_sphere': 'marked_sphere'}
+EXTRACTOR_OF_KIND = {'points': 'dots', 'sphere': 'sphere', 'marked_sphere': 'marked_sphere',
+                     'circle': 'circle', 'lines': 'lines'}
 
 
 def lost_measurement(kind: str, target) -> Measurement:
     """All-lost measurement of extractor ``kind`` for ``target`` (no image, no camera_info)."""
     from .families import SPHERE_LABELS
+    if kind == 'circle':
+        from .region_extraction import lost_region
+        return lost_region()
+    if kind == 'lines':
+        from .line_extraction import lines_measurement
+        n = target.n_lines
+        return lines_measurement(np.full((n, 2, 2), np.nan), np.zeros(n, dtype=bool))
     n = target.n_points
     points = Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool),
                                      prefix='mark' if kind == 'marked_sphere' else 'p')
@@ -127,6 +135,15 @@ def make_extraction(params, target, camera, cTo_desired):
     from .object_extraction import MarkedSphereExtractionStage, SphereExtractionStage
     p = params
     kind = extractor_kind(p['extractor'], target.kind)
+    if kind == 'circle':
+        from .region_extraction import CircleExtractionStage
+        if p['sphere.truncated'] != 'lost':
+            raise ValueError('the circle extractor reports a cut circle lost: '
+                             "sphere.truncated must be 'lost'")
+        return CircleExtractionStage(camera, threshold=p['dots.threshold'],
+                                     min_area=p['sphere.min_area'])
+    if kind == 'lines':
+        return _line_extraction(p, target, camera, cTo_desired)
     if kind == 'sphere':
         return SphereExtractionStage(threshold=p['dots.threshold'], min_area=p['sphere.min_area'],
                                      truncated=p['sphere.truncated'])
@@ -143,12 +160,35 @@ def make_extraction(params, target, camera, cTo_desired):
                            max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
 
 
+def _line_extraction(p, target, camera, cTo_desired):
+    """Return the line stage, its reference the desired image of the target's lines."""
+    from ..features.lines import line_planes
+    from .line_extraction import LineExtractionStage
+    P = target.line_points(cTo_desired)
+    if not np.all(camera.sees(P.reshape(-1, 3))):
+        raise ValueError('the desired pose does not image every target line')
+    ends = camera.project(P.reshape(-1, 3)).reshape(-1, 2, 2)
+    normals = np.stack([line_planes(Pi)[0] for Pi in P])
+    return LineExtractionStage(camera, ends, normals, threshold=p['dots.threshold'],
+                               min_area=p['lines.min_area'],
+                               max_width_ratio=p['lines.max_width_ratio'],
+                               max_jump_px=p['tracker.max_jump_px'])
+
+
 def configure_extraction(stage, params) -> None:
     """Apply live-changeable ``feature_extractor`` parameters to a stage."""
+    from .line_extraction import LineExtractionStage
+    from .region_extraction import CircleExtractionStage
     p = params
     if isinstance(stage, ExtractionStage):
         stage.configure(threshold=p['dots.threshold'], min_area=p['dots.min_area'],
                         max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+    elif isinstance(stage, LineExtractionStage):
+        stage.configure(threshold=p['dots.threshold'], min_area=p['lines.min_area'],
+                        max_width_ratio=p['lines.max_width_ratio'],
+                        max_jump_px=p['tracker.max_jump_px'])
+    elif isinstance(stage, CircleExtractionStage):
+        stage.configure(threshold=p['dots.threshold'], min_area=p['sphere.min_area'])
     else:
         stage.configure(threshold=p['dots.threshold'], min_area=p['sphere.min_area'],
                         truncated=p['sphere.truncated'])

@@ -42,12 +42,18 @@ POINT_FAMILIES = ('point_xy', 'point_cylindrical', 'point_sphere', 'point_spheri
                   'point_pair_segment', 'point_pair_normalised', 'point_pair_distance_orientation')
 SPHERE_FAMILIES = ('sphere_centre', 'sphere_cylindrical', 'sphere_s1')
 MARKED_FAMILIES = ('marked_sphere_sn', 'marked_sphere_cowan', 'marked_sphere_translation')
-FAMILIES = POINT_FAMILIES + SPHERE_FAMILIES + MARKED_FAMILIES
+#: 3D-circle families (thesis §2.5; :mod:`.circle_families`)
+CIRCLE_FAMILIES = ('circle_ellipse_moments', 'circle_spherical_moments',
+                   'circle_spherical_moments_yz')
+#: line families (thesis §2.2; :mod:`.line_families`)
+LINE_FAMILIES = ('line_spherical', 'line_spherical_cartesian', 'line_rho_theta', 'line_k3k4')
+FAMILIES = POINT_FAMILIES + SPHERE_FAMILIES + MARKED_FAMILIES + CIRCLE_FAMILIES + LINE_FAMILIES
 KIND_OF = {**dict.fromkeys(POINT_FAMILIES, 'points'), **dict.fromkeys(SPHERE_FAMILIES, 'sphere'),
-           **dict.fromkeys(MARKED_FAMILIES, 'marked_sphere')}
+           **dict.fromkeys(MARKED_FAMILIES, 'marked_sphere'),
+           **dict.fromkeys(CIRCLE_FAMILIES, 'circle'), **dict.fromkeys(LINE_FAMILIES, 'lines')}
 #: families that need a perspective camera (their value is tied to the image plane)
 PERSPECTIVE_ONLY = ('point_xy', 'point_cylindrical', 'sphere_s1', 'point_pair_segment',
-                    'point_pair_normalised')
+                    'point_pair_normalised', 'circle_ellipse_moments', 'line_rho_theta')
 #: image-plane families whose value comes from the perspective (x, y) of the points
 _FROM_XY = ('point_cylindrical', 'point_pair_segment', 'point_pair_normalised')
 
@@ -432,3 +438,8 @@ def make_family(name: str, target: Target, **kw) -> ControlFamily:
 #: the :class:`ControlFamily` class of each target kind (extended by the other target kinds)
 FAMILY_CLASS_OF_KIND = {'points': PointControlFamily, 'sphere': SphereControlFamily,
                         'marked_sphere': MarkedSphereControlFamily}
+
+# the circle families subclass ControlFamily, so they are imported last; the module
+# registers itself in FAMILY_CLASS_OF_KIND (whichever of the two is imported first)
+from . import circle_families  # noqa: E402,F401,I100,I202
+from . import line_families  # noqa: E402,F401,I100,I202 - registers itself the same way

@@ -179,9 +179,14 @@ def measure(sim, extract, feats, measurement: str = 'image'):
 
 
 def _target_depth(sim: SimulationStage) -> float:
-    """Distance from the camera to the target: the object plane z = 0, or the sphere's surface."""
+    """Return the camera's distance to the points' plane, the sphere or the circle's plane."""
     cTo = inv(sim.pose)
     if sim.target.kind == 'points':
         P = sim.target.camera_points(cTo)
         return float(P[:, 2].min())
+    if sim.target.kind == 'lines':      # the nearest end of a drawn line
+        return float(sim.target.line_points(cTo)[..., 2].min())
+    if sim.target.kind == 'circle':     # distance to the circle's plane
+        c = sim.target.circle_in_camera(cTo)
+        return float(abs(c.normal @ c.centre))
     return float(np.linalg.norm(cTo[:3, 3]) - sim.target.radius)

@@ -22,7 +22,7 @@ from ..cameras.factory import MODELS
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
 from ..pipeline.extraction import EXTRACTOR_OF_KIND
 from ..pipeline.families import FAMILIES
-from ..pipeline.targets import TARGET_TYPES
+from ..pipeline.targets import RECTANGLE_LINES, TARGET_TYPES
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
@@ -33,12 +33,27 @@ POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame 
 
 SHARED = ParamSchema([
     ParamSpec('target.type', 'square', "target model: the paper's planar square of 4 points, "
-              'custom points, the thesis Table 3.1 sets (cs, ca, ns, na), a sphere, or a '
-              'marked sphere (thesis §3.4)', choices=TARGET_TYPES),
+              'custom points, the thesis Table 3.1 sets (cs, ca, ns, na), a sphere, a '
+              'marked sphere (thesis §3.4), a 3D circle (thesis §2.5) or 3D lines (§2.2)',
+              choices=TARGET_TYPES),
     ParamSpec('target.side', 1.0, 'side of the square target (m)', min=0.0, min_exclusive=True),
     ParamSpec('target.points', [0.0], 'custom target points in the object frame, flat '
               '[x0, y0, z0, x1, …] (m); used when target.type = points'),
-    ParamSpec('target.radius', 0.1, 'sphere radius R (m)', min=0.0, min_exclusive=True),
+    ParamSpec('target.radius', 0.1, 'sphere or circle radius R (m)', min=0.0,
+              min_exclusive=True),
+    ParamSpec('target.center', [0.0, 0.0, 0.0], 'circle: centre in the object frame (m)',
+              length=3),
+    ParamSpec('target.normal', [0.0, 0.0, 1.0], "circle: normal of the circle's plane in the "
+              'object frame (normalised)', length=3),
+    ParamSpec('target.width', 0.01, 'circle: width of the drawn ring inside its outer edge of '
+              'radius R (m); 0 = a filled disc', min=0.0),
+    ParamSpec('target.lines', list(RECTANGLE_LINES), 'lines: 3D lines in the object frame, '
+              'flat [px, py, pz, ux, uy, uz, …] (a point and a direction per line, m); the '
+              'default is the sides of a 0.4 m × 0.3 m rectangle'),
+    ParamSpec('target.line_length', 0.24, 'lines: drawn length of each line, centred on its '
+              'point (m)', min=0.0, min_exclusive=True),
+    ParamSpec('target.line_width', 0.01, 'lines: drawn width (diameter) of each line (m)',
+              min=0.0, min_exclusive=True),
     ParamSpec('target.mark_distance', 0.0, 'CC sphere: |P1P3| along the tangent (m); 0 = R/2',
               min=0.0),
     ParamSpec('target.mark_angle', 0.7853981633974483, 'special sphere: angle β between the '
@@ -112,12 +127,19 @@ SIM_ROBOT = ParamSchema([
 
 FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('extractor', 'auto', 'which extractor runs; auto = from target.type (dots for '
-              'points, sphere moments, sphere moments + marks)',
+              'points, sphere moments, sphere moments + marks, circle image and spherical '
+              'moments)',
               choices=('auto',) + tuple(dict.fromkeys(EXTRACTOR_OF_KIND.values()))),
     ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
-              'lost, or fit an ellipse to the visible edge', choices=('lost', 'fit'),
+              'lost, or fit an ellipse to the visible edge (a circle is always reported lost)',
+              choices=('lost', 'fit'),
               dynamic=True),
-    ParamSpec('sphere.min_area', 20, 'smallest sphere image kept (px)', min=1, dynamic=True),
+    ParamSpec('sphere.min_area', 20, 'smallest sphere or circle image kept (px)', min=1,
+              dynamic=True),
+    ParamSpec('lines.min_area', 30, 'smallest line blob kept (px)', min=1, dynamic=True),
+    ParamSpec('lines.max_width_ratio', 0.2, 'a blob whose RMS width across its fitted great '
+              'circle exceeds this fraction of its RMS length is not one line (lost)',
+              min=0.0, min_exclusive=True, max=1.0, dynamic=True),
     ParamSpec('dots.threshold', -1.0, 'binarisation threshold (grey level); -1 = Otsu',
               min=-1.0, max=65535.0, dynamic=True),
     ParamSpec('dots.min_area', 3, 'smallest blob kept (px)', min=1, dynamic=True),

@@ -106,8 +106,15 @@ class BlobMoments:
 
 def extract_region(image: np.ndarray, threshold: float | None = None,
                    polarity: str = 'bright', rim_px: int = 2, ring_px: int = 3,
-                   min_area: int = 5) -> BlobRegion | None:
-    """Return the coverage map of the largest blob, or ``None`` when there is none."""
+                   min_area: int = 5, hollow: bool = False) -> BlobRegion | None:
+    """
+    Return the coverage map of the largest blob, or ``None`` when there is none.
+
+    The coverage is that of the blob's filled outer contour, holes included.
+    ``hollow``: the blob may be a ring, so its ``level`` is the median of the
+    interior's foreground (thresholded) pixels, not of the whole interior,
+    whose hole is background.
+    """
     img = _oriented(check_gray(image), polarity)
     lo, hi = intensity_range(img)
     if hi <= lo:
@@ -149,7 +156,9 @@ def extract_region(image: np.ndarray, threshold: float | None = None,
         noise = 1.4826 * _median(np.abs(vals - bg))
     else:
         bg, noise = float(lo), 0.0
-    inner = roi[interior] if interior.any() else roi[filled > 0]
+    inside = interior & (on > 0) if hollow else interior
+    fallback = (filled > 0) & (on > 0) if hollow else filled > 0
+    inner = roi[inside] if inside.any() else roi[fallback]
     level = _median(inner) if inner.size else float(hi)
     contrast = level - bg
     if not contrast > 0:
