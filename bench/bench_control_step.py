@@ -7,10 +7,13 @@ The step, for every candidate, goes from the measured pixel points ``uv`` (4 × 
 their depths ``Z`` to the camera twist and the condition number of the inverted
 matrix, for the current, desired and mean ``L̂`` (thesis 1.15, 1.26, 1.27):
 
-* **vs_ros**: ``s = PointsXY.from_image(camera.pixel_to_metric(uv))``,
+* **vs_ros** (the staged path): ``s = PointsXY.from_image(camera.pixel_to_metric(uv))``,
   ``L = PointsXY.interaction_matrix(s, Z)``, ``ServoStage.step(FeatureSample(…))``
   (exactly what the ``spherical_features`` + ``controller`` nodes run per frame,
   with all their checks); its parts are timed too.
+* **vs_ros fused**: :class:`~vs_ros.core.pipeline.point_servo.PointServo` ``.step(uv, Z)``,
+  the same computation and checks in one pass (the core's in-process fast path;
+  same twist, status and condition number as the staged path).
 * **toolbox**: Peter Corke's Machine Vision Toolbox for Python, the body of its
   ``IBVS.step`` (``machinevisiontoolbox/VisualServo.py``):
   ``J = CentralCamera.visjac_p(uv, Z)``, ``e = (uv − p*).flatten('F')``,
@@ -44,6 +47,7 @@ from machine import interleaved, machine_info, stats  # noqa: E402, I100
 
 from vs_ros.core.features.points import PointsXY  # noqa: E402
 from vs_ros.core.pipeline.control_features import FeatureSample  # noqa: E402
+from vs_ros.core.pipeline.point_servo import PointServo  # noqa: E402
 from vs_ros.core.pipeline.servo import ServoStage  # noqa: E402
 from vs_ros.core.pipeline.simulation import camera_from_params, pose_param  # noqa: E402
 from vs_ros.core.pipeline.targets import make_target  # noqa: E402
@@ -88,6 +92,8 @@ def vs_ros_candidates(cam, uv, Z, uv_star, Z_star, lam):
             L = fam.interaction_matrix(s, Z)
             return st.step(FeatureSample(labels, s, L))
         out[f'vs_ros {law}'] = step
+        ps = PointServo(cam, uv_star, Z_star, law=law, lam=lam)
+        out[f'vs_ros fused {law}'] = (lambda ps=ps: ps.step(uv, Z))
     s = fam.from_image(cam.pixel_to_metric(uv))
     L = fam.interaction_matrix(s, Z)
     smp = FeatureSample(labels, s, L)
@@ -171,7 +177,8 @@ def check_same_twist(vs, tb, npc) -> float:
         a = vs[f'vs_ros {law}']().twist
         b = tb[f'toolbox {law}']()[0]
         c = npc[f'numpy {law}']()
-        for other in (b, c):
+        f = vs[f'vs_ros fused {law}']().twist
+        for other in (b, c, f):
             worst = max(worst, float(np.abs(a - other).max() / np.abs(a).max()))
     return worst
 
@@ -192,7 +199,7 @@ def main(argv=None) -> int:
     k = cam.intrinsics
     print(f'4-point IBVS step, {k.width}x{k.height}, f = {k.fu:g} px, '
           f'initial pose of {CONFIG.name}; {a.rounds} rounds x {a.calls} calls, per call')
-    print(f'max relative twist difference vs_ros/toolbox/numpy: '
+    print(f'max relative twist difference vs_ros/toolbox/numpy/fused: '
           f'{check_same_twist(vs, tb, npc):.1e}')
     res = interleaved({**vs, **tb, **npc, **parts}, a.rounds, a.calls)
     for name, t in res.items():
@@ -200,10 +207,11 @@ def main(argv=None) -> int:
     med = {n: float(np.median(t)) for n, t in res.items()}
     print('--- ratios of medians (how many times faster vs_ros is) ---')
     for law in LAWS:
-        v = med[f'vs_ros {law}']
-        print(f'{law:8s} toolbox/vs_ros {med[f"toolbox {law}"] / v:6.1f}x   '
-              f'numpy-pinv/vs_ros {med[f"numpy {law}"] / v:6.1f}x   '
-              f'vs_ros median {v * 1e6:6.2f} us (target <= 20 us, >= 8x toolbox)')
+        for which in ('vs_ros', 'vs_ros fused'):
+            v = med[f'{which} {law}']
+            print(f'{law:8s} {which:13s} toolbox/vs_ros {med[f"toolbox {law}"] / v:6.1f}x   '
+                  f'numpy-pinv/vs_ros {med[f"numpy {law}"] / v:6.1f}x   '
+                  f'median {v * 1e6:6.2f} us (target <= 20 us, >= 8x toolbox)')
     return 0
 
 

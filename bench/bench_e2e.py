@@ -27,10 +27,10 @@ next frame as soon as the command for the current one arrives, i.e. the loop's
 maximum rate.  Profiles: ``shm`` = the shipped ``config/fastdds_shm.xml`` (a 32 MB
 Fast DDS SHM segment), which the launcher sets for the node processes (not the
 monitor) unless ``VS_ROS_FASTDDS_PROFILE=0``; ``default`` = Fast DDS's defaults.
-Executors: ``single`` (the nodes' default) or ``events`` (rclpy's EventsExecutor,
-``VS_ROS_EXECUTOR=events``).  ``--compare`` runs every configuration with each
-(executor, profile) of :data:`COMPARE`, one after the other, so the variants share
-the machine's load.
+Executors: ``events`` (rclpy's EventsExecutor, the nodes' default) or ``single``
+(``SingleThreadedExecutor``, ``VS_ROS_EXECUTOR=single``).  ``--compare`` runs every
+configuration with each (executor, profile) of :data:`COMPARE`, one after the other, so
+the variants share the machine's load.
 """
 
 from __future__ import annotations
@@ -156,6 +156,18 @@ def run_one(cfg: dict) -> dict:
         else:
             state['other'] += 1       # answers a frame from before the window, or watchdog
 
+    stage_lat: dict[str, list[float]] = {'measurements': [], 'features': []}
+
+    def on_stage(topic):
+        def cb(msg):
+            if state['measuring'] and key(msg.header.stamp) in frames:
+                stage_lat[topic].append((clock.now().nanoseconds - key(msg.header.stamp)) * 1e-9)
+        return cb
+
+    if cfg.get('stages'):
+        from sensor_msgs.msg import JointState
+        for topic in stage_lat:
+            node.create_subscription(JointState, topic, on_stage(topic), RELIABLE)
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
     node.create_subscription(TwistStamped, 'cmd_twist', on_cmd, RELIABLE)
     ex = SingleThreadedExecutor()
@@ -195,6 +207,8 @@ def run_one(cfg: dict) -> dict:
         a = np.array(lat) * 1e3
         out['lat_ms'] = ({'p50': float(np.percentile(a, 50)), 'p99': float(np.percentile(a, 99)),
                           'min': float(a.min()), 'max': float(a.max())} if a.size else None)
+        out['stage_ms'] = {t: float(np.percentile(np.array(v) * 1e3, 50))
+                           for t, v in stage_lat.items() if v}
     except Exception as exc:  # noqa: BLE001 - reported in the table
         out['error'] = f'{type(exc).__name__}: {exc}'
     finally:
@@ -205,7 +219,7 @@ def run_one(cfg: dict) -> dict:
 
 
 # ------------------------------------------------------------------ the table
-COMPARE = (('single', 'default'), ('single', 'shm'))
+COMPARE = (('single', 'default'), ('events', 'default'), ('events', 'shm'))
 
 
 def compare_configurations() -> list[dict]:
@@ -248,7 +262,7 @@ def fmt_row(r: dict) -> str:
     """One result line."""
     head = (f'{r["width"]}x{r["height"]} {r["mode"]:8s} '
             f'{(str(r["rate_hz"]) + " Hz") if r["mode"] == "realtime" else "max":7s} '
-            f'{r.get("executor", "single"):6s} {r["profile"]:7s}')
+            f'{r.get("executor", "events"):6s} {r["profile"]:7s}')
     if 'error' in r:
         return f'{head} ERROR {r["error"]}'
     fr, cm, w = r['frames'], r['cmds'], r['wall']
@@ -258,8 +272,9 @@ def fmt_row(r: dict) -> str:
              f'max {lat["max"]:7.2f} ms' if lat else 'no latency samples')
     cpu = ' '.join(f'{n[:4]} {v:4.0f}%' for n, v in r['cpu_pct'].items())
     rss = ' '.join(f'{n[:4]} {v:4.0f}' for n, v in r['rss_mb'].items())
+    st = ''.join(f' | p50 stamp→{t} {v:5.2f} ms' for t, v in r.get('stage_ms', {}).items())
     return (f'{head} frames {fr / w:6.1f}/s cmds {cm / w:6.1f}/s drop {drop:5.1f}% | '
-            f'{lat_s} | CPU {cpu} | RSS MB {rss}')
+            f'{lat_s} | CPU {cpu} | RSS MB {rss}{st}')
 
 
 def main(argv=None) -> int:
@@ -270,6 +285,8 @@ def main(argv=None) -> int:
     ap.add_argument('--only', default='', help='run rows whose name contains this')
     ap.add_argument('--compare', action='store_true',
                     help='each configuration with every variant of COMPARE, interleaved')
+    ap.add_argument('--stages', action='store_true',
+                    help='also time the measurements and features topics (stamp → reception)')
     ap.add_argument('--one', help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.one:
@@ -281,14 +298,14 @@ def main(argv=None) -> int:
     rows = [r for r in (compare_configurations() if a.compare else configurations(a.quick))
             if a.only in r['name']]
     for cfg in rows:
-        cfg.update(tmp=str(tmp), seconds=a.seconds, startup_timeout=60.0)
+        cfg.update(tmp=str(tmp), seconds=a.seconds, startup_timeout=60.0, stages=a.stages)
         env = os.environ.copy()
         for var in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
                     'VS_ROS_FASTDDS_PROFILE', 'VS_ROS_EXECUTOR'):
             env.pop(var, None)
         if cfg['profile'] != 'shm':     # 'shm': the launcher sets the shipped profile
             env['VS_ROS_FASTDDS_PROFILE'] = '0'
-        env['VS_ROS_EXECUTOR'] = cfg.get('executor', 'single')
+        env['VS_ROS_EXECUTOR'] = cfg.get('executor', 'events')
         p = subprocess.run([sys.executable, __file__, '--one', json.dumps(cfg)], env=env,
                            capture_output=True, text=True, timeout=a.seconds + 120)
         try:

@@ -117,6 +117,7 @@ def _compare(a, b) -> tuple[float, int, list]:
     worst, n, bad = 0.0, 0, []
     fro = [x for x in b if _tag(x) == 'fro']
     b = [x for x in b if _tag(x) != 'fro']
+    a = [x for x in a if _tag(x) != 'fro']   # a reference with κ_F has these records too
     assert len(a) == len(b), (len(a), len(b))
     for i, (x, y) in enumerate(zip(a, b)):
         n += 1

@@ -136,6 +136,20 @@ class RunOutcome:
                 f'{np.rad2deg(self.rotation_error):.4f} deg ({self.reason})')
 
 
+#: topics published by the nodes other than the simulator (what a recorder must see first)
+_NODE_TOPICS = ('measurements', 'features', 'features/desired', 'cmd_twist', 'status')
+
+
+def _wait_for_publishers(executor, node, topics, timeout: float) -> bool:
+    """Spin until every topic in ``topics`` has a discovered publisher (or ``timeout`` s)."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if all(node.count_publishers(t) > 0 for t in topics):
+            return True
+        executor.spin_once(timeout_sec=0.05)
+    return False
+
+
 def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | None = None,
                  quiet: bool = False, record: str | None = None,
                  single_process: bool = False) -> RunOutcome:
@@ -166,6 +180,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             state['status'] = vals.get('status')
             state['err'] = float(vals.get('error_norm', 'nan'))
             state['rank'] = int(vals.get('rank', '0') or 0)
+            # the controller's own count: exact even when this monitor falls behind
+            state['commands'] = max(state['commands'], int(vals.get('commands', '0') or 0))
 
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
     node.create_subscription(DiagnosticArray, 'status', on_status, RELIABLE)
@@ -197,6 +213,11 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
         order = (('compose',) if single_process else
                  ('controller', 'spherical_features', 'feature_extractor', 'sim_robot'))
         for n in order:
+            if n == 'sim_robot' and recorder is not None:
+                # the loop starts with the first frame and can be over in a second: let
+                # the recorder discover the other nodes' publishers first (it then only
+                # has to discover the simulator's, as the extractor does)
+                _wait_for_publishers(executor, node, _NODE_TOPICS, 20.0)
             procs.start(n, config, log_dir)
         t0 = time.monotonic()
         last_print = 0.0

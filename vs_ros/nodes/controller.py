@@ -108,6 +108,7 @@ class ControllerNode(Node):
         self._stale_reported = False
         self._warn_once = WarnOnce(self.get_logger())
         self.last_output: ServoOutput | None = None
+        self.commands = 0        # non-zero twists sent (the loop's iterations), in the status
         self._last_status: tuple | None = None
         self._last_status_time = -np.inf
         self.create_timer(1.0 / p['watchdog_rate_hz'], self._watchdog)
@@ -273,6 +274,8 @@ class ControllerNode(Node):
             msg = twist_to_msg(out.twist, stamped=False)
         dry = self.params['dry_run'] and not force_cmd
         (self.pub_dry if dry else self.pub_cmd).publish(msg)
+        if out.twist.any():
+            self.commands += 1
         self._publish_status(out, msg.header.stamp if self._stamped else None)
 
     def _publish_status(self, out: ServoOutput, stamp) -> None:
@@ -299,7 +302,8 @@ class ControllerNode(Node):
                      KeyValue(key='law', value=self.params['law']),
                      KeyValue(key='lambda', value=repr(self.params['lambda'])),
                      KeyValue(key='desired_source', value=str(self.desired_sel.origin)),
-                     KeyValue(key='dry_run', value=str(self.params['dry_run']))]
+                     KeyValue(key='dry_run', value=str(self.params['dry_run'])),
+                     KeyValue(key='commands', value=str(self.commands))]
         arr.status = [st]
         self.pub_status.publish(arr)
 

@@ -23,7 +23,7 @@ TOPIC_DESIRED = 'features/desired'
 TOPIC_CMD = 'cmd_twist'
 TOPIC_STATUS = 'status'
 
-#: environment variable that picks the executor: ``single`` (default) or ``events``
+#: environment variable that picks the executor: ``events`` (default) or ``single``
 EXECUTOR_ENV = 'VS_ROS_EXECUTOR'
 
 
@@ -49,16 +49,16 @@ class WarnOnce:
 
 def make_executor():
     """
-    Return the executor the nodes spin in.
+    Return the executor the nodes spin in (run it with :func:`spin`).
 
-    ``SingleThreadedExecutor`` by default.  ``VS_ROS_EXECUTOR=events`` selects
-    rclpy's experimental ``EventsExecutor`` (Jazzy), which dispatches
-    callbacks from middleware events instead of rebuilding a wait set.  It is
-    opt-in and experimental: with it the four-node closed loop sent no
-    command within 120 s on this machine (docs/PERFORMANCE.md).  Where it
-    does not exist, the single-threaded one is used.
+    rclpy's ``EventsExecutor`` (Jazzy, ``rclpy.experimental``) by default: it
+    dispatches callbacks from middleware events in C++ instead of rebuilding a
+    wait set in Python for every callback, which cuts the cost of one hop
+    between two nodes about threefold (docs/PERFORMANCE.md §4).
+    ``VS_ROS_EXECUTOR=single`` selects the ``SingleThreadedExecutor``, which is
+    also used where the events executor does not exist.
     """
-    if os.environ.get(EXECUTOR_ENV, 'single').strip().lower() == 'events':
+    if os.environ.get(EXECUTOR_ENV, 'events').strip().lower() != 'single':
         try:
             from rclpy.experimental import EventsExecutor
         except ImportError:
@@ -66,6 +66,22 @@ def make_executor():
         else:
             return EventsExecutor()
     return SingleThreadedExecutor()
+
+
+def spin(executor, context=None) -> None:
+    """
+    Execute callbacks until the context shuts down.
+
+    The events executor is driven by ``spin_once`` in a loop: its own
+    ``spin()`` in the rclpy 7.1.6 wheels blocks without dispatching anything
+    (not even timers; ``spin_once`` dispatches them), a defect of that build.
+    """
+    if isinstance(executor, SingleThreadedExecutor):
+        executor.spin()
+        return
+    context = context or rclpy.get_default_context()
+    while context.ok():
+        executor.spin_once(timeout_sec=0.5)
 
 
 def main_for(*factories: Callable[[], Node], args=None) -> int:
@@ -82,7 +98,7 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
         for factory in factories:
             nodes.append(factory())
             executor.add_node(nodes[-1])
-        executor.spin()
+        spin(executor)
     except ParameterError as exc:
         print(f'[vs_ros] parameter error: {exc}', file=sys.stderr)
         return 2

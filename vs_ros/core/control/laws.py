@@ -29,6 +29,8 @@ from scipy.linalg import lapack as _lapack
 _gesdd = _lapack.dgesdd
 _gelss = _lapack.dgelss
 _posv = _lapack.dposv
+_multiply = np.multiply
+_matmul = np.matmul
 _sqrt = math.sqrt
 
 #: the normal-equations fast path (:func:`normal_solve`) is used only below this
@@ -128,7 +130,8 @@ def cond_from_singular_values(sv: np.ndarray, norm: str = '2') -> float:
 
 
 def normal_solve(G: np.ndarray, rhs: np.ndarray, rel_threshold: float = 1e-6,
-                 max_cond: float = FAST_MAX_COND, trace_A: float | None = None):
+                 max_cond: float = FAST_MAX_COND, trace_A: float | None = None,
+                 scale: float = 1.0):
     """
     ``(L⁺ e, κ_F(L))`` by Cholesky of ``LᵀL``, or ``None`` when the SVD must decide.
 
@@ -144,18 +147,56 @@ def normal_solve(G: np.ndarray, rhs: np.ndarray, rel_threshold: float = 1e-6,
     give the same ``L⁺e``; the result is returned only then and when
     ``κ_F ≤ max_cond`` (accuracy, see :data:`FAST_MAX_COND`), else ``None``
     (also when ``LᵀL`` is not numerically positive definite).  ``x`` is a new
-    array.  ``trace_A``: ``tr(LᵀL)`` if the caller has it already.
+    array.  ``trace_A``: ``tr(LᵀL)`` if the caller has it already.  ``scale``:
+    return ``scale · L⁺e`` (e.g. ``−λ``; the scaling rides on the right-hand side).
     """
-    rhs[0] = G[0, 1:]
-    _, X, info = _posv(G[1:, 1:], rhs.T)
+    return _normal_solve(G[1:, 1:], G[0, 1:], rhs[0], rhs.T, rel_threshold, max_cond,
+                         sum(G.diagonal().tolist()[1:]) if trace_A is None else trace_A, scale)
+
+
+def _normal_solve(A, Ate, rhs0, rhsT, rel_threshold, max_cond, trace_A, scale):
+    """:func:`normal_solve` on views: ``A = LᵀL``, ``Ate = Lᵀe``, ``rhs0`` row 0, ``rhsT``."""
+    if scale == 1.0:
+        rhs0[:] = Ate
+    else:
+        _multiply(Ate, scale, out=rhs0)
+    _, X, info = _posv(A, rhsT)
     if info != 0:
         return None
-    if trace_A is None:
-        trace_A = sum(G.diagonal().tolist()[1:])
     kf = trace_A * sum(X.diagonal(1).tolist())      # X[i, i+1] = ((LᵀL)⁻¹)ᵢᵢ
     if not 0.0 < kf <= max_cond * max_cond or kf * rel_threshold * rel_threshold >= 1.0:
         return None
     return X[:, 0], _sqrt(kf)
+
+
+class NormalEquations:
+    """
+    :func:`normal_solve` for one work array ``W = [e | L]`` (``k × (n+1)``), called repeatedly.
+
+    Holds the Gram matrix, the right-hand side and their views once, so a
+    step costs one matrix product (:meth:`gram`) and one ``dposv`` call
+    (:meth:`solve`) and nothing else.  ``W`` is the caller's array (written
+    in place between steps); not re-entrant.
+    """
+
+    def __init__(self, W: np.ndarray):
+        """Bind the work array ``W`` (C-ordered ``k × (n+1)``)."""
+        n = W.shape[1] - 1
+        self.W, self._WT = W, W.T
+        self.G = np.empty((n + 1, n + 1))
+        self._rhs = np.vstack([np.zeros((1, n)), np.eye(n)])
+        self._views = (self.G[1:, 1:], self.G[0, 1:], self._rhs[0], self._rhs.T)
+
+    def gram(self) -> np.ndarray:
+        """Return ``G = WᵀW`` (the object's buffer, overwritten by the next call)."""
+        return _matmul(self._WT, self.W, out=self.G)
+
+    def solve(self, rel_threshold: float = 1e-6, max_cond: float = FAST_MAX_COND,
+              trace_A: float | None = None, scale: float = 1.0):
+        """:func:`normal_solve` on the last :meth:`gram`."""
+        if trace_A is None:
+            trace_A = sum(self.G.diagonal().tolist()[1:])
+        return _normal_solve(*self._views, rel_threshold, max_cond, trace_A, scale)
 
 
 def select_interaction(choice: InteractionChoice | str, L: np.ndarray | None,

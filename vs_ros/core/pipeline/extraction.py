@@ -97,7 +97,7 @@ class ExtractionStage:
 
 #: the extractor of each target kind (``extractor: auto``)
 EXTRACTOR_OF_KIND = {'points': 'dots', 'sphere': 'sphere', 'marked_sphere': 'marked_sphere',
-                     'circle': 'circle', 'lines': 'lines'}
+                     'circle': 'circle', 'lines': 'lines', 'polygon': 'polygon'}
 
 
 def lost_measurement(kind: str, target) -> Measurement:
@@ -106,6 +106,9 @@ def lost_measurement(kind: str, target) -> Measurement:
     if kind == 'circle':
         from .region_extraction import lost_region
         return lost_region()
+    if kind == 'polygon':
+        from .polygon_extraction import lost_polygon
+        return lost_polygon()
     if kind == 'lines':
         from .line_extraction import lines_measurement
         n = target.n_lines
@@ -142,6 +145,13 @@ def make_extraction(params, target, camera, cTo_desired):
                              "sphere.truncated must be 'lost'")
         return CircleExtractionStage(camera, threshold=p['dots.threshold'],
                                      min_area=p['sphere.min_area'])
+    if kind == 'polygon':
+        from .polygon_extraction import PolygonExtractionStage
+        if p['sphere.truncated'] != 'lost':
+            raise ValueError('the polygon extractor reports a cut region lost: '
+                             "sphere.truncated must be 'lost'")
+        return PolygonExtractionStage(camera, threshold=p['dots.threshold'],
+                                      min_area=p['sphere.min_area'])
     if kind == 'lines':
         return _line_extraction(p, target, camera, cTo_desired)
     if kind == 'sphere':

@@ -47,10 +47,14 @@ CIRCLE_FAMILIES = ('circle_ellipse_moments', 'circle_spherical_moments',
                    'circle_spherical_moments_yz')
 #: line families (thesis §2.2; :mod:`.line_families`)
 LINE_FAMILIES = ('line_spherical', 'line_spherical_cartesian', 'line_rho_theta', 'line_k3k4')
-FAMILIES = POINT_FAMILIES + SPHERE_FAMILIES + MARKED_FAMILIES + CIRCLE_FAMILIES + LINE_FAMILIES
+#: planar-region (polygon) families (thesis §2.4; :mod:`.region_families`)
+POLYGON_FAMILIES = ('polygon_spherical_moments',)
+FAMILIES = (POINT_FAMILIES + SPHERE_FAMILIES + MARKED_FAMILIES + CIRCLE_FAMILIES + LINE_FAMILIES
+            + POLYGON_FAMILIES)
 KIND_OF = {**dict.fromkeys(POINT_FAMILIES, 'points'), **dict.fromkeys(SPHERE_FAMILIES, 'sphere'),
            **dict.fromkeys(MARKED_FAMILIES, 'marked_sphere'),
-           **dict.fromkeys(CIRCLE_FAMILIES, 'circle'), **dict.fromkeys(LINE_FAMILIES, 'lines')}
+           **dict.fromkeys(CIRCLE_FAMILIES, 'circle'), **dict.fromkeys(LINE_FAMILIES, 'lines'),
+           **dict.fromkeys(POLYGON_FAMILIES, 'polygon')}
 #: families that need a perspective camera (their value is tied to the image plane)
 PERSPECTIVE_ONLY = ('point_xy', 'point_cylindrical', 'sphere_s1', 'point_pair_segment',
                     'point_pair_normalised', 'circle_ellipse_moments', 'line_rho_theta')
@@ -443,3 +447,4 @@ FAMILY_CLASS_OF_KIND = {'points': PointControlFamily, 'sphere': SphereControlFam
 # registers itself in FAMILY_CLASS_OF_KIND (whichever of the two is imported first)
 from . import circle_families  # noqa: E402,F401,I100,I202
 from . import line_families  # noqa: E402,F401,I100,I202 - registers itself the same way
+from . import region_families  # noqa: E402,F401,I100,I202 - registers itself the same way

@@ -12,7 +12,7 @@ product ``G = [e L̂]ᵀ[e L̂]`` into preallocated work arrays gives ``‖e‖�
 ``L̂ᵀe`` and ``L̂ᵀL̂``, and the finiteness checks; the desired law's
 pseudo-inverse is computed once per ``s*``/threshold; the current, mean and
 blend laws solve the normal equations with one LAPACK ``dposv`` call
-(:func:`~..control.laws.normal_solve`) when ``L̂`` is provably far from the
+(:class:`~..control.laws.NormalEquations`) when ``L̂`` is provably far from the
 SVD truncation threshold, and otherwise make one SVD call
 (:func:`~..control.laws.pinv_solve`).  Results are those of the SVD (same
 status, reason and rank; twist to ~1e-13 relative).  The work arrays make a
@@ -28,14 +28,14 @@ deficient.  The ``jplus`` law reports the condition of ``J⊕`` as before.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from .control_features import FeatureSample
 from ..control.laws import (cond_from_singular_values, damped_pinv, InteractionChoice,
-                            normal_solve, pinv_solve)
+                            NormalEquations, pinv_solve)
 from ..control.saturation import saturate_twist
 from ..control.status import ServoStatus
 
@@ -61,9 +61,8 @@ def _all_finite(a: np.ndarray, zeros: np.ndarray) -> bool:
     return not math.isnan(float(a.reshape(-1) @ zeros))
 
 
-@dataclass(frozen=True)
-class ServoOutput:
-    """One control step: the twist to send and why."""
+class ServoOutput(NamedTuple):
+    """One control step: the twist to send and why (immutable; a named tuple is cheap to make)."""
 
     twist: np.ndarray
     status: ServoStatus
@@ -73,15 +72,13 @@ class ServoOutput:
     reason: str = ''
 
 
-_new = object.__new__
+_tuple_new = tuple.__new__
+_CONVERGED, _RUNNING = ServoStatus.CONVERGED, ServoStatus.RUNNING
 
 
 def _fast_output(twist, status, error_norm, cond, rank, reason) -> ServoOutput:
-    """``ServoOutput(...)`` without the frozen dataclass's per-field ``__setattr__`` calls."""
-    out = _new(ServoOutput)
-    out.__dict__.update(twist=twist, status=status, error_norm=error_norm, cond=cond,
-                        rank=rank, reason=reason)
-    return out
+    """``ServoOutput(...)`` without the generated ``__new__``'s Python frame."""
+    return _tuple_new(ServoOutput, (twist, status, error_norm, cond, rank, reason))
 
 
 class ServoStage:
@@ -124,6 +121,8 @@ class ServoStage:
         if not dof or dof[0] < 0 or dof[-1] > 5:
             raise ValueError(f'dof must be a non-empty subset of 0..5, got {cur.get("dof")}')
         self._dof = None if dof == list(range(6)) else dof
+        self._gram_law = self._dof is None and law in _GRAM_LAWS
+        self._version = getattr(self, '_version', 0) + 1
         cur['dof'] = dof
         self._desired_inv = None
         self._select_desired()
@@ -147,9 +146,11 @@ class ServoStage:
         self._zeros_L = np.zeros(L.size)
         # work arrays of the step: [e | L̂] (k × 7) and the dposv right-hand side [L̂ᵀe | I]
         self._gram_buf = np.zeros((s.size, 7))
-        self._gram_rhs = np.vstack([np.zeros((1, 6)), np.eye(6)])
+        self._gram_views = (self._gram_buf[:, 1:], self._gram_buf[:, 0])     # L̂, e
+        self._normal = NormalEquations(self._gram_buf)
         self._desired_inv = None
         self._blend_star = None
+        self._version += 1
         self._select_desired()
         self._desired_inverse()
 
@@ -203,7 +204,6 @@ class ServoStage:
 
     def step(self, sample: FeatureSample | None) -> ServoOutput:
         """Twist for the current features (zero twist with a reason on any problem)."""
-        o = self._opts
         d = self.desired
         if d is None:
             return self._zero(ServoStatus.FEATURES_LOST, 'no desired features yet')
@@ -218,34 +218,85 @@ class ServoStage:
         if s.shape != d.s.shape or L.shape != d.L.shape:
             return self._zero(ServoStatus.FEATURES_LOST,
                               f'features of shape {s.shape}/{L.shape}, expected {d.s.shape}')
+        Wl, e = self._gram_views
+        Wl[...] = L
+        np.subtract(s, d.s, out=e)
+        return self.step_work()
+
+    def work_array(self) -> np.ndarray:
+        """
+        Return the step's ``k × 7`` work array ``[s − s* | L]``, for fused producers.
+
+        A producer that computes ``s`` and ``L`` itself (e.g.
+        :class:`~.point_servo.PointServo`) writes ``s − s*`` into column 0 and
+        ``L`` into columns 1–6 of this array, in the order of the desired
+        labels, then calls :meth:`step_work`: the result is exactly
+        :meth:`step`'s for the same ``s`` and ``L``.  Valid until the next
+        :meth:`set_desired`.
+        """
+        if self.desired is None:
+            raise ValueError('no desired features yet')
+        return self._gram_buf
+
+    @property
+    def version(self) -> int:
+        """Return a counter that changes whenever the options or desired features change."""
+        return self._version
+
+    def gram_composition(self) -> tuple[float, np.ndarray | None]:
+        """
+        Return ``(a, B)`` with ``L̂ = a L + B``: the law's ``L̂`` built in the work array.
+
+        Current law ``(1, None)``; mean ``(½, ½ L*)`` (thesis 1.27); blend
+        ``(k, (1 − k) L*)`` (1.28).  Other laws (and DOF subsets) use the raw
+        ``L``: ``(1, None)``.  A producer that writes ``a L + B`` itself calls
+        :meth:`step_work` with ``composed=True``.
+        """
+        law, d = self._opts['law'], self.desired
+        if not self._gram_law or d is None or law is InteractionChoice.CURRENT:
+            return 1.0, None
+        if law is InteractionChoice.MEAN:
+            return 0.5, 0.5 * d.L
+        k = self._opts['blend_k']
+        return k, (1.0 - k) * d.L
+
+    def step_work(self, composed: bool = False) -> ServoOutput:
+        """
+        Twist for the features in :meth:`work_array` (see :meth:`step`).
+
+        ``composed``: columns 1–6 already hold ``L̂`` of :meth:`gram_composition`.
+        """
+        o = self._opts
+        d = self.desired
+        if d is None:
+            return self._zero(ServoStatus.FEATURES_LOST, 'no desired features yet')
         # One product G = [e L̂]ᵀ[e L̂] gives ‖e‖², L̂ᵀe and L̂ᵀL̂ (the normal equations of the
         # fast path).  L is checked through tr(L̂ᵀL̂) and s through ‖e‖: with s*, L* finite, a
         # NaN/inf in L or s makes them non-finite (the exact checks then decide, so an
         # overflow is not mistaken for one).
-        W = self._gram_buf
-        Wl = W[:, 1:]                  # L̂ for the current, mean and blend laws (all DOF)
-        gram_law = self._dof is None and o['law'] in _GRAM_LAWS
-        if gram_law and o['law'] is InteractionChoice.MEAN:
-            np.add(L, d.L, out=Wl)
-            Wl *= 0.5
+        Wl, e = self._gram_views       # L, then L̂ for the current, mean and blend laws
+        L = Wl
+        gram_law = self._gram_law
+        if composed:
+            pass
+        elif gram_law and o['law'] is InteractionChoice.MEAN:
+            Wl += d.L                  # L̂ in place (with L* finite, L̂ is finite iff L is,
+            Wl *= 0.5                  # short of an overflow near 1e308)
         elif gram_law and o['law'] is InteractionChoice.BLEND:
             k = o['blend_k']
             if self._blend_star is None or self._blend_star[0] != k:
                 self._blend_star = (k, (1.0 - k) * d.L)
-            np.multiply(L, k, out=Wl)
+            Wl *= k
             Wl += self._blend_star[1]
-        else:
-            Wl[...] = L
-        e = np.subtract(s, d.s, out=W[:, 0])
         if d.angular is not None:      # angle errors wrapped to (−π, π] (digest §6.3)
             e[d.angular] = np.mod(e[d.angular] + math.pi, 2.0 * math.pi) - math.pi
-        G = W.T @ W
+        G = self._normal.gram()
         dg = G.diagonal().tolist()     # ‖e‖², then the diagonal of L̂ᵀL̂
         tr_A = sum(dg[1:])
         if not _isfinite(tr_A) and not _all_finite(L, self._zeros_L):
             return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
         err = math.sqrt(dg[0])
-        if not _isfinite(err) and not np.isfinite(s).all():
+        if not _isfinite(err) and not np.isfinite(e).all():
             return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
         if err < o['convergence_tolerance'] and o['stop_on_convergence']:
             return ServoOutput(ZERO.copy(), ServoStatus.CONVERGED, err, float('nan'), 0,
@@ -256,7 +307,21 @@ class ServoStage:
         if sel is not None:            # a subset of the DOF (thesis 3.1–3.2): L's columns
             L = L[:, sel]
             dL = self._desired_L_sel
-        if law == JPLUS_BANK:
+        if gram_law:                   # L̂ is in the work array, L̂ᵀL̂ and L̂ᵀe in G
+            norm = o['cond_norm']
+            r = (self._normal.solve(o['sv_threshold'], trace_A=tr_A, scale=-o['lam'])
+                 if norm == 'fro' and e.size >= 6 else None)
+            if r is not None:          # full rank, κ_F bounded: the SVD's result, done
+                v, cond = r
+                if not all(map(_isfinite, v.tolist())):
+                    return self._zero(ServoStatus.NUMERICAL_ERROR, 'non-finite twist', err)
+                if self._limited:
+                    v = saturate_twist(v, o['max_linear'] or None, o['max_angular'] or None)
+                status = _CONVERGED if err < o['convergence_tolerance'] else _RUNNING
+                return _fast_output(v, status, err, cond, 6, status.value)
+            # ill-conditioned, k < 6 or exact κ₂ asked: SVD
+            u, rank, cond = pinv_solve(Wl, e, o['sv_threshold'], norm)
+        elif law == JPLUS_BANK:
             if self._bank is None:
                 return self._zero(ServoStatus.FEATURES_LOST, 'no learned J⊕ bank loaded', err)
             scales, entries, labels = self._bank
@@ -276,14 +341,6 @@ class ServoStage:
         elif law is InteractionChoice.DESIRED:
             C, rank, cond = self._desired_inverse()
             u = C @ e
-        elif gram_law:                 # L̂ is in the work array, L̂ᵀL̂ and L̂ᵀe in G
-            norm = o['cond_norm']
-            r = (normal_solve(G, self._gram_rhs, o['sv_threshold'], trace_A=tr_A)
-                 if norm == 'fro' and e.size >= 6 else None)
-            if r is None:              # ill-conditioned, k < 6 or exact κ₂ asked: SVD
-                u, rank, cond = pinv_solve(Wl, e, o['sv_threshold'], norm)
-            else:
-                (u, cond), rank = r, 6
         elif law is InteractionChoice.CURRENT:
             u, rank, cond = pinv_solve(L, e, o['sv_threshold'], o['cond_norm'])
         elif law is InteractionChoice.MEAN:
@@ -304,7 +361,7 @@ class ServoStage:
             return self._zero(ServoStatus.NUMERICAL_ERROR, 'non-finite twist', err)
         if self._limited:
             v = saturate_twist(v, o['max_linear'] or None, o['max_angular'] or None)
-        status = ServoStatus.CONVERGED if err < o['convergence_tolerance'] else ServoStatus.RUNNING
+        status = _CONVERGED if err < o['convergence_tolerance'] else _RUNNING
         if rank < min(L.shape):
-            status = ServoStatus.SINGULAR if status is ServoStatus.RUNNING else status
+            status = ServoStatus.SINGULAR if status is _RUNNING else status
         return _fast_output(v, status, err, cond, rank, status.value)

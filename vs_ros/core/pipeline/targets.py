@@ -19,7 +19,11 @@ One object, in the world frame (which is the target's own frame):
 * ``lines`` — N straight lines (point + direction each, thesis §2.2), drawn as
   capsules of ``target.line_length`` × ``target.line_width``; the default is
   the four sides of a 0.4 m × 0.3 m rectangle whose drawn segments do not
-  touch (each line is its own image blob, and a rectangle is not 90°-symmetric).
+  touch (each line is its own image blob, and a rectangle is not 90°-symmetric);
+* ``polygon`` — a filled planar polygon (a planar region, thesis §2.4), vertices
+  ``target.polygon`` in the object frame in boundary order; the default is an
+  irregular non-convex pentagon in z = 0, with no symmetry, so that its
+  moments fix all six DOF (:mod:`vs_ros.core.features.planar_regions`).
 """
 
 from __future__ import annotations
@@ -32,17 +36,22 @@ import numpy as np
 from ..features.circles import Circle3D as CircleGeometry
 from ..features.marked_spheres import MarkedSphere, MarkedSphereView
 from ..params import ParameterError
-from ..sim.scene import CCSphere, Circle3D, Line3D, PointSet, Scene, SpecialSphere, Sphere
+from ..sim.scene import (CCSphere, Circle3D, Line3D, PointSet, Polygon3D, Scene, SpecialSphere,
+                         Sphere)
 
 POINT_KINDS = ('square', 'points', 'cs', 'ca', 'ns', 'na')
-TARGET_TYPES = POINT_KINDS + ('sphere', 'cc_sphere', 'special_sphere', 'circle', 'lines')
+TARGET_TYPES = POINT_KINDS + ('sphere', 'cc_sphere', 'special_sphere', 'circle', 'lines',
+                              'polygon')
 #: the kind of each target type (what the extractor and the feature families dispatch on)
 KIND_OF_TYPE = {**dict.fromkeys(POINT_KINDS, 'points'), 'sphere': 'sphere',
                 'cc_sphere': 'marked_sphere', 'special_sphere': 'marked_sphere',
-                'circle': 'circle', 'lines': 'lines'}
+                'circle': 'circle', 'lines': 'lines', 'polygon': 'polygon'}
 #: default ``target.lines``: the sides of a 0.4 m × 0.3 m rectangle in z = 0, anticlockwise
 RECTANGLE_LINES = (0.0, -0.15, 0.0, 1.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0, 1.0, 0.0,
                    0.0, 0.15, 0.0, -1.0, 0.0, 0.0, -0.2, 0.0, 0.0, 0.0, -1.0, 0.0)
+#: default ``target.polygon``: an irregular non-convex pentagon in z = 0 (m), about 26 × 21 cm
+PENTAGON = (-0.12, -0.08, 0.0, 0.10, -0.10, 0.0, 0.14, 0.06, 0.0, -0.02, 0.0, 0.0,
+            -0.06, 0.11, 0.0)
 
 
 @dataclass
@@ -54,6 +63,7 @@ class Target:
     radius: float = 0.0
     marked: MarkedSphere | None = None
     circle: CircleGeometry | None = None
+    polygon: np.ndarray | None = None
 
     @property
     def kind(self) -> str:
@@ -110,6 +120,12 @@ class Target:
             raise ValueError(f'a {self.type} target has no circle')
         return self.circle.transformed(cTo)
 
+    def polygon_in_camera(self, cTo: np.ndarray) -> np.ndarray:
+        """Return the vertices (N, 3) of a polygon target in the camera frame."""
+        if self.polygon is None:
+            raise ValueError(f'a {self.type} target has no polygon')
+        return self.polygon @ cTo[:3, :3].T + cTo[:3, 3]
+
     def view(self, cTo: np.ndarray) -> MarkedSphereView:
         """Camera-frame geometry of a marked sphere (feature library form)."""
         if self.marked is None:
@@ -144,6 +160,8 @@ def make_target(params: Mapping[str, Any]) -> Target:
         return _circle_target(params, R)
     if kind == 'lines':
         return Target(kind, _line_scene(params))
+    if kind == 'polygon':
+        return _polygon_target(params)
     raise ParameterError(f'unknown target.type {kind!r}; expected one of {TARGET_TYPES}')
 
 
@@ -181,3 +199,17 @@ def _circle_target(params: Mapping[str, Any], R: float) -> Target:
     else:
         scene = Circle3D(centre, normal, R - w / 2.0, width=w)
     return Target('circle', scene, radius=R, circle=CircleGeometry(centre, normal, R))
+
+
+def _polygon_target(params: Mapping[str, Any]) -> Target:
+    """Return the filled planar polygon of ``target.polygon`` (3 values per vertex)."""
+    flat = np.asarray(params['target.polygon'], dtype=float)
+    if flat.size < 9 or flat.size % 3 or not np.isfinite(flat).all():
+        raise ParameterError('target.polygon needs >= 3 vertices of 3 finite values each, '
+                             f'got {flat.size} values')
+    V = flat.reshape(-1, 3)
+    try:
+        scene = Polygon3D(V)
+    except ValueError as exc:
+        raise ParameterError(f'target.polygon: {exc}') from None
+    return Target('polygon', scene, polygon=V)

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..control.status import ServoStatus
 from ..features.base import FeatureError
+from ..features.planar_regions import polygon_plane
 from ..geometry.se3 import inv
 from ..learning.jplus import LearnedInverse
 from ..pipeline.control_features import ControlFeatureStage
@@ -189,4 +190,6 @@ def _target_depth(sim: SimulationStage) -> float:
     if sim.target.kind == 'circle':     # distance to the circle's plane
         c = sim.target.circle_in_camera(cTo)
         return float(abs(c.normal @ c.centre))
+    if sim.target.kind == 'polygon':    # distance to the polygon's plane n·P = 1
+        return float(1.0 / np.linalg.norm(polygon_plane(sim.target.polygon_in_camera(cTo))))
     return float(np.linalg.norm(cTo[:3, 3]) - sim.target.radius)

@@ -22,7 +22,7 @@ from ..cameras.factory import MODELS
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
 from ..pipeline.extraction import EXTRACTOR_OF_KIND
 from ..pipeline.families import FAMILIES
-from ..pipeline.targets import RECTANGLE_LINES, TARGET_TYPES
+from ..pipeline.targets import PENTAGON, RECTANGLE_LINES, TARGET_TYPES
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
@@ -34,7 +34,8 @@ POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame 
 SHARED = ParamSchema([
     ParamSpec('target.type', 'square', "target model: the paper's planar square of 4 points, "
               'custom points, the thesis Table 3.1 sets (cs, ca, ns, na), a sphere, a '
-              'marked sphere (thesis §3.4), a 3D circle (thesis §2.5) or 3D lines (§2.2)',
+              'marked sphere (thesis §3.4), a 3D circle (thesis §2.5), 3D lines (§2.2) or a '
+              'planar polygon region (§2.4)',
               choices=TARGET_TYPES),
     ParamSpec('target.side', 1.0, 'side of the square target (m)', min=0.0, min_exclusive=True),
     ParamSpec('target.points', [0.0], 'custom target points in the object frame, flat '
@@ -54,6 +55,9 @@ SHARED = ParamSchema([
               'point (m)', min=0.0, min_exclusive=True),
     ParamSpec('target.line_width', 0.01, 'lines: drawn width (diameter) of each line (m)',
               min=0.0, min_exclusive=True),
+    ParamSpec('target.polygon', list(PENTAGON), 'polygon: vertices of a filled planar polygon '
+              'in the object frame, in boundary order, flat [x0, y0, z0, x1, …] (m); the '
+              'default is an irregular non-convex pentagon in z = 0 (no symmetry: 6 DOF)'),
     ParamSpec('target.mark_distance', 0.0, 'CC sphere: |P1P3| along the tangent (m); 0 = R/2',
               min=0.0),
     ParamSpec('target.mark_angle', 0.7853981633974483, 'special sphere: angle β between the '

@@ -1,5 +1,5 @@
 """
-Ray-castable shapes in the camera frame: balls, capsules (tubes) and planar annuli.
+Ray-castable shapes in the camera frame: balls, capsules, planar annuli and polygons.
 
 Rays leave the camera centre (the origin) along unit vectors ``u``.  Each
 primitive group holds ``n`` elements and offers, all vectorised:
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ['Balls', 'Capsules', 'Annuli']
+__all__ = ['Balls', 'Capsules', 'Annuli', 'Polygons']
 
 #: rim sample count for bounding boxes, and the factor that turns the inscribed
 #: polygon of the samples into a circumscribed one
@@ -251,3 +251,98 @@ class Annuli:
         ring = np.cos(t)[None, :, None] * e1[:, None] + np.sin(t)[None, :, None] * e2[:, None]
         rim = self.c[:, None] + (self.r_out * _CIRCUM * 1.001)[:, None, None] * ring
         return np.concatenate([rim, self.c[:, None]], axis=1), np.zeros(len(self.c), bool)
+
+
+def _segment_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from 2D points ``q`` (m, 2) to segments ``a``→``b`` (m, 2)."""
+    ab = b - a
+    ab2 = np.maximum(np.einsum('ij,ij->i', ab, ab), 1e-300)
+    t = np.clip(np.einsum('ij,ij->i', q - a, ab) / ab2, 0.0, 1.0)
+    return np.linalg.norm(q - a - t[:, None] * ab, axis=1)
+
+
+class Polygons:
+    """
+    Filled planar polygons, ``n`` of them with ``K`` vertices each (camera frame).
+
+    Vertices ``(n, K, 3)`` in order along the boundary; each polygon must be
+    planar and simple (convex or not: the inside test counts crossings).
+    """
+
+    def __init__(self, vertices, intensities):
+        """Vertices in metres (n, K, 3), camera frame; grey levels (n,)."""
+        V = np.asarray(vertices, dtype=float)
+        if V.ndim == 2:
+            V = V[None]
+        self.intensity = np.asarray(intensities, dtype=float).reshape(-1)
+        if V.ndim != 3 or V.shape[1] < 3 or V.shape[2] != 3 or not np.all(np.isfinite(V)):
+            raise ValueError(f'polygon vertices must be finite (n, K >= 3, 3), got {V.shape}')
+        if len(V) != len(self.intensity):
+            raise ValueError('vertices and intensities must have the same length')
+        self.v = V
+        self.o = V.mean(axis=1)
+        d = V - self.o[:, None]
+        nrm = np.cross(d, np.roll(d, -1, axis=1)).sum(axis=1)     # Newell
+        size = np.linalg.norm(nrm, axis=1)
+        if np.any(size <= 1e-12 * np.max(np.abs(d), axis=(1, 2)) ** 2):
+            raise ValueError('a polygon has zero area')
+        self.n = nrm / size[:, None]
+        if np.any(np.abs(np.einsum('nkj,nj->nk', d, self.n)) > 1e-9 * np.abs(d).max()):
+            raise ValueError('a polygon is not planar')
+        ref = np.where((np.abs(self.n[:, 0]) < 0.9)[:, None], [[1.0, 0, 0]], [[0, 1.0, 0]])
+        self.e1 = np.cross(self.n, ref)
+        self.e1 /= np.linalg.norm(self.e1, axis=1, keepdims=True)
+        self.e2 = np.cross(self.n, self.e1)
+        #: in-plane 2D vertices (n, K, 2)
+        self.uv = np.stack([np.einsum('nkj,nj->nk', d, self.e1),
+                            np.einsum('nkj,nj->nk', d, self.e2)], axis=-1)
+        self.h = np.einsum('ij,ij->i', self.n, self.o)      # plane n·X = h
+
+    def __len__(self) -> int:
+        """Return the number of polygons."""
+        return len(self.v)
+
+    def _plane(self, u, elem):
+        """Return ``n·u``, the plane's ray parameter, inside, and the boundary distance."""
+        nu = np.einsum('ij,ij->i', u, self.n[elem])
+        t = self.h[elem] / np.where(np.abs(nu) > 1e-300, nu, 1e-300)
+        X = t[:, None] * u - self.o[elem]
+        q = np.stack([np.einsum('ij,ij->i', X, self.e1[elem]),
+                      np.einsum('ij,ij->i', X, self.e2[elem])], axis=-1)
+        P = self.uv[elem]
+        inside = np.zeros(len(u), bool)
+        dist = np.full(len(u), np.inf)
+        for k in range(P.shape[1]):
+            a, b = P[:, k], P[:, (k + 1) % P.shape[1]]
+            crosses = (a[:, 1] > q[:, 1]) != (b[:, 1] > q[:, 1])
+            with np.errstate(divide='ignore', invalid='ignore'):
+                xc = a[:, 0] + (q[:, 1] - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+            inside ^= crosses & (q[:, 0] < xc)
+            dist = np.minimum(dist, _segment_distance(q, a, b))
+        return nu, t, inside, dist
+
+    def hit(self, u, elem):
+        """Ray–plane intersection inside the polygon (inf on a miss)."""
+        _, t, inside, _ = self._plane(u, elem)
+        return np.where((t > 0) & np.isfinite(t) & inside, t, np.inf)
+
+    def classify(self, u, delta, elem):
+        """In-plane distance to the boundary against the pixel's footprint (as the annuli)."""
+        nu, t, inside, dist = self._plane(u, elem)
+        sd = np.sin(delta)
+        edge = np.abs(nu) < 2.0 * sd
+        anu = np.where(edge, 1.0, np.abs(nu))
+        m = 2.0 * sd * np.abs(t) * (1.0 + 2.0 / anu) + 1e-12
+        front = t > 0
+        cand = edge | (front & (inside | (dist <= m)))
+        interior = ~edge & front & inside & (dist > m)
+        return cand, interior
+
+    def bound_points(self, per_edge: int = 16):
+        """Points along every edge, pushed 0.1 % outward from the centroid."""
+        s = np.linspace(0.0, 1.0, per_edge, endpoint=False)
+        a, b = self.v, np.roll(self.v, -1, axis=1)
+        pts = a[:, :, None] + s[None, None, :, None] * (b - a)[:, :, None]
+        pts = pts.reshape(len(self.v), -1, 3)
+        pts = self.o[:, None] + 1.001 * (pts - self.o[:, None])
+        return pts, np.zeros(len(self.v), bool)

@@ -10,7 +10,7 @@ each object is drawn with come from ``primitives(oTc)``.
 
 Default grey levels (mono8), chosen so the marks are told from the sphere by
 intensity: background 0 (renderer), points 255 (renderer ``foreground``),
-sphere body 160, sphere marks 255, lines and circles 255.
+sphere body 160, sphere marks 255, lines, circles and polygons 255.
 """
 
 from __future__ import annotations
@@ -22,11 +22,12 @@ import numpy as np
 from vs_ros.core.cameras.base import CameraModel
 from vs_ros.core.geometry.se3 import inv
 
-from .primitives import Annuli, Balls, Capsules
+from .primitives import Annuli, Balls, Capsules, Polygons
 
 __all__ = [
-    'PointSet', 'Sphere', 'CCSphere', 'SpecialSphere', 'Line3D', 'Circle3D', 'Scene',
-    'PointsTruth', 'SphereTruth', 'MarkedSphereTruth', 'LineTruth', 'CircleTruth',
+    'PointSet', 'Sphere', 'CCSphere', 'SpecialSphere', 'Line3D', 'Circle3D', 'Polygon3D',
+    'Scene', 'PointsTruth', 'SphereTruth', 'MarkedSphereTruth', 'LineTruth', 'CircleTruth',
+    'PolygonTruth',
     'sphere_conic', 'circle_conic', 'conic_ellipse', 'SPHERE_INTENSITY', 'MARK_INTENSITY',
 ]
 
@@ -229,6 +230,15 @@ class CircleTruth:
     R: float
     center_uv: np.ndarray
     ellipse: dict | None
+
+
+@dataclass(frozen=True)
+class PolygonTruth:
+    """A planar polygon in the camera frame: vertices (N, 3), their pixels, and ``imaged``."""
+
+    cP: np.ndarray
+    uv: np.ndarray
+    imaged: np.ndarray
 
 
 # --- objects ------------------------------------------------------------------
@@ -577,6 +587,54 @@ class Circle3D:
         if camera.name == 'perspective' and abs(n @ cO) > 1e-12:
             ellipse = _pixel_ellipse(camera, circle_conic(cO, n, R))
         return CircleTruth(cO, n, R, uv[0], ellipse)
+
+
+class Polygon3D:
+    """A filled planar polygon: vertices (N >= 3, 3) of the object frame, in boundary order."""
+
+    def __init__(self, vertices_o, intensity=LINE_INTENSITY):
+        """Check the polygon is planar, simple and of non-zero area."""
+        V = np.array(vertices_o, dtype=float)
+        if V.ndim != 2 or V.shape[1] != 3 or len(V) < 3 or not np.all(np.isfinite(V)):
+            raise ValueError(f'polygon vertices must be finite (N >= 3, 3), got {V.shape}')
+        _check_simple(Polygons(V, [0.0]).uv[0])      # also checks planarity and area
+        self.vertices_o = V
+        self.intensity = _intensity(intensity)
+
+    def __len__(self) -> int:
+        """Return the number of vertices."""
+        return len(self.vertices_o)
+
+    def in_camera(self, oTc) -> np.ndarray:
+        """Return the vertices (N, 3) in the camera frame."""
+        return _to_camera(oTc, self.vertices_o)
+
+    def primitives(self, oTc, foreground: float = 255.0):
+        """One filled planar polygon."""
+        return [Polygons(self.in_camera(oTc)[None], np.array([self.intensity]))]
+
+    def ground_truth(self, camera: CameraModel, oTc) -> PolygonTruth:
+        """Camera-frame vertices and their pixels (NaN where not imaged)."""
+        P = self.in_camera(oTc)
+        uv, seen = _project_where_seen(camera, P)
+        return PolygonTruth(P, uv, seen)
+
+
+def _check_simple(uv: np.ndarray) -> None:
+    """Raise ValueError when two non-adjacent edges of the 2D polygon ``uv`` intersect."""
+    n = len(uv)
+
+    def orient(p, q, r):
+        return np.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
+
+    for i in range(n):
+        a, b = uv[i], uv[(i + 1) % n]
+        for j in range(i + 1, n):
+            if j == i or (j + 1) % n == i or j == (i + 1) % n:
+                continue
+            c, d = uv[j], uv[(j + 1) % n]
+            if (orient(a, b, c) * orient(a, b, d) < 0) and (orient(c, d, a) * orient(c, d, b) < 0):
+                raise ValueError(f'the polygon is not simple: edges {i} and {j} cross')
 
 
 @dataclass

@@ -1,0 +1,202 @@
+"""
+Six-DOF spherical-moment features of a planar region (thesis §2.4; digest §3.4).
+
+A camera rotation moves the spherical image of a region rigidly, so every
+rotation invariant of its moments has an interaction matrix ``[L_v 0]``
+(thesis Table 2.3), and a translation changes the image's shape only through
+perspective.  :class:`PlanarRegionSphericalMoments` pairs three rotation
+invariants, which fix the translation, with three rotation-covariant
+features, which then fix the rotation:
+
+* ``a_s = 1/√m000`` — the region's size (solid angle), ≈ distance / √area;
+* ``r2 = tr(μ²)/(tr μ)²`` — the elongation of the centred inertia ``μ``
+  (thesis §2.4.3 relations), a second-order scale invariant;
+* ``r3 = ‖T‖²/m000⁵`` — ``T`` the centred third-order moment tensor, a
+  third-order scale invariant: it sees the perspective skew of a
+  non-symmetric region, which a second-order feature misses when the region
+  faces the camera;
+* ``g_x, g_y`` — the centroid ``g_d`` (2.62; rows 2.82–2.84) and ``φ_z``,
+  the orientation about the optical axis (2.97, 2.100; an angle).
+
+``L`` is the chain rule on the moment rows (2.71) with the region's plane
+``n·P = 1`` (``n = a`` for a planar object, digest §3.4), so moments up to
+order 5 are needed (``r3`` uses order 3).  Only a region with no symmetry
+makes all six observable: ``T = 0`` for a centrally symmetric one and ``φ_z``
+is undefined for isotropic second moments.
+
+The spherical moments of a planar 3D polygon (for simulation and tests) are
+integrated in its plane, ``ds = |h| dA/‖P‖³`` (``h`` the plane's distance).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Feature, FeatureError, SingularConfiguration
+from .image_moments import plane_parameters, polygon_quadrature
+from .moments import (central_second_moments, central_second_moments_interaction, centroid,
+                      centroid_interaction_matrix, Moments, moments_interaction, REGION,
+                      rotation_angles, rotation_angles_interaction_matrix, spherical_moments)
+
+#: the moment order the features need (the rows of order-3 moments need order 5)
+MOMENT_ORDER = 5
+
+
+def polygon_in_plane(cP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``(origin, e1, e2, uv)``: an in-plane frame of a 3D polygon and its 2D vertices."""
+    cP = np.asarray(cP, dtype=float)
+    if cP.ndim != 2 or cP.shape[1] != 3 or cP.shape[0] < 3 or not np.isfinite(cP).all():
+        raise FeatureError(f'a polygon needs >= 3 finite 3D vertices, got shape {cP.shape}')
+    o = cP.mean(axis=0)
+    d = cP - o
+    # Newell's normal: robust for non-convex polygons
+    nrm = np.cross(d, np.roll(d, -1, axis=0)).sum(axis=0)
+    if not np.linalg.norm(nrm) > 1e-12 * max(1.0, np.abs(d).max()) ** 2:
+        raise FeatureError('the polygon has zero area')
+    nrm /= np.linalg.norm(nrm)
+    if np.abs(d @ nrm).max() > 1e-9 * max(1.0, np.abs(d).max()):
+        raise FeatureError('the polygon is not planar')
+    e1 = d[int(np.argmax(np.linalg.norm(d, axis=1)))]
+    e1 = e1 - (e1 @ nrm) * nrm
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(nrm, e1)
+    return o, e1, e2, np.stack([d @ e1, d @ e2], axis=1)
+
+
+def polygon_plane(cP) -> np.ndarray:
+    """``n`` with ``n·P = 1`` of a planar polygon's plane (camera frame; digest §3.4)."""
+    return plane_parameters(np.asarray(cP, dtype=float))
+
+
+def polygon_spherical_moments(cP, order: int = MOMENT_ORDER, n: int = 16) -> Moments:
+    """
+    Spherical moments (thesis 2.61) of a planar 3D polygon's image, by in-plane quadrature.
+
+    ``ds = |h| dA/‖P‖³``, ``h`` the distance of the polygon's plane to the
+    camera centre; the polygon must lie in front of that plane's horizon,
+    which holds whenever ``h > 0`` (the camera is not in the plane).
+    """
+    o, e1, e2, uv = polygon_in_plane(cP)
+    h = abs(float(np.cross(e1, e2) @ o))
+    if not h > 1e-9:
+        raise SingularConfiguration("the camera is in the polygon's plane")
+    pts, w = polygon_quadrature(uv, n)
+    P = o + pts[:, :1] * e1 + pts[:, 1:] * e2
+    r = np.linalg.norm(P, axis=1)
+    return _signed_moments(P / r[:, None], w * h / r ** 3, order)
+
+
+def _signed_moments(ps: np.ndarray, w: np.ndarray, order: int) -> Moments:
+    """Moments of a signed quadrature (a non-convex polygon's fan has negative weights)."""
+    pos, neg = w > 0, w < 0
+    mp = spherical_moments(ps[pos], w[pos], order)
+    if not neg.any():
+        return mp
+    mn = spherical_moments(ps[neg], -w[neg], order)
+    return {e: mp[e] - mn[e] for e in mp}
+
+
+def _raw(m: Moments, *axes: int) -> float:
+    e = [0, 0, 0]
+    for a in axes:
+        e[a] += 1
+    try:
+        return m[tuple(e)]
+    except KeyError:
+        raise FeatureError(f'moment m{tuple(e)} is needed but missing') from None
+
+
+def central_third_moments(m: Moments) -> np.ndarray:
+    """``T_abc = m_abc − (g_a m_bc + g_b m_ac + g_c m_ab) + 2 m000 g_a g_b g_c`` (3, 3, 3)."""
+    g = centroid(m)
+    m0 = _raw(m)
+    M2 = np.array([[_raw(m, a, b) for b in range(3)] for a in range(3)])
+    M3 = np.array([[[_raw(m, a, b, c) for c in range(3)] for b in range(3)] for a in range(3)])
+    X = np.einsum('a,bc->abc', g, M2)
+    return (M3 - X - np.einsum('bac->abc', X) - np.einsum('cab->abc', X)
+            + 2.0 * m0 * np.einsum('a,b,c->abc', g, g, g))
+
+
+def central_third_moments_interaction(m: Moments, Lm: dict) -> np.ndarray:
+    """``∂T_abc/∂v`` (3, 3, 3, 6) by the product rule on the raw moment rows ``Lm`` (2.71)."""
+    g = centroid(m)
+    m0 = _raw(m)
+    dg = centroid_interaction_matrix(m, Lm)
+    unit = np.eye(3, dtype=int)
+
+    def row(*axes):
+        e = sum((unit[a] for a in axes), np.zeros(3, dtype=int))
+        return Lm[tuple(int(x) for x in e)]
+
+    M2 = np.array([[_raw(m, a, b) for b in range(3)] for a in range(3)])
+    dM2 = np.array([[row(a, b) for b in range(3)] for a in range(3)])
+    dM3 = np.array([[[row(a, b, c) for c in range(3)] for b in range(3)] for a in range(3)])
+    dX = np.einsum('aj,bc->abcj', dg, M2) + np.einsum('a,bcj->abcj', g, dM2)
+    ggg = np.einsum('a,b,c->abc', g, g, g)
+    dggg = np.einsum('aj,b,c->abcj', dg, g, g)
+    dggg = dggg + np.einsum('bacj->abcj', dggg) + np.einsum('cabj->abcj', dggg)
+    return (dM3 - dX - np.einsum('bacj->abcj', dX) - np.einsum('cabj->abcj', dX)
+            + 2.0 * np.einsum('abc,j->abcj', ggg, row()) + 2.0 * m0 * dggg)
+
+
+class PlanarRegionSphericalMoments(Feature):
+    """
+    ``s = (g_x, g_y, a_s, r2, r3, φ_z)`` of a planar region's spherical image; see the module.
+
+    Geometry: the polygon's vertices (N, 3) in the camera frame.  Estimates
+    for ``L``: ``(m, n)``, the moments up to order 5 and the plane
+    ``n·P = 1``.  Any central camera (the moments come from the sphere).
+    """
+
+    name = 'planar_region_spherical_moments'
+    cameras = frozenset({'perspective', 'unified', 'fisheye'})
+
+    def labels(self) -> tuple[str, ...]:
+        return ('g_x', 'g_y', 'a_s', 'r2', 'r3', 'phi_z')
+
+    def angular(self) -> np.ndarray:
+        return np.array([False, False, False, False, False, True])
+
+    @staticmethod
+    def from_moments(m: Moments) -> np.ndarray:
+        """Return the six features from the spherical moments (order >= 3)."""
+        g = centroid(m)
+        m0 = _raw(m)
+        mu = central_second_moments(m)
+        t = np.trace(mu)
+        if not t > 0:
+            raise SingularConfiguration('the region has no extent (tr μ = 0)')
+        T = central_third_moments(m)
+        phi_z = rotation_angles(m)[2]
+        return np.array([g[0], g[1], 1.0 / np.sqrt(m0), np.trace(mu @ mu) / t ** 2,
+                         np.einsum('abc,abc->', T, T) / m0 ** 5, phi_z])
+
+    def from_geometry(self, geometry) -> np.ndarray:
+        """From the polygon's camera-frame vertices (N, 3)."""
+        return self.from_moments(polygon_spherical_moments(geometry, 3))
+
+    def interaction_matrix(self, s, estimates) -> np.ndarray:
+        """Rows of the six features (6 × 6); ``estimates = (m, n)``, moments to order 5."""
+        try:
+            m, n = estimates
+        except (TypeError, ValueError):
+            raise FeatureError('estimates must be (moments up to order 5, n)') from None
+        Lm = moments_interaction(m, n, REGION, 3)
+        m0 = _raw(m)
+        Lg = centroid_interaction_matrix(m, Lm)
+        L0 = Lm[(0, 0, 0)]
+        mu = central_second_moments(m)
+        dmu = central_second_moments_interaction(m, Lm)
+        t, t2 = np.trace(mu), np.trace(mu @ mu)
+        dt = np.einsum('aaj->j', dmu)
+        dt2 = 2.0 * np.einsum('ab,abj->j', mu, dmu)
+        T = central_third_moments(m)
+        dT = central_third_moments_interaction(m, Lm)
+        q = np.einsum('abc,abc->', T, T)
+        dq = 2.0 * np.einsum('abc,abcj->j', T, dT)
+        return np.stack([
+            Lg[0], Lg[1],
+            -0.5 * m0 ** -1.5 * L0,
+            dt2 / t ** 2 - 2.0 * t2 * dt / t ** 3,
+            dq / m0 ** 5 - 5.0 * q * L0 / m0 ** 6,
+            rotation_angles_interaction_matrix(m, Lm)[2]])
