@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+import cv2
 import numpy as np
 
 from .targets import make_target
@@ -118,10 +119,11 @@ class SimulationStage:
         """Render the current image (mono8), with Gaussian noise of ``noise_sigma`` grey levels."""
         img = self.renderer.render_float(self.robot.pose)
         if self._mark_renderer is not None:
-            img = np.maximum(img, self._mark_renderer.render_float(self.robot.pose))
+            self._mark_renderer.draw_dots_max(img, self.robot.pose)
         if self.noise_sigma > 0:
             img = img + self._rng.normal(0.0, self.noise_sigma, img.shape)
-        return np.clip(np.rint(img), 0, 255).astype(np.uint8)
+        # round half to even and clip to [0, 255]: np.clip(np.rint(img), 0, 255), one pass
+        return cv2.add(img, 0.0, dtype=cv2.CV_8U)
 
     def step(self, twist: np.ndarray, dt: float) -> np.ndarray:
         """Apply a camera twist for ``dt`` seconds (exact); return the new pose."""

@@ -27,6 +27,7 @@ projection).
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from vs_ros.core.cameras.base import CameraModel
@@ -268,12 +269,13 @@ class Renderer:
         """Image seen from camera pose ``oTc``: uint8 (H, W) mono8 or (H, W, 3) rgb8."""
         img = self.render_float(oTc)
         if self.blur_sigma > 0:
-            import cv2
             img = cv2.GaussianBlur(img.astype(np.float32), (0, 0), self.blur_sigma,
                                    borderType=cv2.BORDER_REPLICATE).astype(float)
         if self.noise_sigma > 0:
             img = img + self._rng.normal(0.0, self.noise_sigma, img.shape)
-        out = np.clip(np.rint(img), 0, 255).astype(np.uint8)
+        # saturate_cast<uchar>: round half to even and clip to [0, 255], exactly
+        # np.clip(np.rint(img), 0, 255) in one pass instead of three
+        out = cv2.add(np.ascontiguousarray(img, dtype=np.float64), 0.0, dtype=cv2.CV_8U)
         if self.encoding == 'rgb8':
             out = np.repeat(out[:, :, None], 3, axis=2)
         return out
@@ -357,7 +359,23 @@ class Renderer:
         img[ss_pix] = samples.reshape(-1, s2).mean(axis=1)
 
     # --- image-space dots -------------------------------------------------------
-    def _draw_dots(self, img: np.ndarray, oTc, dots, groups) -> None:
+    def draw_dots_max(self, img: np.ndarray, oTc) -> None:
+        """
+        Composite this renderer's dots onto ``img`` (H, W) float by a per-pixel maximum.
+
+        Exactly ``np.maximum(img, self.render_float(oTc))`` for a scene of dots
+        only, without rendering a whole second image: the maximum with the
+        background, then with the dots' own pixels.
+        """
+        flat = img.reshape(-1)
+        if not np.shares_memory(flat, img):
+            raise ValueError('img must be a contiguous (H, W) float array')
+        if any(not self._is_dots(o) for o in self.scene):
+            raise ValueError('draw_dots_max draws scenes of dots only')
+        np.maximum(flat, self.background, out=flat)
+        self._draw_dots(flat, oTc, list(enumerate(self.scene)), [], composite_max=True)
+
+    def _draw_dots(self, img: np.ndarray, oTc, dots, groups, composite_max=False) -> None:
         H, W = self.height, self.width
         r = self.dot_radius_px
         uv_l, val_l = [], []
@@ -376,14 +394,22 @@ class Renderer:
         if len(uv) == 0:
             return
         cov, pix = disc_coverage(uv, r, self.supersample, H, W)
-        alpha = np.zeros(H * W)
-        colour = np.zeros(H * W)
         inside = pix >= 0
         vals = np.broadcast_to(val[:, None, None], cov.shape)[inside]
-        np.maximum.at(alpha, pix[inside], cov[inside])
-        np.maximum.at(colour, pix[inside], cov[inside] * vals)
+        # per touched pixel: the largest coverage and coverage × value over the dots
+        # (on the dots' pixels only, not on whole-image buffers)
+        px, where = np.unique(pix[inside], return_inverse=True)
+        alpha = np.zeros(px.size)
+        colour = np.zeros(px.size)
+        c = cov[inside]
+        np.maximum.at(alpha, where, c)
+        np.maximum.at(colour, where, c * vals)
         touched = alpha > 0
-        img[touched] = img[touched] * (1 - alpha[touched]) + colour[touched]
+        px, alpha, colour = px[touched], alpha[touched], colour[touched]
+        if composite_max:               # max(img, this scene alone on the background)
+            img[px] = np.maximum(img[px], self.background * (1 - alpha) + colour)
+        else:
+            img[px] = img[px] * (1 - alpha) + colour
 
 
 def _chord_coverage(a: np.ndarray, b: np.ndarray, radius: float, sub: int) -> np.ndarray:

@@ -161,13 +161,19 @@ class DotTracker:
     @staticmethod
     def _relative_areas(areas: np.ndarray) -> np.ndarray:
         """Area of each blob over the median area of the *other* blobs (NaN if alone)."""
-        k = areas.size
-        out = np.full(k, np.nan)
+        a = np.asarray(areas, dtype=float).tolist()     # pixel counts (finite)
+        k = len(a)
         if k < 2:
-            return out
-        for i in range(k):
-            out[i] = areas[i] / max(float(np.median(np.delete(areas, i))), 1e-12)
-        return out
+            return np.full(k, np.nan)
+        s = sorted(a)
+        m = k - 1                         # size of "the others"
+        out = []
+        for x in a:                       # np.median of the others, on a sorted list
+            o = s.copy()
+            o.remove(x)
+            med = o[m // 2] if m % 2 else 0.5 * (o[m // 2 - 1] + o[m // 2])
+            out.append(x / max(med, 1e-12))
+        return np.array(out)
 
     def _usable_for_init(self, det: DotDetections) -> np.ndarray:
         rel = self._relative_areas(det.areas.astype(float))
