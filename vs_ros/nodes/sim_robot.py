@@ -76,21 +76,23 @@ class SimRobotNode(Node):
     def publish_frame(self) -> None:
         """Render the current pose and publish image, camera_info and pose (one stamp)."""
         img = self.stage.render()
-        # stamped once rendered, like a camera driver stamping a finished exposure: the
-        # stamp-to-command latency then measures the pipeline, not the renderer
-        stamp = self.get_clock().now().to_msg()
         msg = numpy_to_image(img, 'mono8')
-        msg.header.stamp = stamp
         msg.header.frame_id = self.params['frames.camera']
-        self.camera_info.header.stamp = stamp
         pose = pose_to_msg(self.stage.pose)
-        pose.header.stamp = stamp
         pose.header.frame_id = self.params['frames.world']
+        # stamped once rendered, like a camera driver stamping a finished exposure: the
+        # stamp-to-command latency then measures the pipeline, not the renderer; the image
+        # goes first (the extractor pairs it with the camera_info of its stamp, and the
+        # pose reaches the other nodes long before the features made from the image)
+        stamp = self.get_clock().now().to_msg()
+        msg.header.stamp = stamp
+        self.camera_info.header.stamp = stamp
+        pose.header.stamp = stamp
         self._frame_stamp = stamp
         self._frame_wall = time.monotonic()
-        self.pub_pose.publish(pose)
-        self.pub_info.publish(self.camera_info)
         self.pub_image.publish(msg)
+        self.pub_info.publish(self.camera_info)
+        self.pub_pose.publish(pose)
         self.frames += 1
 
     def _on_cmd(self, msg) -> None:
