@@ -9,8 +9,9 @@ import pytest
 from vs_ros.core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                              undistort_pixels, UnsupportedDistortion)
 from vs_ros.core.geometry.se3 import exp_se3, inv, log_se3, pose_from_tu
-from vs_ros.core.learning.on_robot import (conditioning, integrate_command, LearnConfig,
-                                           LearnState, OnRobotLearner, twist_to_frame)
+from vs_ros.core.learning.on_robot import (CommandedOdometry, conditioning, integrate_command,
+                                           LearnConfig, LearnState, OnRobotLearner,
+                                           twist_to_frame)
 from vs_ros.core.pipeline.control_features import FeatureSample
 from vs_ros.core.pipeline.extraction import make_extraction
 from vs_ros.core.pipeline.families import make_family
@@ -123,6 +124,106 @@ def test_learning_aborts_on_feature_loss_and_on_the_bound():
         oTc = integrate_command(oTc, 4.0 * step.twist, 1.0)
     assert lr.state is LearnState.ABORTED and 'bound' in lr.reason
     assert not step.twist.any()
+
+
+def _lockstep_learning(odometry, late, odo=None):
+    """
+    Run the learner against a model of the lockstep sim that drops late answers.
+
+    Frame ``k`` (features of the true pose) is answered; when ``late(k)`` the
+    answer comes after the sim re-sent the frame (same pose, so the same
+    features, new stamp) and is dropped; otherwise it is applied for 1 s.
+    Returns the learner, the odometry, the true reference and final poses, the
+    largest true displacement from the reference at any frame and the largest
+    error of the commanded estimate.
+    """
+    _, fam, cTo_star = _family_and_star()
+    cfg = LearnConfig(n_samples=40, max_translation=0.05, max_rotation=0.05, seed=3,
+                      max_linear=0.05, max_angular=0.04)
+    lr = OnRobotLearner(cfg, fam.labels())
+    odo = odo or CommandedOdometry()
+    oTc = inv(cTo_star)
+    T_ref = oTc.copy()
+    worst = err = 0.0
+    for k in range(5000):
+        s = fam.from_truth(inv(oTc))
+        worst = max(worst, float(np.abs(log_se3(inv(T_ref) @ oTc)).max()))
+        est = odo.frame(s, 1.0)
+        err = max(err, float(np.abs(log_se3(inv(inv(T_ref) @ oTc) @ est)).max()))
+        step = lr.step(s, oTc if odometry == 'pose' else est, 1.0)
+        odo.commanded(step.twist)
+        if lr.finished:
+            break
+        if not late(k):
+            oTc = integrate_command(oTc, step.twist, 1.0)
+    return lr, odo, T_ref, oTc, worst, err
+
+
+def _some_answers_late(k):
+    return k % 3 == 1 or k % 7 == 2      # some frames re-sent twice in a row
+
+
+@pytest.mark.parametrize('odometry', ['pose', 'commanded'])
+def test_re_sent_frames_neither_advance_the_learner_nor_corrupt_the_estimate(odometry):
+    lr, odo, T_ref, oTc, worst, err = _lockstep_learning(odometry, _some_answers_late)
+    assert lr.state is LearnState.DONE, lr.reason
+    assert len(lr.d_params) == 40
+    np.testing.assert_allclose(log_se3(inv(T_ref) @ oTc), 0, atol=2e-3)
+    assert worst <= 0.05 * 1.5
+    # the commanded estimate is the true displacement from the reference, re-sent or not
+    assert err < 1e-9 and odo.repeats > 0
+    # the same samples as without any late answer
+    ref_lr = _lockstep_learning(odometry, lambda k: False)[0]
+    np.testing.assert_allclose(np.array(lr.d_params), np.array(ref_lr.d_params), atol=1e-12)
+    np.testing.assert_allclose(np.array(lr.d_features), np.array(ref_lr.d_features),
+                               atol=1e-12)
+
+
+class _NaiveOdometry(CommandedOdometry):
+    """The former node: every frame integrates the last command."""
+
+    def is_repeat(self, s):
+        return False
+
+
+def test_integrating_the_dropped_commands_would_corrupt_the_estimate():
+    _, _, _, _, _, err = _lockstep_learning('commanded', _some_answers_late, _NaiveOdometry())
+    assert err > 0.01          # the estimate drifts by the dropped commands
+
+
+def test_commanded_odometry_integrates_unless_the_frame_repeats():
+    odo = CommandedOdometry()
+    s = np.array([0.1, -0.2, 0.3])
+    v = np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.02])
+    np.testing.assert_array_equal(odo.frame(s, 1.0), np.eye(4))
+    odo.commanded(v)
+    np.testing.assert_array_equal(odo.frame(s, 1.0), np.eye(4))      # re-sent: not applied
+    assert odo.repeats == 1
+    np.testing.assert_allclose(odo.frame(s + 1e-3, 1.0), exp_se3(v))  # moved: applied once
+    odo.commanded(np.zeros(6))
+    np.testing.assert_allclose(odo.frame(s + 1e-3, 1.0), exp_se3(v))  # zero: nothing to undo
+    odo.commanded(v)
+    lost = np.array([np.nan, 0.0, 0.0])
+    np.testing.assert_allclose(odo.frame(lost, 1.0), exp_se3(2 * v))  # lost: taken as applied
+    odo.commanded(v)
+    np.testing.assert_allclose(odo.frame(lost, 1.0), exp_se3(3 * v))  # NaN never repeats
+    assert odo.repeats == 1
+
+
+def test_a_re_sent_frame_is_answered_like_the_first_one():
+    _, fam, cTo_star = _family_and_star()
+    lr = OnRobotLearner(LearnConfig(n_samples=5, max_linear=0.04, max_angular=0.04),
+                        fam.labels())
+    oTc = inv(cTo_star)
+    for _ in range(12):
+        s = fam.from_truth(inv(oTc))
+        first = lr.step(s, oTc, 1.0)
+        state = (lr.state, lr.index, len(lr.d_params))
+        again = lr.step(s, oTc, 1.0)          # the same frame, re-sent
+        np.testing.assert_array_equal(again.twist, first.twist)
+        assert (lr.state, lr.index, len(lr.d_params)) == state
+        oTc = integrate_command(oTc, first.twist, 1.0)
+    assert len(lr.d_params) >= 2
 
 
 def test_twist_to_tool_frame_is_the_same_rigid_motion():

@@ -1,6 +1,5 @@
 """From simulation to a real robot, over DDS: teach, dry run, on-robot J⊕, compressed input."""
 
-import os
 from pathlib import Path
 import subprocess
 import sys
@@ -11,7 +10,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 from rr_support import (diag_values, is_zero, Nodes, Probe, scenario,  # noqa: E402, I100
-                        set_param)
+                        set_param, wait_future)
 
 from vs_ros.core.geometry.se3 import inv, log_se3, pose_error  # noqa: E402, I202
 from vs_ros.core.pipeline.simulation import pose_param  # noqa: E402
@@ -25,12 +24,13 @@ FOUR = ('controller', 'spherical_features', 'feature_extractor', 'sim_robot')
 def rig(tmp_path):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped, TwistStamped
-    from vs_ros.ros.qos import RELIABLE
+    from vs_ros.ros.qos import LATCHED, RELIABLE
     probe = Probe('vs_ros_real_robot_probe')
     for msg_type, topic in ((PoseStamped, 'camera/pose'), (TwistStamped, 'cmd_twist'),
-                            (TwistStamped, 'cmd_twist_dry_run'), (DiagnosticArray, 'status'),
-                            (DiagnosticArray, 'jplus_learner/status')):
+                            (TwistStamped, 'cmd_twist_dry_run'), (DiagnosticArray, 'status')):
         probe.subscribe(msg_type, topic, RELIABLE)
+    # latched: the learner's final status reaches a probe that discovers it late
+    probe.subscribe(DiagnosticArray, 'jplus_learner/status', LATCHED)
     nodes = Nodes(tmp_path)
     yield probe, nodes
     nodes.stop_all()
@@ -40,6 +40,11 @@ def rig(tmp_path):
 def _pose(msg):
     from vs_ros.ros.conversions import msg_to_pose
     return msg_to_pose(msg)
+
+
+def _stamp(msg):
+    from vs_ros.ros.conversions import stamp_to_sec
+    return stamp_to_sec(msg.header.stamp)
 
 
 def _last_pose(probe):
@@ -147,15 +152,6 @@ def _learner_state(p):
     return diag_values(st[-1][1]) if st else {}
 
 
-#: the on-robot learner's DDS tests are timing-sensitive: they failed intermittently in full-suite
-#: runs (status 'done' not seen; abort overshooting its bound under load), so CI runs them only
-#: when asked (VS_ROS_LEARNER_DDS_TESTS=1) until the learner's abort latency is fixed (issue 10)
-LEARNER_FLAKY = pytest.mark.skipif(os.environ.get('VS_ROS_LEARNER_DDS_TESTS') != '1',
-                                   reason='timing-sensitive learner DDS test (issue 10 note); '
-                                          'set VS_ROS_LEARNER_DDS_TESTS=1')
-
-
-@LEARNER_FLAKY
 @pytest.mark.parametrize('odometry', ['pose', 'commanded'])
 def test_on_robot_learning_in_simulation_matches_model_based_learning(rig, tmp_path, odometry):
     from vs_ros.core.learning.jplus import LearnedInverse
@@ -169,10 +165,15 @@ def test_on_robot_learning_in_simulation_matches_model_based_learning(rig, tmp_p
     for n in ('jplus_learner', 'spherical_features', 'feature_extractor', 'sim_robot'):
         nodes.start(n, cfg)
     finished = ('done', 'aborted', 'failed')
+    # the final status is latched: seen however late the probe discovers the learner
     assert probe.wait_for(lambda p: _learner_state(p).get('state') in finished, 120.0), \
         nodes.logs()
     st = _learner_state(probe)
     assert st['state'] == 'done', (st, nodes.logs())
+    # where the robot stopped: a frame stamped after the end (the probe may hear the sim late)
+    t_done = _stamp(probe.messages('jplus_learner/status')[-1][1])
+    assert probe.wait_for(lambda p: _stamp(p.messages('camera/pose')[-1][1]) > t_done
+                          if p.messages('camera/pose') else False, 30.0), nodes.logs()
     J = LearnedInverse.load(out)
     params = load_scenario(cfg)['controller']
     ref = learn_for_scenario(params, 'point_xy', n_samples=40, max_rotation=0.05,
@@ -192,26 +193,54 @@ def test_on_robot_learning_in_simulation_matches_model_based_learning(rig, tmp_p
     assert np.abs(back).max() < 2e-3
 
 
-@LEARNER_FLAKY
-def test_on_robot_learning_aborts_safely_when_features_are_lost(rig, tmp_path):
-    probe, nodes = rig
-    out = tmp_path / 'never.npz'
-    cfg = _learner_cfg(tmp_path, out, **{'learn.samples': 200})
+def _start_on_request(probe, nodes, cfg):
+    """
+    Start the loop and the learner, then ``~/start`` it once the probe hears them.
+
+    Until then the robot stays at its initial pose (the learner's reference), so
+    the probe records every pose, command and status of the learning however
+    slowly DDS discovery goes under load.
+    """
+    from std_srvs.srv import Trigger
     for n in ('jplus_learner', 'spherical_features', 'feature_extractor', 'sim_robot'):
         nodes.start(n, cfg)
+    subs = {s.topic_name: s for s in probe.node.subscriptions}
+
+    def heard(p):
+        return bool(p.messages('camera/pose')) and all(
+            subs[t].get_publisher_count() > 0 for t in ('/jplus_learner/status', '/cmd_twist'))
+    assert probe.wait_for(heard, 60.0), nodes.logs()
+    client = probe.node.create_client(Trigger, '/jplus_learner/start')
+    assert client.wait_for_service(timeout_sec=20.0), nodes.logs()
+    assert wait_future(client.call_async(Trigger.Request()), 20.0).success
+
+
+def test_on_robot_learning_aborts_safely_when_features_are_lost(rig, tmp_path):
+    from vs_ros.core.scenarios.schema import load_scenario
+    probe, nodes = rig
+    out = tmp_path / 'never.npz'
+    cfg = _learner_cfg(tmp_path, out, **{'learn.samples': 200, 'learn.autostart': False})
+    T0 = inv(pose_param(load_scenario(cfg)['sim_robot']['initial_pose']))
+    _start_on_request(probe, nodes, cfg)
     assert probe.wait_for(lambda p: int(_learner_state(p).get('samples', 0)) >= 3, 60.0), \
         nodes.logs()
     assert set_param(probe, 'feature_extractor', 'dots.min_area', 1000000)   # dots vanish
     assert probe.wait_for(lambda p: _learner_state(p).get('state') == 'aborted', 20.0), \
         nodes.logs()
     assert 'lost' in probe.messages('jplus_learner/status')[-1][1].status[0].message
-    t_abort = probe.messages('jplus_learner/status')[-1][0]
-    n = len(probe.messages('camera/pose'))
-    assert probe.wait_for(lambda p: len(p.messages('camera/pose')) >= n + 5, 10.0)
-    after = [m for t, m in probe.messages('cmd_twist') if t > t_abort]
-    assert after and all(is_zero(m) for m in after)
-    T0 = _pose(probe.messages('camera/pose')[0][1])
+    # every command answering a frame stamped after the abort is zero (by stamp: messages of
+    # two topics are not received in the order they were sent)
+    t_abort = min(_stamp(m) for _, m in probe.messages('jplus_learner/status')
+                  if diag_values(m).get('state') == 'aborted')
+
+    def after(p):
+        return [m for _, m in p.messages('cmd_twist') if _stamp(m) > t_abort]
+    assert probe.wait_for(lambda p: len(after(p)) >= 5, 10.0), nodes.logs()
+    assert all(is_zero(m) for m in after(probe))
     poses = [_pose(m) for t, m in probe.messages('camera/pose')]
+    # the learner's reference is the robot's initial pose (nothing moved it before), and the
+    # probe recorded the whole motion from there
+    np.testing.assert_allclose(poses[0], T0, atol=1e-9)
     assert max(np.abs(log_se3(inv(T0) @ T)).max() for T in poses) <= 0.05 * 1.5 + 1e-9
     assert not out.exists()
 

@@ -10,7 +10,10 @@ Subscribes ``features`` (JointState from ``spherical_features``),
 with ``learn.odometry: pose``, ``camera/pose`` (PoseStamped ``oTc``, e.g. the
 simulator's).  Publishes ``cmd_twist`` (TwistStamped stamped like the
 features it answers, in their frame, or Twist) and ``~/status``
-(DiagnosticArray: state, samples, rank, condition number, output file).
+(DiagnosticArray: state, samples, rank, condition number, output file;
+latched, i.e. transient local, and the final status -- done, aborted or
+failed -- repeated every ``STATUS_REPEAT_S``, so a monitor that joins late
+still sees how the learning ended).
 Services: ``~/start`` (when ``learn.autostart`` is false) and ``~/abort``
 (std_srvs/Trigger).
 
@@ -34,12 +37,15 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from .runtime import main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_POSE
-from ..core.learning.on_robot import (conditioning, integrate_command, LearnConfig, LearnState,
+from ..core.learning.on_robot import (CommandedOdometry, conditioning, LearnConfig, LearnState,
                                       OnRobotLearner)
 from ..core.scenarios.schema import node_schema
 from ..ros.conversions import msg_to_features, msg_to_pose, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATCHED, RELIABLE
+
+#: period (s) of the repetition of the final status
+STATUS_REPEAT_S = 1.0
 
 
 class JPlusLearnerNode(Node):
@@ -65,19 +71,21 @@ class JPlusLearnerNode(Node):
         self._angular: tuple | None = None
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()
         self._pending = None                         # features waiting for their pose
-        self._estimate: np.ndarray | None = None     # integrated commands (no odometry)
-        self._last_cmd = np.zeros(6)
+        self._commanded = p['learn.odometry'] == 'commanded'
+        self.odometry = CommandedOdometry()          # integrated commands (no odometry)
         self._last_stamp: float | None = None
         self._last_features = None                   # monotonic time of the last features
         self._reported = False
+        self._final: tuple | None = None             # (state, reason, extra) once finished
+        self._final_wall = 0.0
         self.result = None
         self._stamped = p['cmd_type'] == 'twist_stamped'
         self.pub_cmd = self.create_publisher(TwistStamped if self._stamped else Twist, TOPIC_CMD,
                                              RELIABLE)
-        self.pub_status = self.create_publisher(DiagnosticArray, '~/status', RELIABLE)
+        self.pub_status = self.create_publisher(DiagnosticArray, '~/status', LATCHED)
         self.create_subscription(JointState, TOPIC_FEATURES, self._on_features, RELIABLE)
         self.create_subscription(JointState, TOPIC_DESIRED, self._on_desired, LATCHED)
-        if p['learn.odometry'] == 'pose':
+        if not self._commanded:
             self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose, RELIABLE)
         self.create_service(Trigger, '~/start', self._srv_start)
         self.create_service(Trigger, '~/abort', self._srv_abort)
@@ -119,15 +127,12 @@ class JPlusLearnerNode(Node):
             self._on_features(pending)
 
     def _pose_for(self, stamp: float):
-        if self.params['learn.odometry'] == 'pose':
-            if stamp in self._poses:
-                return self._poses[stamp]
-            if not self._poses or next(reversed(self._poses)) < stamp:
-                return None              # the pose of this frame has not arrived yet
-            return self._poses[min(self._poses, key=lambda k: abs(k - stamp))]
-        if self._estimate is None:
-            self._estimate = np.eye(4)       # the reference: displacements are relative
-        return self._estimate
+        """Return the odometry of the frame stamped ``stamp`` (None: not arrived yet)."""
+        if stamp in self._poses:
+            return self._poses[stamp]
+        if not self._poses or next(reversed(self._poses)) < stamp:
+            return None
+        return self._poses[min(self._poses, key=lambda k: abs(k - stamp))]
 
     def _dt(self, stamp: float) -> float:
         dt = self.params['learn.command_dt']
@@ -153,26 +158,31 @@ class JPlusLearnerNode(Node):
         if self.learner.finished:
             self._send(np.zeros(6), msg.header)
             return
-        pose = self._pose_for(stamp)
-        if pose is None:                 # wait for the odometry of this frame
+        pose = None if self._commanded else self._pose_for(stamp)
+        if pose is None and not self._commanded:     # wait for the odometry of this frame
             self._pending = msg
             return
-        # no odometry: the previous command has now been applied for dt
         dt = self._dt(stamp)
-        if self.params['learn.odometry'] == 'commanded' and self._estimate is not None:
-            self._estimate = integrate_command(self._estimate, self._last_cmd, dt)
-            pose = self._estimate
-        self._last_stamp = stamp
         ok = s.size > 0 and np.isfinite(s).all() and tuple(labels) == self.learner.labels
+        if self._commanded:
+            # no odometry: the previous command has now been applied for dt (unless this
+            # frame repeats the previous one: then it was not)
+            pose = self.odometry.frame(s if ok else None, dt)
+        self._last_stamp = stamp
         step = self.learner.step(s if ok else None, pose,
                                  dt if dt > 0 else 1.0 / 30.0)
         self._send(step.twist, msg.header)
+        self.odometry.commanded(step.twist)
         if self.learner.finished:
             self._finish()
         else:
             self._publish_status(step.state.value, step.reason)
 
     def _watchdog(self) -> None:
+        if self._final is not None:
+            if time.monotonic() - self._final_wall >= STATUS_REPEAT_S:
+                self._publish_final(*self._final)
+            return
         lr = self.learner
         if lr is None or lr.finished or self._last_features is None:
             return
@@ -184,7 +194,6 @@ class JPlusLearnerNode(Node):
 
     # ---------------------------------------------------------------- output
     def _send(self, twist: np.ndarray, header) -> None:
-        self._last_cmd = np.array(twist, dtype=float)
         if not self._stamped:
             self.pub_cmd.publish(twist_to_msg(twist, stamped=False))
             return
@@ -207,7 +216,7 @@ class JPlusLearnerNode(Node):
                 path = J.save(self.params['learn.output'])
             except (OSError, ValueError) as exc:
                 self.get_logger().error(f'J⊕ not saved: {exc}')
-                self._publish_status('failed', str(exc))
+                self._publish_final('failed', str(exc), {})
                 return
             self.result = J
             cond = conditioning(J)
@@ -217,7 +226,13 @@ class JPlusLearnerNode(Node):
                                    f'cond(Δs) = {cond:.3g}; saved to {path}')
         else:
             self.get_logger().warning(f'learning aborted ({lr.reason}): zero twist commanded')
-        self._publish_status(lr.state.value, lr.reason, extra)
+        self._publish_final(lr.state.value, lr.reason, extra)
+
+    def _publish_final(self, state: str, reason: str, extra: dict) -> None:
+        """Publish the final status, and keep it for the watchdog to repeat."""
+        self._final = (state, reason, extra)
+        self._final_wall = time.monotonic()
+        self._publish_status(state, reason, extra)
 
     def _publish_status(self, state: str, reason: str, extra: dict | None = None) -> None:
         arr = DiagnosticArray()

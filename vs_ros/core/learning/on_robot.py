@@ -20,7 +20,8 @@ estimate and returns the twist to command.
   the reference.
 * The pose estimate is the caller's: odometry (e.g. the simulator's
   ``camera/pose``) or the commanded twists integrated
-  (:func:`integrate_command`).
+  (:class:`CommandedOdometry`, which does not integrate a command when the
+  next frame shows it was not applied).
 * Safety: lost features, a displacement from the reference beyond
   ``(1 + bound_margin) ×`` the amplitudes (measured, or predicted for the
   command about to be sent) or a target not reached within
@@ -106,6 +107,48 @@ def twist_to_frame(twist: np.ndarray, tTc: np.ndarray) -> np.ndarray:
     ``v_t = Ad(tTc) v_c``, ``Ad = [[R, [t]× R], [0, R]]``.
     """
     return adjoint(np.asarray(tTc, dtype=float)) @ np.asarray(twist, dtype=float)
+
+
+class CommandedOdometry:
+    """
+    Pose estimate without odometry: the commanded twists integrated frame by frame.
+
+    At each frame the twist commanded for the previous frame is taken as applied
+    for ``dt``, except when the frame repeats the previous one: the same features,
+    bit for bit, after a non-zero command.  The camera has not moved, so that
+    command was never applied -- a lockstep simulator re-sends a frame whose
+    answer came late or was lost (e.g. before discovery), with a new stamp and
+    a stale answer dropped -- and integrating it would shift the estimate, and
+    every later sample, by one command.  (Real images are never bit-identical
+    after a motion; with image noise a repeat is not recognised.)  The estimate
+    starts at the identity: the displacements are relative to the reference.
+    """
+
+    def __init__(self):
+        self.pose = np.eye(4)
+        self.repeats = 0                     # frames recognised as repeats
+        self._cmd = ZERO.copy()
+        self._s: np.ndarray | None = None
+
+    def frame(self, s: np.ndarray | None, dt: float) -> np.ndarray:
+        """Return the pose estimate of a new frame with features ``s`` (None = lost)."""
+        cur = None if s is None else np.array(s, dtype=float)
+        if self._cmd.any() and self.is_repeat(cur):
+            self.repeats += 1
+        else:
+            self.pose = integrate_command(self.pose, self._cmd, dt)
+        self._s = cur
+        return self.pose
+
+    def is_repeat(self, s: np.ndarray | None) -> bool:
+        """Tell whether ``s`` is exactly the previous frame's features (all finite)."""
+        prev = self._s
+        return (s is not None and prev is not None and s.shape == prev.shape
+                and bool(np.isfinite(s).all()) and bool(np.array_equal(s, prev)))
+
+    def commanded(self, twist: np.ndarray) -> None:
+        """Record the twist sent in answer to the last frame (applied until the next one)."""
+        self._cmd = np.array(twist, dtype=float)
 
 
 class OnRobotLearner:
