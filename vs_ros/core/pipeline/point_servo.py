@@ -156,7 +156,7 @@ class PointServo:
 
     def step(self, uv, Z) -> ServoOutput:
         """Twist for the points ``uv`` (n × 2 px) at depths ``Z`` (n, or one for all)."""
-        if self.stage.version != self._version:
+        if self.stage._version != self._version:     # options or desired changed
             self._compose()
         if not self._ok:
             return self._lost('the stage has other desired features than these points')

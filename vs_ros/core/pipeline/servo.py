@@ -74,6 +74,7 @@ class ServoOutput(NamedTuple):
 
 _tuple_new = tuple.__new__
 _CONVERGED, _RUNNING = ServoStatus.CONVERGED, ServoStatus.RUNNING
+assert (_CONVERGED.value, _RUNNING.value) == ('converged', 'running')
 
 
 def _fast_output(twist, status, error_norm, cond, rank, reason) -> ServoOutput:
@@ -90,6 +91,7 @@ class ServoStage:
                  dof=(0, 1, 2, 3, 4, 5)):
         """Configure the law (see :meth:`configure`); no desired features yet."""
         self.desired: FeatureSample | None = None
+        self._k = 0                     # number of features of the desired sample
         self._desired_inv = None        # (sv_threshold, L*⁺, rank, cond) of self.desired
         self._learned = None            # (J⊕ (6 × k), labels, rank, cond) for law 'jplus'
         self._bank = None               # (error scales, [(J⊕, rank, cond)], labels)
@@ -122,6 +124,7 @@ class ServoStage:
             raise ValueError(f'dof must be a non-empty subset of 0..5, got {cur.get("dof")}')
         self._dof = None if dof == list(range(6)) else dof
         self._gram_law = self._dof is None and law in _GRAM_LAWS
+        self._normal_fast = cur['cond_norm'] == 'fro' and self._k >= 6
         self._version = getattr(self, '_version', 0) + 1
         cur['dof'] = dof
         self._desired_inv = None
@@ -145,6 +148,8 @@ class ServoStage:
         self.desired = FeatureSample(tuple(sample.labels), s.copy(), L.copy(), mask)
         self._zeros_L = np.zeros(L.size)
         # work arrays of the step: [e | L̂] (k × 7) and the dposv right-hand side [L̂ᵀe | I]
+        self._k = s.size
+        self._normal_fast = self._opts['cond_norm'] == 'fro' and self._k >= 6
         self._gram_buf = np.zeros((s.size, 7))
         self._gram_views = (self._gram_buf[:, 1:], self._gram_buf[:, 0])     # L̂, e
         self._normal = NormalEquations(self._gram_buf)
@@ -301,26 +306,25 @@ class ServoStage:
         if err < o['convergence_tolerance'] and o['stop_on_convergence']:
             return ServoOutput(ZERO.copy(), ServoStatus.CONVERGED, err, float('nan'), 0,
                                'converged')
-        law = o['law']
-        sel = self._dof
-        dL = d.L
-        if sel is not None:            # a subset of the DOF (thesis 3.1–3.2): L's columns
-            L = L[:, sel]
-            dL = self._desired_L_sel
-        if gram_law:                   # L̂ is in the work array, L̂ᵀL̂ and L̂ᵀe in G
-            norm = o['cond_norm']
-            r = (self._normal.solve(o['sv_threshold'], trace_A=tr_A, scale=-o['lam'])
-                 if norm == 'fro' and e.size >= 6 else None)
+        if gram_law and self._normal_fast:   # L̂ in the work array, L̂ᵀL̂ and L̂ᵀe in G
+            r = self._normal.solve(o['sv_threshold'], trace_A=tr_A, scale=-o['lam'])
             if r is not None:          # full rank, κ_F bounded: the SVD's result, done
                 v, cond = r
                 if not all(map(_isfinite, v.tolist())):
                     return self._zero(ServoStatus.NUMERICAL_ERROR, 'non-finite twist', err)
                 if self._limited:
                     v = saturate_twist(v, o['max_linear'] or None, o['max_angular'] or None)
-                status = _CONVERGED if err < o['convergence_tolerance'] else _RUNNING
-                return _fast_output(v, status, err, cond, 6, status.value)
-            # ill-conditioned, k < 6 or exact κ₂ asked: SVD
-            u, rank, cond = pinv_solve(Wl, e, o['sv_threshold'], norm)
+                if err < o['convergence_tolerance']:
+                    return _tuple_new(ServoOutput, (v, _CONVERGED, err, cond, 6, 'converged'))
+                return _tuple_new(ServoOutput, (v, _RUNNING, err, cond, 6, 'running'))
+        law = o['law']
+        sel = self._dof
+        dL = d.L
+        if sel is not None:            # a subset of the DOF (thesis 3.1–3.2): L's columns
+            L = L[:, sel]
+            dL = self._desired_L_sel
+        if gram_law:                   # ill-conditioned, k < 6 or exact κ₂ asked: SVD
+            u, rank, cond = pinv_solve(Wl, e, o['sv_threshold'], o['cond_norm'])
         elif law == JPLUS_BANK:
             if self._bank is None:
                 return self._zero(ServoStatus.FEATURES_LOST, 'no learned J⊕ bank loaded', err)
