@@ -168,7 +168,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     rclpy.init(args=[])
     node = rclpy.create_node('vs_ros_monitor')
     state = {'pose': None, 'status': None, 'err': float('nan'), 'frames': 0, 'commands': 0,
-             'rank': 0}
+             'iterations': None, 'rank': 0}
 
     def on_pose(msg):
         state['pose'] = msg_to_pose(msg)
@@ -180,8 +180,11 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             state['status'] = vals.get('status')
             state['err'] = float(vals.get('error_norm', 'nan'))
             state['rank'] = int(vals.get('rank', '0') or 0)
-            # the controller's own count: exact even when this monitor falls behind
-            state['commands'] = max(state['commands'], int(vals.get('commands', '0') or 0))
+            # the controller's own count of the motions until it first converged: exact
+            # even when this monitor falls behind, and not inflated by the steps the loop
+            # runs between convergence and this monitor noticing it
+            if 'iterations' in vals:
+                state['iterations'] = int(vals['iterations'] or 0)
 
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
     node.create_subscription(DiagnosticArray, 'status', on_status, RELIABLE)
@@ -230,7 +233,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             if state['pose'] is None:
                 continue
             t_err, r_err = pose_error(state['pose'], oTc_star)
-            outcome = RunOutcome(False, state['commands'], t_err, r_err, 'running')
+            outcome = RunOutcome(False, state['iterations'] or state['commands'], t_err, r_err,
+                                 'running')
             now = time.monotonic()
             if not quiet and now - last_print > 1.0:
                 last_print = now
@@ -242,7 +246,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             # pose; fewer (a sphere's 3) only fix what they see
             at_goal = (t_err < TRANSLATION_TOL and r_err < ROTATION_TOL) or 0 < state['rank'] < 6
             if state['status'] == 'converged' and at_goal:
-                outcome = RunOutcome(True, state['commands'], t_err, r_err, 'converged')
+                outcome = RunOutcome(True, state['iterations'] or state['commands'], t_err,
+                                     r_err, 'converged')
                 break
         else:
             outcome.reason = f'no convergence within {timeout:g} s'

@@ -20,13 +20,19 @@ CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 pytestmark = pytest.mark.dds
 
 
-def test_four_nodes_converge_from_the_45_degree_scenario(tmp_path):
+@pytest.mark.parametrize('executor', ['events', 'single'])
+def test_four_nodes_converge_from_the_45_degree_scenario(tmp_path, monkeypatch, executor):
+    # the nodes spin rclpy's EventsExecutor by default; VS_ROS_EXECUTOR=single is the fallback
+    monkeypatch.setenv('VS_ROS_EXECUTOR', executor)
     out = run_scenario(CONFIG, timeout=120.0, log_dir=tmp_path, quiet=True)
     logs = {p.name: p.read_text()[-2000:] for p in tmp_path.glob('*.log')}
     assert out.converged, (out.summary(), logs)
     assert out.translation_error < 1e-3
     assert np.rad2deg(out.rotation_error) < 0.1
     assert 20 <= out.iterations <= 200
+    # which executor each node spun (nodes log it at start-up)
+    for node in ('controller', 'sim_robot'):
+        assert f'executor: {executor}' in (tmp_path / f'{node}.log').read_text()
 
 
 def _config_with(tmp_path, **controller):

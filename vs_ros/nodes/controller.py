@@ -108,7 +108,8 @@ class ControllerNode(Node):
         self._stale_reported = False
         self._warn_once = WarnOnce(self.get_logger())
         self.last_output: ServoOutput | None = None
-        self.commands = 0        # non-zero twists sent (the loop's iterations), in the status
+        self.commands = 0        # non-zero twists sent so far
+        self.iterations: int | None = None    # commands sent until the first convergence
         self._last_status: tuple | None = None
         self._last_status_time = -np.inf
         self.create_timer(1.0 / p['watchdog_rate_hz'], self._watchdog)
@@ -276,6 +277,8 @@ class ControllerNode(Node):
         (self.pub_dry if dry else self.pub_cmd).publish(msg)
         if out.twist.any():
             self.commands += 1
+        if out.status is ServoStatus.CONVERGED and self.iterations is None:
+            self.iterations = self.commands     # the motions it took to converge (once)
         self._publish_status(out, msg.header.stamp if self._stamped else None)
 
     def _publish_status(self, out: ServoOutput, stamp) -> None:
@@ -303,7 +306,10 @@ class ControllerNode(Node):
                      KeyValue(key='lambda', value=repr(self.params['lambda'])),
                      KeyValue(key='desired_source', value=str(self.desired_sel.origin)),
                      KeyValue(key='dry_run', value=str(self.params['dry_run'])),
-                     KeyValue(key='commands', value=str(self.commands))]
+                     KeyValue(key='commands', value=str(self.commands)),
+                     KeyValue(key='iterations', value=str(self.iterations
+                                                          if self.iterations is not None
+                                                          else self.commands))]
         arr.status = [st]
         self.pub_status.publish(arr)
 

@@ -54,7 +54,7 @@ def make_executor():
     rclpy's ``EventsExecutor`` (Jazzy, ``rclpy.experimental``) by default: it
     dispatches callbacks from middleware events in C++ instead of rebuilding a
     wait set in Python for every callback, which cuts the cost of one hop
-    between two nodes about threefold (docs/PERFORMANCE.md §4).
+    between two nodes about threefold (docs/PERFORMANCE.md §5).
     ``VS_ROS_EXECUTOR=single`` selects the ``SingleThreadedExecutor``, which is
     also used where the events executor does not exist.
     """
@@ -95,9 +95,11 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
     nodes: list[Node] = []
     try:
         executor = make_executor()
+        kind = 'single' if isinstance(executor, SingleThreadedExecutor) else 'events'
         for factory in factories:
             nodes.append(factory())
             executor.add_node(nodes[-1])
+            nodes[-1].get_logger().info(f'executor: {kind}')
         spin(executor)
     except ParameterError as exc:
         print(f'[vs_ros] parameter error: {exc}', file=sys.stderr)
