@@ -41,8 +41,12 @@ def _setup(tmp_path, config=CONFIG):
     probe.subscribe(PoseStamped, 'camera/pose', RELIABLE)
     probe.subscribe(DiagnosticArray, 'status', RELIABLE)
     procs = NodeProcesses()
-    for n in ('controller', 'spherical_features', 'feature_extractor', 'sim_robot'):
+    for n in ('controller', 'spherical_features', 'feature_extractor'):
         procs.start(n, config, tmp_path)
+    # hear the controller before the simulator starts the loop (discovery can take ~2.5 s)
+    assert probe.wait_for(lambda p: p.node.count_publishers('cmd_twist') > 0
+                          and p.node.count_publishers('status') > 0, 60.0)
+    procs.start('sim_robot', config, tmp_path)
     return probe, procs
 
 

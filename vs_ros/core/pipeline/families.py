@@ -47,8 +47,9 @@ CIRCLE_FAMILIES = ('circle_ellipse_moments', 'circle_spherical_moments',
                    'circle_spherical_moments_yz')
 #: line families (thesis §2.2; :mod:`.line_families`)
 LINE_FAMILIES = ('line_spherical', 'line_spherical_cartesian', 'line_rho_theta', 'line_k3k4')
-#: planar-region (polygon) families (thesis §2.4; :mod:`.region_families`)
-POLYGON_FAMILIES = ('polygon_spherical_moments',)
+#: planar-region (polygon) families (thesis §2.4; :mod:`.region_families`,
+#: :mod:`.image_moment_families`)
+POLYGON_FAMILIES = ('polygon_spherical_moments', 'polygon_image_moments')
 FAMILIES = (POINT_FAMILIES + SPHERE_FAMILIES + MARKED_FAMILIES + CIRCLE_FAMILIES + LINE_FAMILIES
             + POLYGON_FAMILIES)
 KIND_OF = {**dict.fromkeys(POINT_FAMILIES, 'points'), **dict.fromkeys(SPHERE_FAMILIES, 'sphere'),
@@ -57,7 +58,8 @@ KIND_OF = {**dict.fromkeys(POINT_FAMILIES, 'points'), **dict.fromkeys(SPHERE_FAM
            **dict.fromkeys(POLYGON_FAMILIES, 'polygon')}
 #: families that need a perspective camera (their value is tied to the image plane)
 PERSPECTIVE_ONLY = ('point_xy', 'point_cylindrical', 'sphere_s1', 'point_pair_segment',
-                    'point_pair_normalised', 'circle_ellipse_moments', 'line_rho_theta')
+                    'point_pair_normalised', 'circle_ellipse_moments', 'line_rho_theta',
+                    'polygon_image_moments')
 #: image-plane families whose value comes from the perspective (x, y) of the points
 _FROM_XY = ('point_cylindrical', 'point_pair_segment', 'point_pair_normalised')
 
@@ -448,3 +450,4 @@ FAMILY_CLASS_OF_KIND = {'points': PointControlFamily, 'sphere': SphereControlFam
 from . import circle_families  # noqa: E402,F401,I100,I202
 from . import line_families  # noqa: E402,F401,I100,I202 - registers itself the same way
 from . import region_families  # noqa: E402,F401,I100,I202 - registers itself the same way
+from . import image_moment_families  # noqa: E402,F401,I100,I202 - after region_families
