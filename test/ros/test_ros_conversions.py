@@ -78,3 +78,13 @@ def test_features_round_trip_keeps_labels_values_and_matrix():
     assert labels == tuple(f'x{i}' for i in range(8))
     assert np.array_equal(s, np.arange(8.0)) and vel is None
     assert np.array_equal(eff.reshape(8, 6), L)
+
+
+def test_msg_to_pose_rejects_a_non_finite_position_and_other_types():
+    from geometry_msgs.msg import PoseStamped
+    msg = pose_to_msg(np.eye(4))
+    msg.pose.position.y = float('nan')
+    with pytest.raises(ValueError, match='position'):
+        msg_to_pose(msg)
+    with pytest.raises(ValueError, match='Pose'):
+        msg_to_pose(PoseStamped().header)

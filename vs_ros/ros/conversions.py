@@ -162,7 +162,11 @@ def pose_to_msg(T: np.ndarray, header=None) -> PoseStamped:
 def msg_to_pose(msg) -> np.ndarray:
     """Convert PoseStamped or Pose → 4×4 pose."""
     p = msg.pose if isinstance(msg, PoseStamped) else msg
-    assert isinstance(p, Pose)
+    if not isinstance(p, Pose):
+        raise ValueError(f'expected a Pose or PoseStamped, got {type(msg).__name__}')
+    t = [p.position.x, p.position.y, p.position.z]
+    if not np.isfinite(t).all():
+        raise ValueError('pose has a NaN or infinite position')
     q = np.array([p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z])
     n = np.linalg.norm(q)
     if not np.isfinite(n) or n < 1e-9:
@@ -171,7 +175,7 @@ def msg_to_pose(msg) -> np.ndarray:
     v = q[1:]
     nv = np.linalg.norm(v)
     tu = np.zeros(3) if nv < 1e-15 else 2.0 * np.arctan2(nv, q[0]) * v / nv
-    return make_pose(exp_so3(tu), [p.position.x, p.position.y, p.position.z])
+    return make_pose(exp_so3(tu), t)
 
 
 def stamp_to_sec(stamp) -> float:

@@ -112,14 +112,9 @@ class PolygonExtractionStage(CircleExtractionStage):
     def process(self, gray: np.ndarray) -> Measurement:
         """One frame → the region's spherical and pixel moments (lost: NaN, quality 0)."""
         region = extract_region(gray, self.threshold, min_area=1)
-        if region is None:
-            return self._lost('no_blob')
-        if region.area_px < self.min_area:
-            return self._lost('too_small')
-        if region.touches_border:
-            return self._lost('border')
-        if self._unliftable(region):
-            return self._lost('dead_zone')
+        problem = self._problem(region)
+        if problem is not None:
+            return self._lost(problem)
         m = spherical_moments(region.coverage, region.origin, self.camera, MOMENT_ORDER)
         M = pixel_image_moments(region.coverage, region.origin)
         values = np.array([m[e] for e in POLYGON_EXPONENTS] + [M[e] for e in IMAGE_EXPONENTS])

@@ -91,17 +91,24 @@ class CircleExtractionStage:
         uv = np.stack([uu + region.origin[0], vv + region.origin[1]], axis=-1).astype(float)
         return bool(not np.all(can(uv)))
 
+    def _problem(self, region) -> str | None:
+        """Why a region cannot be measured (``no_blob`` … ``dead_zone``), or None."""
+        if region is None:
+            return 'no_blob'
+        if region.area_px < self.min_area:
+            return 'too_small'
+        if region.touches_border:
+            return 'border'
+        if self._unliftable(region):
+            return 'dead_zone'
+        return None
+
     def process(self, gray: np.ndarray) -> Measurement:
         """One frame → the disc's pixel moments and spherical moments (lost: NaN, quality 0)."""
         region = extract_region(gray, self.threshold, hollow=True, min_area=1)
-        if region is None:
-            return self._lost('no_blob')
-        if region.area_px < self.min_area:
-            return self._lost('too_small')
-        if region.touches_border:
-            return self._lost('border')
-        if self._unliftable(region):
-            return self._lost('dead_zone')
+        problem = self._problem(region)
+        if problem is not None:
+            return self._lost(problem)
         m00, gu, gv, n20, n11, n02 = region_moments(region.coverage, region.origin)
         fit = fit_ellipse(edge_points(region, gray.shape))
         if fit is None:

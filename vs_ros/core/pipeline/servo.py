@@ -74,7 +74,7 @@ class ServoOutput(NamedTuple):
 
 _tuple_new = tuple.__new__
 _CONVERGED, _RUNNING = ServoStatus.CONVERGED, ServoStatus.RUNNING
-assert (_CONVERGED.value, _RUNNING.value) == ('converged', 'running')
+_CONVERGED_S, _RUNNING_S = _CONVERGED.value, _RUNNING.value     # the reasons (plain str)
 
 
 def _fast_output(twist, status, error_norm, cond, rank, reason) -> ServoOutput:
@@ -315,8 +315,8 @@ class ServoStage:
                 if self._limited:
                     v = saturate_twist(v, o['max_linear'] or None, o['max_angular'] or None)
                 if err < o['convergence_tolerance']:
-                    return _tuple_new(ServoOutput, (v, _CONVERGED, err, cond, 6, 'converged'))
-                return _tuple_new(ServoOutput, (v, _RUNNING, err, cond, 6, 'running'))
+                    return _tuple_new(ServoOutput, (v, _CONVERGED, err, cond, 6, _CONVERGED_S))
+                return _tuple_new(ServoOutput, (v, _RUNNING, err, cond, 6, _RUNNING_S))
         law = o['law']
         sel = self._dof
         dL = d.L
