@@ -160,6 +160,24 @@ def cases():
         return {'from_geometry': lambda: f.from_geometry((ps, None)),
                 'interaction_matrix (+ moments and their L)': L}
 
+    def polygon(name):
+        def make():
+            # the pipeline family on the default pentagon: value and L from the geometry
+            # (the region's moments by exact polygon quadrature), as with ground truth
+            from vs_ros.core.geometry.se3 import pose_from_tu
+            from vs_ros.core.pipeline.families import make_family
+            from vs_ros.core.pipeline.simulation import pose_param
+            from vs_ros.core.pipeline.targets import make_target
+            from vs_ros.core.scenarios.schema import load_scenario
+            p = load_scenario(ROOT / 'config' / 'polygon_perspective.yaml')
+            fp = p['spherical_features']
+            fam = make_family(name, make_target(fp))
+            fam.set_desired(pose_param(fp['desired_pose']))
+            cTo = pose_from_tu([0.03, -0.02, 0.55], [0.1, -0.05, 0.2])
+            return {'from_geometry': lambda: fam.from_truth(cTo),
+                    'value + interaction_matrix': lambda: fam.compute_truth(cTo)}
+        return make
+
     def marked(cls_name):
         def build():
             from vs_ros.core.features import marked_spheres as ms
@@ -204,6 +222,8 @@ def cases():
         ('CircleEllipseMoments', circle_s1),
         ('CircleSphericalMoments xy', circle_sph),
         ('SphericalMomentInvariants, 8-point cloud', invariants),
+        ('polygon_spherical_moments (pentagon)', polygon('polygon_spherical_moments')),
+        ('polygon_image_moments (pentagon)', polygon('polygon_image_moments')),
         ('MarkedSphereCowan', marked('MarkedSphereCowan')),
         ('MarkedSphereSn', marked('MarkedSphereSn')),
         ('MarkedSphereTranslation', marked('MarkedSphereTranslation')),
