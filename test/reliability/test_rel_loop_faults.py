@@ -73,7 +73,9 @@ GOAL = inv(pose_param([0.0, 0.0, 3.0, 0.0, 0.0, 0.0]))
 
 
 def test_stalled_then_killed_extractor_stops_the_loop_and_it_resumes(tmp_path):
-    cfg = config_with(tmp_path, controller={'lambda': 0.02, 'feature_timeout': TIMEOUT,
+    # a slow gain: at ~200 lockstep frames/s the loop must still be far from the goal when
+    # the extractor is killed a few seconds in
+    cfg = config_with(tmp_path, controller={'lambda': 0.003, 'feature_timeout': TIMEOUT,
                                             'watchdog_rate_hz': 50.0})
     probe = _probe('rel_upstream_probe')
     nodes = Nodes(cfg, tmp_path)

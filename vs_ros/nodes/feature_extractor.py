@@ -30,7 +30,7 @@ from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # 
 from ..ros.compressed import compressed_to_gray, StampSync
 from ..ros.conversions import features_to_msg, image_to_numpy
 from ..ros.params import DeclaredParameters
-from ..ros.qos import RELIABLE, SENSOR
+from ..ros.qos import LATEST_SENSOR, RELIABLE, SENSOR
 
 
 class FeatureExtractorNode(Node):
@@ -57,9 +57,9 @@ class FeatureExtractorNode(Node):
                                               SENSOR)
         if self.params['image.transport'] == 'compressed':
             self.create_subscription(CompressedImage, TOPIC_IMAGE + '/compressed',
-                                     self._receive, SENSOR)
+                                     self._receive, LATEST_SENSOR)
         else:
-            self.create_subscription(Image, TOPIC_IMAGE, self._receive, SENSOR)
+            self.create_subscription(Image, TOPIC_IMAGE, self._receive, LATEST_SENSOR)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_info_msg, SENSOR)
 
     def _on_params(self, changed: dict) -> None:

@@ -30,7 +30,7 @@ from ..core.scenarios.schema import node_schema
 from ..ros.camera_info import camera_info_from_model
 from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg
 from ..ros.params import DeclaredParameters
-from ..ros.qos import RELIABLE, SENSOR
+from ..ros.qos import LATEST, RELIABLE, SENSOR
 
 
 class SimRobotNode(Node):
@@ -50,7 +50,7 @@ class SimRobotNode(Node):
         self.pub_pose = self.create_publisher(PoseStamped, TOPIC_POSE, RELIABLE)
         stamped = p['cmd_type'] == 'twist_stamped'
         self.create_subscription(TwistStamped if stamped else Twist, TOPIC_CMD, self._on_cmd,
-                                 RELIABLE)
+                                 LATEST)
         self._lockstep = p['mode'] == 'lockstep'
         self._frame_stamp = None      # builtin_interfaces/Time of the current frame
         self._frame_wall = 0.0

@@ -7,7 +7,14 @@ QoS profiles used by the vs_ros topics.
   shallow (a late command is worse than none, but recorded ones must not be
   lost between our own nodes);
 * desired features: reliable + transient local, so a controller that starts
-  later still gets them.
+  later still gets them;
+* what the extractor, the feature node and the simulator *subscribe* to for
+  their next step (images, measurements, commands): keep last **1**, so a node
+  that falls behind processes the newest sample, not a queue of stale ones
+  (publishers keep their history: a recorder with its own deep subscription
+  still gets every message).  The controller keeps a queue of 10 for the
+  control features: it orders them by stamp itself (newest wins, older and
+  duplicated stamps are dropped and logged).
 """
 
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
@@ -18,6 +25,16 @@ SENSOR = qos_profile_sensor_data
 RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
+
+#: subscription side of the loop's topics: the newest sample only (see the module docstring)
+LATEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                    reliability=ReliabilityPolicy.RELIABLE,
+                    durability=DurabilityPolicy.VOLATILE)
+
+#: subscription side of the images: sensor-data QoS, the newest image only
+LATEST_SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                           reliability=ReliabilityPolicy.BEST_EFFORT,
+                           durability=DurabilityPolicy.VOLATILE)
 
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                      reliability=ReliabilityPolicy.RELIABLE,
