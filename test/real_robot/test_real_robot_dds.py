@@ -59,7 +59,9 @@ def test_dry_run_publishes_on_the_dry_run_topic_and_not_on_the_command_topic(rig
         nodes.start(n, cfg)
 
     def moving_dry(p):
-        return sum(not is_zero(m) for _, m in p.messages('cmd_twist_dry_run')) >= 10
+        # and poses heard: the probe may discover the simulator after the controller
+        return (sum(not is_zero(m) for _, m in p.messages('cmd_twist_dry_run')) >= 10
+                and len(p.messages('camera/pose')) >= 3)
     assert probe.wait_for(moving_dry, 60.0), nodes.logs()
     assert probe.messages('cmd_twist') == [], 'dry run published on cmd_twist'
     poses = [_pose(m) for _, m in probe.messages('camera/pose')]
