@@ -108,8 +108,8 @@ def test_teach_perturb_and_servo_back_to_the_taught_image(rig, tmp_path):
                                'convergence_tolerance': 1e-4})
     for n in FOUR:
         nodes.start(n, cfg)
-    assert probe.wait_for(lambda p: len(p.messages('cmd_twist_dry_run')) >= 3, 60.0), \
-        nodes.logs()
+    assert probe.wait_for(lambda p: len(p.messages('cmd_twist_dry_run')) >= 3
+                          and len(p.messages('camera/pose')) >= 3, 60.0), nodes.logs()
     teach = subprocess.run([sys.executable, '-m', 'vs_ros.cli', 'teach', '--save'],
                            capture_output=True, text=True, timeout=60)
     assert teach.returncode == 0, teach.stdout + teach.stderr

@@ -41,7 +41,7 @@ from ..core.scenarios.runner import learn_jplus_bank, load_or_learn_jplus
 from ..core.scenarios.schema import node_schema
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATCHED, RELIABLE
+from ..ros.qos import LATCHED, RELIABLE, RELIABLE_OUT
 
 #: where the twist goes in dry run (same type as ``cmd_twist``)
 TOPIC_CMD_DRY_RUN = TOPIC_CMD + '_dry_run'
@@ -87,10 +87,10 @@ class ControllerNode(Node):
         stamped = p['cmd_type'] == 'twist_stamped'
         self._stamped = stamped
         self.pub_cmd = self.create_publisher(TwistStamped if stamped else Twist, TOPIC_CMD,
-                                             RELIABLE)
-        self.pub_status = self.create_publisher(DiagnosticArray, TOPIC_STATUS, RELIABLE)
+                                             RELIABLE_OUT)
+        self.pub_status = self.create_publisher(DiagnosticArray, TOPIC_STATUS, RELIABLE_OUT)
         self.pub_dry = self.create_publisher(TwistStamped if stamped else Twist,
-                                             TOPIC_CMD_DRY_RUN, RELIABLE)
+                                             TOPIC_CMD_DRY_RUN, RELIABLE_OUT)
         try:
             self.desired_sel = DesiredSelector(p['desired.source'], p['desired.file'])
         except (OSError, ValueError) as exc:

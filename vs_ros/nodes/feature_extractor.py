@@ -30,7 +30,7 @@ from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # 
 from ..ros.compressed import compressed_to_gray, StampSync
 from ..ros.conversions import features_to_msg, image_to_numpy
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATEST_SENSOR, RELIABLE, SENSOR
+from ..ros.qos import LATEST_SENSOR, RELIABLE_OUT, SENSOR
 
 
 class FeatureExtractorNode(Node):
@@ -45,7 +45,7 @@ class FeatureExtractorNode(Node):
         self.stage = None
         self._camera_info_key = None
         self._warn_once = WarnOnce(self.get_logger())
-        self.pub = self.create_publisher(JointState, TOPIC_MEASUREMENTS, RELIABLE)
+        self.pub = self.create_publisher(JointState, TOPIC_MEASUREMENTS, RELIABLE_OUT)
         # real cameras (docs/REAL_ROBOT.md): compressed transport, CameraInfo paired by stamp,
         # plumb_bob distortion removed from the measurements (not the image), and the
         # CameraInfo of the measurements (d = 0) on measurements/camera_info

@@ -42,7 +42,7 @@ from ..core.learning.on_robot import (CommandedOdometry, conditioning, LearnConf
 from ..core.scenarios.schema import node_schema
 from ..ros.conversions import msg_to_features, msg_to_pose, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATCHED, RELIABLE
+from ..ros.qos import LATCHED, RELIABLE, RELIABLE_OUT
 
 #: period (s) of the repetition of the final status
 STATUS_REPEAT_S = 1.0
@@ -81,7 +81,7 @@ class JPlusLearnerNode(Node):
         self.result = None
         self._stamped = p['cmd_type'] == 'twist_stamped'
         self.pub_cmd = self.create_publisher(TwistStamped if self._stamped else Twist, TOPIC_CMD,
-                                             RELIABLE)
+                                             RELIABLE_OUT)
         self.pub_status = self.create_publisher(DiagnosticArray, '~/status', LATCHED)
         self.create_subscription(JointState, TOPIC_FEATURES, self._on_features, RELIABLE)
         self.create_subscription(JointState, TOPIC_DESIRED, self._on_desired, LATCHED)

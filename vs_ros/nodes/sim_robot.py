@@ -30,7 +30,7 @@ from ..core.scenarios.schema import node_schema
 from ..ros.camera_info import camera_info_from_model
 from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATEST, RELIABLE, SENSOR
+from ..ros.qos import LATEST, RELIABLE_OUT, SENSOR
 
 
 class SimRobotNode(Node):
@@ -47,7 +47,7 @@ class SimRobotNode(Node):
                                                   p['frames.camera'])
         self.pub_image = self.create_publisher(Image, TOPIC_IMAGE, SENSOR)
         self.pub_info = self.create_publisher(CameraInfo, TOPIC_CAMERA_INFO, SENSOR)
-        self.pub_pose = self.create_publisher(PoseStamped, TOPIC_POSE, RELIABLE)
+        self.pub_pose = self.create_publisher(PoseStamped, TOPIC_POSE, RELIABLE_OUT)
         stamped = p['cmd_type'] == 'twist_stamped'
         self.create_subscription(TwistStamped if stamped else Twist, TOPIC_CMD, self._on_cmd,
                                  LATEST)

@@ -32,7 +32,7 @@ from ..core.scenarios.schema import node_schema
 from ..ros.camera_info import model_from_camera_info
 from ..ros.conversions import features_to_msg, msg_to_features, msg_to_pose, stamp_to_sec
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATCHED, LATEST, RELIABLE, SENSOR
+from ..ros.qos import LATCHED, LATEST, RELIABLE, RELIABLE_OUT, SENSOR
 
 
 class SphericalFeaturesNode(Node):
@@ -54,7 +54,7 @@ class SphericalFeaturesNode(Node):
         self._camera_info_key = None
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()
         self._warn_once = WarnOnce(self.get_logger())
-        self.pub_features = self.create_publisher(JointState, TOPIC_FEATURES, RELIABLE)
+        self.pub_features = self.create_publisher(JointState, TOPIC_FEATURES, RELIABLE_OUT)
         self.pub_desired = self.create_publisher(JointState, TOPIC_DESIRED, LATCHED)
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, LATEST)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_camera_info, SENSOR)

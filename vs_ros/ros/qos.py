@@ -26,6 +26,13 @@ RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
 
+#: publisher side of the loop's reliable topics: a deep history, so that a reader that stalls
+#: for a moment (e.g. a recorder writing its bag) is re-sent what it missed instead of losing
+#: it (half a second at 200 Hz); it costs memory, not latency
+RELIABLE_OUT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+
 #: subscription side of the loop's topics: the newest sample only (see the module docstring)
 LATEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                     reliability=ReliabilityPolicy.RELIABLE,
