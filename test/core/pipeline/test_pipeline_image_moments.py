@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vs_ros.core.cameras.factory import make_camera
-from vs_ros.core.features.base import FeatureError
+from vs_ros.core.features.base import angular_difference, FeatureError
 from vs_ros.core.features.finite_difference import numeric_interaction_matrix
 from vs_ros.core.features.image_moments import planar_polygon_moments, plane_parameters
 from vs_ros.core.geometry import se3
@@ -34,14 +34,6 @@ def _poses(rng, n):
                                rng.uniform(-0.4, 0.4, 3))
 
 
-def _wrapped(mask):
-    def diff(a, b):
-        d = a - b
-        d[mask] = np.mod(d[mask] + np.pi, 2 * np.pi) - np.pi
-        return d
-    return diff
-
-
 def test_the_family_is_registered_perspective_only_with_an_angular_alpha():
     assert NAME in POLYGON_FAMILIES and NAME in PERSPECTIVE_ONLY
     fam = make_family(NAME, make_target(POLYGON))
@@ -61,7 +53,7 @@ def test_L_is_the_rate_of_s_with_the_ground_truth_plane():
     assert np.allclose(L_star[2, [0, 1, 2, 5]], [0, 0, -1, 0], atol=1e-12)
     # the two invariants: no v block when the plane is parallel to the image, no ωz
     assert np.abs(L_star[4:, [0, 1, 2, 5]]).max() < 1e-12
-    diff = _wrapped(fam.feature.angular())
+    diff = angular_difference(fam.feature.angular())
     for cTo in _poses(np.random.default_rng(11), 10):
         s, L = fam.compute_truth(cTo)
         num = numeric_interaction_matrix(lambda oTc: fam.from_truth(se3.inv(oTc)),

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vs_ros.core.cameras.factory import make_camera
-from vs_ros.core.features.base import FeatureError
+from vs_ros.core.features.base import angular_difference, FeatureError
 from vs_ros.core.features.finite_difference import numeric_interaction_matrix
 from vs_ros.core.features.image_moments import planar_polygon_moments
 from vs_ros.core.features.planar_regions import polygon_plane, polygon_spherical_moments
@@ -37,14 +37,6 @@ def _poses(rng, n):
     for _ in range(n):
         yield se3.pose_from_tu([*rng.uniform(-0.1, 0.1, 2), rng.uniform(0.4, 1.0)],
                                rng.uniform(-0.4, 0.4, 3))
-
-
-def _wrapped(mask):
-    def diff(a, b):
-        d = a - b
-        d[mask] = np.mod(d[mask] + np.pi, 2 * np.pi) - np.pi
-        return d
-    return diff
 
 
 def test_the_rendered_polygon_has_the_area_and_centroid_of_its_geometry():
@@ -92,7 +84,7 @@ def test_polygon_moments_of_a_non_convex_polygon_add_up_over_its_triangles():
 def test_L_is_the_rate_of_s_with_the_ground_truth_plane():
     fam = make_family(NAME, make_target(POLYGON))
     fam.set_desired(DESIRED)
-    diff = _wrapped(fam.feature.angular())
+    diff = angular_difference(fam.feature.angular())
     for cTo in _poses(np.random.default_rng(7), 10):
         s, L = fam.compute_truth(cTo)
         num = numeric_interaction_matrix(lambda oTc: fam.from_truth(se3.inv(oTc)),

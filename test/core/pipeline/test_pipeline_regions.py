@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vs_ros.core.cameras.factory import make_camera
-from vs_ros.core.features.base import FeatureError
+from vs_ros.core.features.base import angular_difference, FeatureError
 from vs_ros.core.features.circles import circle_plane
 from vs_ros.core.features.finite_difference import numeric_interaction_matrix
 from vs_ros.core.geometry import se3
@@ -41,19 +41,11 @@ def _poses(rng, n):
                                rng.uniform(-0.5, 0.5, 3))
 
 
-def _wrapped(mask):
-    def diff(a, b):
-        d = a - b
-        d[mask] = np.mod(d[mask] + np.pi, 2 * np.pi) - np.pi
-        return d
-    return diff
-
-
 @pytest.mark.parametrize('name', CIRCLE_FAMILIES)
 def test_circle_families_L_is_the_rate_of_s_with_ground_truth_plane(name):
     fam = make_family(name, make_target(CIRCLE))
     fam.set_desired(DESIRED)
-    diff = _wrapped(fam.feature.angular())
+    diff = angular_difference(fam.feature.angular())
     for cTo in _poses(np.random.default_rng(4), 12):
         s, L = fam.compute_truth(cTo)
         num = numeric_interaction_matrix(lambda oTc: fam.from_truth(se3.inv(oTc)),

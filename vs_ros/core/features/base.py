@@ -34,6 +34,24 @@ def wrap_angle(a):
     return np.where(w == -np.pi, np.pi, w)
 
 
+def angular_difference(mask):
+    """
+    Return ``diff(a, b) = a − b`` with the ``mask`` components wrapped to [−π, π) (digest §6.3).
+
+    For feature errors and finite differences of features that have angular
+    components; ``mask`` None or all False gives the plain difference.
+    """
+    m = None if mask is None else np.asarray(mask, dtype=bool)
+    if m is None or not m.any():
+        return lambda a, b: a - b
+
+    def diff(a, b):
+        d = a - b
+        d[m] = np.mod(d[m] + np.pi, 2.0 * np.pi) - np.pi
+        return d
+    return diff
+
+
 class Feature(ABC):
     """One family of visual features with its interaction matrix."""
 

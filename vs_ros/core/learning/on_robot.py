@@ -39,6 +39,7 @@ import numpy as np
 from .jplus import (learn_from_samples, LearnedInverse, Parameterisation, sample_perturbations,
                     TWIST_LABELS)
 from ..control.saturation import saturate_twist
+from ..features.base import angular_difference
 from ..geometry.se3 import adjoint, exp_se3, inv, log_se3
 
 ZERO = np.zeros(6)
@@ -199,11 +200,7 @@ class OnRobotLearner:
         return log_se3(inv(self.ref) @ oTc)
 
     def _difference(self, s: np.ndarray) -> np.ndarray:
-        d = s - self.s0
-        if self.angular is not None and self.angular.any():
-            m = self.angular
-            d[m] = np.mod(d[m] + np.pi, 2.0 * np.pi) - np.pi
-        return d
+        return angular_difference(self.angular)(s, self.s0)
 
     def _out_of_bounds(self, oTc: np.ndarray) -> bool:
         return bool(np.any(np.abs(self.displacement(oTc)) > self.bound))

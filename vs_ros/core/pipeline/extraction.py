@@ -138,20 +138,15 @@ def make_extraction(params, target, camera, cTo_desired):
     from .object_extraction import MarkedSphereExtractionStage, SphereExtractionStage
     p = params
     kind = extractor_kind(p['extractor'], target.kind)
-    if kind == 'circle':
-        from .region_extraction import CircleExtractionStage
-        if p['sphere.truncated'] != 'lost':
-            raise ValueError('the circle extractor reports a cut circle lost: '
-                             "sphere.truncated must be 'lost'")
-        return CircleExtractionStage(camera, threshold=p['dots.threshold'],
-                                     min_area=p['sphere.min_area'])
-    if kind == 'polygon':
+    if kind in ('circle', 'polygon'):          # planar regions: a cut region is always lost
         from .polygon_extraction import PolygonExtractionStage
+        from .region_extraction import CircleExtractionStage
+        stage, what = {'circle': (CircleExtractionStage, 'circle'),
+                       'polygon': (PolygonExtractionStage, 'region')}[kind]
         if p['sphere.truncated'] != 'lost':
-            raise ValueError('the polygon extractor reports a cut region lost: '
+            raise ValueError(f'the {kind} extractor reports a cut {what} lost: '
                              "sphere.truncated must be 'lost'")
-        return PolygonExtractionStage(camera, threshold=p['dots.threshold'],
-                                      min_area=p['sphere.min_area'])
+        return stage(camera, threshold=p['dots.threshold'], min_area=p['sphere.min_area'])
     if kind == 'lines':
         return _line_extraction(p, target, camera, cTo_desired)
     if kind == 'sphere':

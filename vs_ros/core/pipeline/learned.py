@@ -19,6 +19,7 @@ import numpy as np
 from .families import make_family
 from .simulation import pose_param
 from .targets import make_target
+from ..features.base import angular_difference
 from ..learning.jplus import learn_pose_inverse, LearnedInverse, Parameterisation
 from ..learning.multiscale import MultiScaleInverse
 
@@ -35,13 +36,7 @@ def learn_for_scenario(params: Mapping[str, Any], feature: str, n_samples: int =
     family = make_family(feature, target)
     cTo_star = pose_param(params['desired_pose'])
     family.set_desired(cTo_star)
-    mask = np.asarray(family.feature.angular(), dtype=bool)
-
-    def difference(a, b):
-        d = a - b
-        d[mask] = np.mod(d[mask] + np.pi, 2.0 * np.pi) - np.pi
-        return d
-
+    difference = angular_difference(family.feature.angular())
     return learn_pose_inverse(family.from_truth, cTo_star,
                               parameterisation=Parameterisation.TWIST, n_samples=n_samples,
                               max_rotation=max_rotation, max_translation=max_translation,
