@@ -11,7 +11,7 @@ matrix, for the current, desired and mean ``L̂`` (thesis 1.15, 1.26, 1.27):
   ``L = PointsXY.interaction_matrix(s, Z)``, ``ServoStage.step(FeatureSample(…))``
   (exactly what the ``spherical_features`` + ``controller`` nodes run per frame,
   with all their checks); its parts are timed too.
-* **vs_ros fused**: :class:`~vs_ros.core.pipeline.point_servo.PointServo` ``.step(uv, Z)``,
+* **vs_ros fused**: :class:`~vs_ros.core.stages.point_servo.PointServo` ``.step(uv, Z)``,
   the same computation and checks in one pass (the core's in-process fast path;
   same twist, status and condition number as the staged path).
 * **toolbox**: Peter Corke's Machine Vision Toolbox for Python, the body of its
@@ -46,12 +46,12 @@ sys.path.insert(0, str(ROOT / 'bench'))
 from machine import interleaved, machine_info, stats  # noqa: E402, I100
 
 from vs_ros.core.features.points import PointsXY  # noqa: E402
-from vs_ros.core.pipeline.control_features import FeatureSample  # noqa: E402
-from vs_ros.core.pipeline.point_servo import PointServo  # noqa: E402
-from vs_ros.core.pipeline.servo import ServoStage  # noqa: E402
-from vs_ros.core.pipeline.simulation import camera_from_params, pose_param  # noqa: E402
-from vs_ros.core.pipeline.targets import make_target  # noqa: E402
+from vs_ros.core.kinds import make_target  # noqa: E402
 from vs_ros.core.scenarios.schema import load_scenario  # noqa: E402
+from vs_ros.core.stages.control_features import FeatureSample  # noqa: E402
+from vs_ros.core.stages.point_servo import PointServo  # noqa: E402
+from vs_ros.core.stages.servo import ServoStage  # noqa: E402
+from vs_ros.core.stages.simulation import camera_from_params, pose_param  # noqa: E402
 
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 LAWS = ('current', 'desired', 'mean')

@@ -162,13 +162,12 @@ def cases():
 
     def polygon(name):
         def make():
-            # the pipeline family on the default pentagon: value and L from the geometry
+            # the kind's family on the default pentagon: value and L from the geometry
             # (the region's moments by exact polygon quadrature), as with ground truth
             from vs_ros.core.geometry.se3 import pose_from_tu
-            from vs_ros.core.pipeline.families import make_family
-            from vs_ros.core.pipeline.simulation import pose_param
-            from vs_ros.core.pipeline.targets import make_target
+            from vs_ros.core.kinds import make_family, make_target
             from vs_ros.core.scenarios.schema import load_scenario
+            from vs_ros.core.stages.simulation import pose_param
             p = load_scenario(ROOT / 'config' / 'polygon_perspective.yaml')
             fp = p['spherical_features']
             fam = make_family(name, make_target(fp))

@@ -55,8 +55,8 @@ def _run(root: str, n: int) -> list:
     from vs_ros.core.cameras.base import Intrinsics
     from vs_ros.core.cameras.perspective import PerspectiveCamera
     from vs_ros.core.features.points import PointsXY
-    from vs_ros.core.pipeline.control_features import FeatureSample
-    from vs_ros.core.pipeline.servo import ServoStage
+    from vs_ros.core.stages.control_features import FeatureSample
+    from vs_ros.core.stages.servo import ServoStage
 
     def guard(f):
         try:

@@ -39,7 +39,7 @@ def test_every_node_has_a_console_script_and_a_ros2_run_shim():
 @pytest.mark.skipif(not _installed(), reason='vs_ros is not installed in this environment')
 def test_package_imports_outside_the_source_tree(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
-    res = subprocess.run([sys.executable, '-c', 'import vs_ros.core.pipeline.servo as s; '
+    res = subprocess.run([sys.executable, '-c', 'import vs_ros.core.stages.servo as s; '
                           'print(s.__file__)'], cwd=tmp_path, env=env, capture_output=True,
                          text=True, timeout=120)
     assert res.returncode == 0, res.stderr

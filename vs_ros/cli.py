@@ -74,8 +74,8 @@ def _cmd_render(a) -> int:
     import cv2
     import numpy as np
 
-    from .core.pipeline.simulation import SimulationStage
     from .core.scenarios.schema import load_scenario
+    from .core.stages.simulation import SimulationStage
     sim = SimulationStage(load_scenario(a.config)['sim_robot'])
     img = sim.render()
     if a.desired:
@@ -93,8 +93,8 @@ def _cmd_render(a) -> int:
 
 
 def _cmd_learn(a) -> int:
-    from .core.pipeline.learned import learn_for_scenario
     from .core.scenarios.schema import load_scenario
+    from .core.stages.learned import learn_for_scenario
     cp = load_scenario(a.config)['controller']
     feature = a.feature or load_scenario(a.config)['spherical_features']['feature']
     J = learn_for_scenario(cp, feature, n_samples=a.samples or cp['jplus.samples'],

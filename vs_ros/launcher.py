@@ -22,9 +22,9 @@ import time
 import numpy as np
 
 from .core.geometry.se3 import inv, pose_error
-from .core.pipeline.simulation import pose_param
 from .core.scenarios.runner import ROTATION_TOL, TRANSLATION_TOL
 from .core.scenarios.schema import load_scenario, NODES
+from .core.stages.simulation import pose_param
 
 NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES + ('compose',)}
 
@@ -203,7 +203,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
 
         from .bag.record import BagRecorder
         from .bag.topics import TARGET_POINTS_KEY
-        from .core.pipeline.targets import make_target
+        from .core.kinds import make_target
         target = make_target(params['controller'])
         meta = {}
         if target.kind == 'points':      # the plots draw the target in the 3D path

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from vs_ros.core.geometry.se3 import inv, pose_error
-from vs_ros.core.pipeline.simulation import pose_param
+from vs_ros.core.stages.simulation import pose_param
 from vs_ros.launcher import run_scenario
 import yaml
 

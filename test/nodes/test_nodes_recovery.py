@@ -12,8 +12,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from dds_probe import Probe  # noqa: E402, I100
 
 from vs_ros.core.geometry.se3 import inv, pose_error  # noqa: E402
-from vs_ros.core.pipeline.simulation import pose_param  # noqa: E402
 from vs_ros.core.scenarios.schema import load_scenario  # noqa: E402
+from vs_ros.core.stages.simulation import pose_param  # noqa: E402
 from vs_ros.launcher import NodeProcesses  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from vs_ros.core.geometry import se3
-from vs_ros.core.pipeline.simulation import pose_param
-from vs_ros.core.pipeline.targets import make_target
+from vs_ros.core.kinds import make_target
 from vs_ros.core.scenarios.schema import load_scenario
+from vs_ros.core.stages.simulation import pose_param
 from vs_ros.launcher import run_scenario
 
 ROOT = Path(__file__).resolve().parents[2]

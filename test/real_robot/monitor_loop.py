@@ -20,8 +20,8 @@ def main() -> int:
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped
     from vs_ros.core.geometry.se3 import inv, pose_error
-    from vs_ros.core.pipeline.simulation import pose_param
     from vs_ros.core.scenarios.schema import load_scenario
+    from vs_ros.core.stages.simulation import pose_param
     from vs_ros.ros.conversions import msg_to_pose
     from vs_ros.ros.qos import RELIABLE
     params = load_scenario(sys.argv[1])

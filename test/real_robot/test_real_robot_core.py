@@ -9,17 +9,17 @@ import pytest
 from vs_ros.core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                              undistort_pixels, UnsupportedDistortion)
 from vs_ros.core.geometry.se3 import exp_se3, inv, log_se3, pose_from_tu
+from vs_ros.core.kinds import make_family
+from vs_ros.core.kinds import make_target
 from vs_ros.core.learning.on_robot import (CommandedOdometry, conditioning, integrate_command,
                                            LearnConfig, LearnState, OnRobotLearner,
                                            twist_to_frame)
-from vs_ros.core.pipeline.control_features import FeatureSample
-from vs_ros.core.pipeline.extraction import make_extraction
-from vs_ros.core.pipeline.families import make_family
-from vs_ros.core.pipeline.learned import learn_for_scenario
-from vs_ros.core.pipeline.simulation import pose_param, SimulationStage
-from vs_ros.core.pipeline.targets import make_target
-from vs_ros.core.pipeline.teach import DesiredSelector, load_desired, save_desired
 from vs_ros.core.scenarios.schema import load_scenario
+from vs_ros.core.stages.control_features import FeatureSample
+from vs_ros.core.stages.extraction import make_extraction
+from vs_ros.core.stages.learned import learn_for_scenario
+from vs_ros.core.stages.simulation import pose_param, SimulationStage
+from vs_ros.core.stages.teach import DesiredSelector, load_desired, save_desired
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'

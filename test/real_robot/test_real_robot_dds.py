@@ -13,7 +13,7 @@ from rr_support import (diag_values, is_zero, Nodes, Probe, scenario,  # noqa: E
                         set_param, wait_future)
 
 from vs_ros.core.geometry.se3 import inv, log_se3, pose_error  # noqa: E402, I202
-from vs_ros.core.pipeline.simulation import pose_param  # noqa: E402
+from vs_ros.core.stages.simulation import pose_param  # noqa: E402
 
 pytestmark = pytest.mark.dds
 
@@ -83,8 +83,8 @@ def test_dry_run_publishes_on_the_dry_run_topic_and_not_on_the_command_topic(rig
 def _perturb(probe, twist, steps):
     """Answer ``steps`` simulator frames with ``twist`` (lockstep: stamped like the frame)."""
     from geometry_msgs.msg import TwistStamped
-    from vs_ros.ros.qos import RELIABLE
     from vs_ros.ros.conversions import twist_to_msg
+    from vs_ros.ros.qos import RELIABLE
     pub = probe.node.create_publisher(TwistStamped, 'cmd_twist', RELIABLE)
     assert probe.wait_for(lambda p: pub.get_subscription_count() > 0, 10.0)
     for _ in range(steps):
@@ -98,7 +98,7 @@ def _perturb(probe, twist, steps):
 
 
 def test_teach_perturb_and_servo_back_to_the_taught_image(rig, tmp_path):
-    from vs_ros.core.pipeline.teach import load_desired
+    from vs_ros.core.stages.teach import load_desired
     probe, nodes = rig
     saved = tmp_path / 'desired.yaml'
     # the robot starts away from the model's desired pose: it is taught where it stands
@@ -156,11 +156,11 @@ def _learner_state(p):
 
 @pytest.mark.parametrize('odometry', ['pose', 'commanded'])
 def test_on_robot_learning_in_simulation_matches_model_based_learning(rig, tmp_path, odometry):
+    from vs_ros.core.kinds import make_family
+    from vs_ros.core.kinds import make_target
     from vs_ros.core.learning.jplus import LearnedInverse
-    from vs_ros.core.pipeline.families import make_family
-    from vs_ros.core.pipeline.learned import learn_for_scenario
-    from vs_ros.core.pipeline.targets import make_target
     from vs_ros.core.scenarios.schema import load_scenario
+    from vs_ros.core.stages.learned import learn_for_scenario
     probe, nodes = rig
     out = tmp_path / 'jplus_on_robot.npz'
     cfg = _learner_cfg(tmp_path, out, **{'learn.odometry': odometry})
@@ -250,9 +250,9 @@ def test_on_robot_learning_aborts_safely_when_features_are_lost(rig, tmp_path):
 def test_compressed_image_input_gives_the_raw_image_features(rig, tmp_path):
     from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
     from vs_ros.core.cameras.camera_info import undistort_pixels
-    from vs_ros.core.pipeline.extraction import make_extraction
-    from vs_ros.core.pipeline.simulation import SimulationStage
     from vs_ros.core.scenarios.schema import load_scenario
+    from vs_ros.core.stages.extraction import make_extraction
+    from vs_ros.core.stages.simulation import SimulationStage
     from vs_ros.ros.camera_info import camera_info_from_model
     from vs_ros.ros.compressed import gray_to_compressed
     from vs_ros.ros.qos import RELIABLE, SENSOR

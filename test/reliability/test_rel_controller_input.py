@@ -20,9 +20,9 @@ from rel_support import (config_with, is_finite, is_zero, make_stamp, Nodes, rec
                          RelProbe, stamp_key, status_at)
 
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.pipeline.control_features import ControlFeatureStage
-from vs_ros.core.pipeline.targets import make_target
+from vs_ros.core.kinds import make_target
 from vs_ros.core.scenarios.schema import load_scenario
+from vs_ros.core.stages.control_features import ControlFeatureStage
 
 pytestmark = pytest.mark.dds
 
@@ -36,8 +36,8 @@ class ControllerRig:
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import TwistStamped
         from sensor_msgs.msg import JointState
-        from vs_ros.ros.qos import LATCHED, RELIABLE
         from vs_ros.ros.conversions import features_to_msg
+        from vs_ros.ros.qos import LATCHED, RELIABLE
         self.features_to_msg = features_to_msg
         cfg = config_with(tmp_path, controller={'feature_timeout': 60.0, 'max_linear': 0.5,
                                                 'max_angular': 0.5})

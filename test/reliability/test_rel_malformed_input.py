@@ -21,8 +21,8 @@ import pytest
 from rel_support import (config_with, is_zero, make_stamp, Nodes, record_case, RelProbe,
                          stamp_key)
 
-from vs_ros.core.pipeline.simulation import SimulationStage
 from vs_ros.core.scenarios.schema import load_scenario
+from vs_ros.core.stages.simulation import SimulationStage
 
 pytestmark = pytest.mark.dds
 

@@ -22,11 +22,11 @@ from rel_support import record_case
 from vs_ros.core.control.status import ServoStatus
 from vs_ros.core.features.base import FeatureError
 from vs_ros.core.geometry.se3 import inv, pose_from_tu
-from vs_ros.core.pipeline.control_features import ControlFeatureStage, FeatureSample
-from vs_ros.core.pipeline.servo import ServoStage
-from vs_ros.core.pipeline.targets import make_target
+from vs_ros.core.kinds import make_target
 from vs_ros.core.scenarios.schema import SHARED
 from vs_ros.core.sim.robots import FreeFlyingCamera
+from vs_ros.core.stages.control_features import ControlFeatureStage, FeatureSample
+from vs_ros.core.stages.servo import ServoStage
 
 MAX_V, MAX_W = 0.5, 0.5
 

@@ -1,5 +1,5 @@
 """
-``controller`` node: control features → camera twist (wraps :mod:`core.pipeline.servo`).
+``controller`` node: control features → camera twist (wraps :mod:`core.stages.servo`).
 
 Subscribes ``features`` and ``features/desired`` (JointState: labels,
 values, ``effort`` = L row-major), publishes ``cmd_twist``
@@ -34,11 +34,11 @@ from .runtime import (main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_
                       WarnOnce)
 from ..core.control.status import ServoStatus
 from ..core.params import ParameterError
-from ..core.pipeline.control_features import FeatureSample
-from ..core.pipeline.servo import ServoOutput, ServoStage
-from ..core.pipeline.teach import DesiredSelector, save_desired
 from ..core.scenarios.runner import learn_jplus_bank, load_or_learn_jplus
 from ..core.scenarios.schema import node_schema
+from ..core.stages.control_features import FeatureSample
+from ..core.stages.servo import ServoOutput, ServoStage
+from ..core.stages.teach import DesiredSelector, save_desired
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATCHED, RELIABLE, RELIABLE_OUT

@@ -1,5 +1,5 @@
 """
-``feature_extractor`` node: image → tracked measurements (:mod:`core.pipeline.extraction`).
+``feature_extractor`` node: image → tracked measurements (:mod:`core.stages.extraction`).
 
 Subscribes ``camera/image_raw`` and ``camera/camera_info`` (sensor-data QoS);
 publishes ``measurements`` (JointState: ``p{i}.u``/``p{i}.v`` in pixels, NaN
@@ -19,12 +19,12 @@ from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMEN
                       WarnOnce)
 from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                         undistort_pixels)
-from ..core.pipeline.extraction import (configure_extraction, extractor_kind, lost_measurement,
-                                        make_extraction)
-from ..core.pipeline.measurement import Measurement
-from ..core.pipeline.simulation import pose_param
-from ..core.pipeline.targets import make_target
+from ..core.kinds import make_target
 from ..core.scenarios.schema import node_schema
+from ..core.stages.extraction import (configure_extraction, extractor_kind, lost_measurement,
+                                      make_extraction)
+from ..core.stages.measurement import Measurement
+from ..core.stages.simulation import pose_param
 from ..core.vision.image_input import as_gray
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
 from ..ros.compressed import compressed_to_gray, StampSync
@@ -64,7 +64,7 @@ class FeatureExtractorNode(Node):
 
     def _on_params(self, changed: dict) -> None:
         if self.stage is not None:
-            configure_extraction(self.stage, self.params)
+            configure_extraction(self.stage, self.target, self.params)
 
     def _on_camera_info(self, msg: CameraInfo) -> None:
         key = (msg.width, msg.height, msg.distortion_model, tuple(msg.d), tuple(msg.k))
@@ -86,7 +86,7 @@ class FeatureExtractorNode(Node):
         self.get_logger().info(f'camera_info received; {self.kind} extractor ready')
 
     def _lost(self) -> Measurement:
-        return lost_measurement(self.kind, self.target)
+        return lost_measurement(self.target)
 
     def _on_info_msg(self, msg: CameraInfo) -> None:
         self._info_seen = True

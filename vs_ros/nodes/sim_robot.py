@@ -25,8 +25,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
-from ..core.pipeline.simulation import SimulationStage
 from ..core.scenarios.schema import node_schema
+from ..core.stages.simulation import SimulationStage
 from ..ros.camera_info import camera_info_from_model
 from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg
 from ..ros.params import DeclaredParameters

@@ -1,7 +1,7 @@
 """
 ``spherical_features`` node: measurements → control features.
 
-A thin shell around :mod:`vs_ros.core.pipeline.control_features`.
+A thin shell around :mod:`vs_ros.core.stages.control_features`.
 
 Subscribes ``measurements`` (JointState from the extractor), the camera's
 ``camera/camera_info`` and, for ground-truth depth, ``camera/pose``.
@@ -25,10 +25,10 @@ from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_DESIRED, TOPIC_FEATURES
                       TOPIC_MEASUREMENTS, TOPIC_POSE, WarnOnce)
 from ..core.features.base import FeatureError
 from ..core.geometry.se3 import pose_from_tu
-from ..core.pipeline.control_features import ControlFeatureStage
-from ..core.pipeline.measurement import Measurement
-from ..core.pipeline.targets import make_target
+from ..core.kinds import make_target
 from ..core.scenarios.schema import node_schema
+from ..core.stages.control_features import ControlFeatureStage
+from ..core.stages.measurement import Measurement
 from ..ros.camera_info import model_from_camera_info
 from ..ros.conversions import features_to_msg, msg_to_features, msg_to_pose, stamp_to_sec
 from ..ros.params import DeclaredParameters

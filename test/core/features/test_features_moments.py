@@ -14,9 +14,9 @@ from vs_ros.core.features.moments import (
     moment_interaction_matrix, moments_interaction, point_cloud_moments_interaction,
     rotation_angles, rotation_angles_interaction_matrix, rotation_invariants,
     rotation_invariants_interaction_matrix, sphere_centre_from_centroid,
-    sphere_centre_from_centroid_jacobian, sphere_dome_moments, sphere_dome_moments_quadrature,
-    spherical_moments, SphericalMomentInvariants)
-from vs_ros.core.features.spheres import SphereCentre
+    sphere_centre_from_centroid_jacobian, spherical_moments, SphericalMomentInvariants)
+from vs_ros.core.features.spheres import (sphere_dome_moments, sphere_dome_moments_quadrature,
+                                          SphereCentre)
 
 sys.path.insert(0, os.path.dirname(__file__))
 from fd_helpers_b import (angle_difference, assert_matches_fd, camera_pose,  # noqa: E402, I100

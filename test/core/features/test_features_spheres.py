@@ -9,12 +9,11 @@ import numpy as np
 import pytest
 
 from vs_ros.core.features.base import FeatureError, SingularConfiguration
-from vs_ros.core.features.moments import sphere_dome_moments
 from vs_ros.core.features.spheres import (
     check_rim_imaged, ellipse_moments_from_conic, EllipseMomentEstimates, limb_plane, Sphere,
-    sphere_centre_from_ellipse_moments, sphere_ellipse_moments, sphere_image_conic, SphereCentre,
-    SphereCylindrical, SphereDome, SphereEllipseMoments, theorem_3_2_eigenvalues,
-    theorem_3_2_matrix)
+    sphere_centre_from_ellipse_moments, sphere_dome_moments, sphere_ellipse_moments,
+    sphere_image_conic, SphereCentre, SphereCylindrical, SphereDome, SphereEllipseMoments,
+    theorem_3_2_eigenvalues, theorem_3_2_matrix)
 from vs_ros.core.geometry.se3 import skew
 
 sys.path.insert(0, os.path.dirname(__file__))

@@ -19,8 +19,10 @@ region bounded by a closed contour whose 3D points satisfy
   (2.95–2.100);
 * the sphere's ``s_n1 = O/R = η g_d`` (2.105–2.106).
 
-The closed-form moments of a sphere's dome (App. E) and a quadrature of a
-spherical cap's moments of any order are provided for simulation and tests.
+A quadrature of a spherical cap's moments of any order is provided for
+simulation and tests (the closed-form moments of a sphere's dome, App. E,
+are in :mod:`.spheres`, which builds on this module; this module imports no
+other feature module).
 """
 
 from __future__ import annotations
@@ -335,31 +337,6 @@ def sphere_centre_from_centroid_jacobian(g_d) -> np.ndarray:
     return eta * (np.eye(3) + 2.0 * (4.0 * a - 3.0) * a * np.outer(s, s))
 
 
-def sphere_dome_moments(cO, R) -> Moments:
-    """
-    Closed-form moments of order ≤ 2 of a sphere's dome (thesis App. E, E.1–E.9).
-
-    ``m000 = 2π(1 − c)``, ``m_1 = π r² o_s``, ``M_s = V Λ Vᵀ`` with eigenvalues
-    ``π(2/3 − c + c³/3)`` (double, ⊥ o_s) and ``(2π/3)(1 − c³)`` (along o_s),
-    ``c = √(1 − r²)``, ``r = R/‖O‖``.
-    """
-    from .spheres import dome_parameters
-    r, os_ = dome_parameters(cO, R)
-    c = np.sqrt(1.0 - r * r)
-    omc = r * r / (1.0 + c)                                  # 1 − c, no cancellation
-    lam_perp = np.pi * omc * omc * (2.0 + c) / 3.0           # = π(2/3 − c + c³/3)
-    lam_axis = 2.0 * np.pi / 3.0 * omc * (1.0 + c + c * c)   # = (2π/3)(1 − c³)
-    M = lam_perp * np.eye(3) + (lam_axis - lam_perp) * np.outer(os_, os_)
-    m1 = np.pi * r * r * os_
-    out = {(0, 0, 0): 2.0 * np.pi * r * r / (1.0 + c)}     # 1 − c without cancellation
-    for a in range(3):
-        out[tuple(_UNIT[a])] = float(m1[a])
-    for a in range(3):
-        for b in range(a, 3):
-            out[tuple(_UNIT[a] + _UNIT[b])] = float(M[a, b])
-    return out
-
-
 def cap_quadrature(axis, half_angle: float, n_polar: int = 24, n_azimuth: int = 48):
     """
     Nodes ``p_s`` (N, 3) and weights ``ds`` of a spherical cap (Gauss–Legendre × trapezoid).
@@ -385,15 +362,6 @@ def cap_quadrature(axis, half_angle: float, n_polar: int = 24, n_azimuth: int = 
           * (np.cos(T)[..., None] * e1 + np.sin(T)[..., None] * e2))
     w = np.repeat(wphi, th.size) * (2.0 * np.pi / th.size)
     return ps.reshape(-1, 3), w
-
-
-def sphere_dome_moments_quadrature(cO, R, order: int) -> Moments:
-    """Moments of a sphere's dome of any order, by :func:`cap_quadrature` (checks App. E)."""
-    from .spheres import dome_parameters
-    r, os_ = dome_parameters(cO, R)
-    ps, w = cap_quadrature(os_, np.arcsin(r), n_polar=max(12, order + 8),
-                           n_azimuth=max(24, 2 * order + 16))
-    return _power_sums(ps, w, order)
 
 
 # --------------------------------------------------------------------------- families

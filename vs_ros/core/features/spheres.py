@@ -30,6 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
+from .moments import (cap_quadrature, centroid, Moments, sphere_centre_from_centroid,
+                      spherical_moments)
 from ..geometry.se3 import skew
 
 #: a sphere whose image radius r = R/‖O‖ exceeds this is treated as containing the camera
@@ -38,6 +40,7 @@ MAX_IMAGE_RADIUS = 1.0 - 1e-9
 MIN_RHO = 1e-9
 
 ALL_CAMERAS = frozenset({'perspective', 'unified', 'fisheye'})
+_UNIT3 = np.eye(3, dtype=int)
 CONIC_CAMERAS = frozenset({'perspective', 'unified'})
 
 
@@ -91,6 +94,38 @@ def limb_plane(cO: np.ndarray, R: float) -> np.ndarray:
     """``n = O/(‖O‖² − R²)``: the rim lies on the plane ``n·P = 1`` (thesis 2.43, 2.47)."""
     cO, R = _as_sphere((cO, R))
     return cO / (cO @ cO - R * R)
+
+
+def sphere_dome_moments(cO, R) -> Moments:
+    """
+    Closed-form moments of order ≤ 2 of a sphere's dome (thesis App. E, E.1–E.9).
+
+    ``m000 = 2π(1 − c)``, ``m_1 = π r² o_s``, ``M_s = V Λ Vᵀ`` with eigenvalues
+    ``π(2/3 − c + c³/3)`` (double, ⊥ o_s) and ``(2π/3)(1 − c³)`` (along o_s),
+    ``c = √(1 − r²)``, ``r = R/‖O‖``.
+    """
+    r, os_ = dome_parameters(cO, R)
+    c = np.sqrt(1.0 - r * r)
+    omc = r * r / (1.0 + c)                                  # 1 − c, no cancellation
+    lam_perp = np.pi * omc * omc * (2.0 + c) / 3.0           # = π(2/3 − c + c³/3)
+    lam_axis = 2.0 * np.pi / 3.0 * omc * (1.0 + c + c * c)   # = (2π/3)(1 − c³)
+    M = lam_perp * np.eye(3) + (lam_axis - lam_perp) * np.outer(os_, os_)
+    m1 = np.pi * r * r * os_
+    out = {(0, 0, 0): 2.0 * np.pi * r * r / (1.0 + c)}     # 1 − c without cancellation
+    for a in range(3):
+        out[tuple(_UNIT3[a])] = float(m1[a])
+    for a in range(3):
+        for b in range(a, 3):
+            out[tuple(_UNIT3[a] + _UNIT3[b])] = float(M[a, b])
+    return out
+
+
+def sphere_dome_moments_quadrature(cO, R, order: int) -> Moments:
+    """Moments of a sphere's dome of any order, by :func:`cap_quadrature` (checks App. E)."""
+    r, os_ = dome_parameters(cO, R)
+    ps, w = cap_quadrature(os_, np.arcsin(r), n_polar=max(12, order + 8),
+                           n_azimuth=max(24, 2 * order + 16))
+    return spherical_moments(ps, w, order)
 
 
 def _check_xi(xi: float) -> float:
@@ -394,7 +429,6 @@ class SphereCentre(Feature):
     @staticmethod
     def from_spherical_moments(moments) -> np.ndarray:
         """From the dome's spherical moments of order ≤ 1 (thesis 2.105; any central camera)."""
-        from .moments import centroid, sphere_centre_from_centroid
         return sphere_centre_from_centroid(centroid(moments))
 
     def interaction_matrix(self, s, R_hat) -> np.ndarray:

@@ -248,7 +248,7 @@ def run_pipeline(params: dict, max_iterations: int = 1000, measurement: str = 'g
 
 def _taught_desired(params: dict, model):
     """``s*`` rendered and extracted at the desired pose, through the estimated camera."""
-    from ..pipeline.control_features import FeatureSample
+    from ..stages.control_features import FeatureSample
     p = copy.deepcopy(params)
     p['sim_robot']['initial_pose'] = list(p['sim_robot']['desired_pose'])
     p['sim_robot']['robot.base_pose'] = [0.0, 0.0, 0.0]    # unicycle: desired = base at origin
@@ -327,7 +327,7 @@ def _pose_param(cTo: np.ndarray) -> list:
 
 def run_batch(exp: Experiment, v: Variant, base: dict) -> Outcome:
     """Run the pipeline from the experiment's random initial poses (the same for every variant)."""
-    from ..pipeline.simulation import SimulationStage
+    from ..stages.simulation import SimulationStage
     n = int(v.options.get('poses', exp.settings.get('batch.poses', 100)))
     seed = int(v.options.get('seed', exp.settings.get('batch.seed', 0)))
     sim = SimulationStage(base['sim_robot'])

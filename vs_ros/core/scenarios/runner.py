@@ -15,15 +15,14 @@ import numpy as np
 
 from ..control.status import ServoStatus
 from ..features.base import FeatureError
-from ..features.planar_regions import polygon_plane
 from ..geometry.se3 import inv
+from ..kinds import family_kind, KINDS
 from ..learning.jplus import LearnedInverse
-from ..pipeline.control_features import ControlFeatureStage
-from ..pipeline.extraction import make_extraction
-from ..pipeline.families import POINT_FAMILIES
-from ..pipeline.learned import learn_bank_for_scenario, learn_for_scenario
-from ..pipeline.servo import ServoStage
-from ..pipeline.simulation import pose_param, SimulationStage
+from ..stages.control_features import ControlFeatureStage
+from ..stages.extraction import make_extraction
+from ..stages.learned import learn_bank_for_scenario, learn_for_scenario
+from ..stages.servo import ServoStage
+from ..stages.simulation import pose_param, SimulationStage
 
 #: pose tolerance of a converged run (issue: < 1 mm and < 0.1°)
 TRANSLATION_TOL = 1e-3
@@ -100,11 +99,7 @@ def learn_jplus_bank(cp: Mapping[str, Any]):
 
 def _family_options(fp: Mapping[str, Any], camera) -> dict:
     """Family-specific options from ``spherical_features`` parameters."""
-    if fp['feature'] not in POINT_FAMILIES:
-        return {}
-    pr = fp['point_cloud.pairs']
-    return {'xi': camera.xi or 0.0, 'cloud_pairs': ((pr[0], pr[1]), (pr[2], pr[3])),
-            'cloud_frame': tuple(fp['point_cloud.frame'])}
+    return family_kind(fp['feature']).family_options(fp, camera)
 
 
 def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int = 500,
@@ -180,16 +175,5 @@ def measure(sim, extract, feats, measurement: str = 'image'):
 
 
 def _target_depth(sim: SimulationStage) -> float:
-    """Return the camera's distance to the points' plane, the sphere or the circle's plane."""
-    cTo = inv(sim.pose)
-    if sim.target.kind == 'points':
-        P = sim.target.camera_points(cTo)
-        return float(P[:, 2].min())
-    if sim.target.kind == 'lines':      # the nearest end of a drawn line
-        return float(sim.target.line_points(cTo)[..., 2].min())
-    if sim.target.kind == 'circle':     # distance to the circle's plane
-        c = sim.target.circle_in_camera(cTo)
-        return float(abs(c.normal @ c.centre))
-    if sim.target.kind == 'polygon':    # distance to the polygon's plane n·P = 1
-        return float(1.0 / np.linalg.norm(polygon_plane(sim.target.polygon_in_camera(cTo))))
-    return float(np.linalg.norm(cTo[:3, 3]) - sim.target.radius)
+    """Return the camera's distance to the target (the kind's ``target_distance``)."""
+    return KINDS[sim.target.kind].target_distance(sim.target, inv(sim.pose))

@@ -19,10 +19,10 @@ from typing import Any, Mapping
 import yaml
 
 from ..cameras.factory import MODELS
+from ..kinds import EXTRACTORS, FAMILIES, TARGET_TYPES
+from ..kinds.lines import RECTANGLE_LINES
+from ..kinds.polygon import PENTAGON
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
-from ..pipeline.extraction import EXTRACTOR_OF_KIND
-from ..pipeline.families import FAMILIES
-from ..pipeline.targets import PENTAGON, RECTANGLE_LINES, TARGET_TYPES
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
@@ -133,7 +133,7 @@ FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('extractor', 'auto', 'which extractor runs; auto = from target.type (dots for '
               'points, sphere moments, sphere moments + marks, circle image and spherical '
               'moments)',
-              choices=('auto',) + tuple(dict.fromkeys(EXTRACTOR_OF_KIND.values()))),
+              choices=('auto',) + EXTRACTORS),
     ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
               'lost, or fit an ellipse to the visible edge (a circle is always reported lost)',
               choices=('lost', 'fit'),

@@ -1,0 +1,72 @@
+"""
+What a target kind provides: one :class:`TargetKind` entry of the registry.
+
+A target kind (points, sphere, marked sphere, circle, lines, polygon, …) is
+one package under :mod:`vs_ros.core.kinds` that builds its
+:class:`~.target.Target` from the ``target.*`` parameters, binds its
+extractor (stage 1), says what an all-lost measurement looks like, and holds
+its control families (stage 2).  Its ``__init__`` exports one ``KIND``; the
+table :data:`vs_ros.core.kinds.KINDS` lists them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from .family import ControlFamily
+from .target import Target
+
+
+def no_family_options(feature_params: Mapping[str, Any], camera) -> dict:
+    """Return no family options (the default of :attr:`TargetKind.family_options`)."""
+    return {}
+
+
+@dataclass(frozen=True)
+class TargetKind:
+    """A target kind's bindings; see the module docstring."""
+
+    #: the kind's name (``Target.kind``), e.g. ``'points'``
+    name: str
+    #: the ``target.type`` values of the kind, e.g. ``('square', 'cs', …)``
+    types: tuple[str, ...]
+    #: ``(target.type, target.* parameters) → Target``
+    build_target: Callable[[str, Mapping[str, Any]], Target]
+    #: the :class:`ControlFamily` classes of the kind (their ``names`` are the families)
+    family_classes: tuple[type[ControlFamily], ...]
+    #: the extractor's name (``extractor: auto`` resolves to it)
+    extractor: str
+    #: ``(feature_extractor parameters, target, camera, cTo_desired) → extraction stage``
+    make_extraction: Callable[..., Any]
+    #: ``(stage, feature_extractor parameters) → None``: apply the live-changeable ones
+    configure_extraction: Callable[[Any, Mapping[str, Any]], None]
+    #: ``target → Measurement``: what the extractor publishes when it sees nothing
+    lost_measurement: Callable[[Target], Any]
+    #: ``(target, cTo) → float``: the camera's distance to the target (≤ 0: reached it)
+    target_distance: Callable[[Target, np.ndarray], float]
+    #: ``(spherical_features parameters, camera or None) → dict``: extra options of make_family
+    family_options: Callable[[Mapping[str, Any], Any], dict] = no_family_options
+    #: ``(target, camera, cTo) → bool``: the target's features are all inside the image
+    #: (geometry-mode field of view); None: the kind has no such check
+    in_view: Callable[[Target, Any, np.ndarray], bool] | None = None
+
+    @property
+    def families(self) -> tuple[str, ...]:
+        """Return the family names of the kind, in class order."""
+        return tuple(n for cls in self.family_classes for n in cls.names)
+
+    @property
+    def perspective_only(self) -> tuple[str, ...]:
+        """Return the families of the kind that need a perspective camera."""
+        return tuple(n for cls in self.family_classes for n in cls.perspective_only)
+
+    def family_class(self, name: str) -> type[ControlFamily]:
+        """Return the class that implements family ``name`` (ValueError if none)."""
+        for cls in self.family_classes:
+            if name in cls.names:
+                return cls
+        raise ValueError(f'{name!r} is not a {self.name} family; expected one of '
+                         f'{self.families}')

@@ -1,0 +1,83 @@
+"""
+Point targets: the J⊕ paper's square, the thesis Table 3.1 sets, custom points.
+
+Target types ``square`` (side ``target.side``), ``points`` (``target.points``,
+3 values per point), ``cs``, ``ca``, ``ns``, ``na`` (thesis Table 3.1), all
+rendered as dots; extractor ``dots`` (:mod:`.extraction`: detection, then
+identity tracking); families :data:`.families.POINT_FAMILIES`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+
+from .extraction import ExtractionStage
+from .families import POINT_FAMILIES, PointControlFamily
+from ..kind import TargetKind
+from ..target import Target
+from ...params import ParameterError
+from ...sim.scene import PointSet
+from ...stages.measurement import Measurement
+
+POINT_KINDS = ('square', 'points', 'cs', 'ca', 'ns', 'na')
+
+__all__ = ['ExtractionStage', 'KIND', 'POINT_FAMILIES', 'POINT_KINDS', 'PointControlFamily']
+
+
+def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+    """Return the point target of ``target.type`` = ``kind``."""
+    if kind == 'square':
+        return Target('points', kind, PointSet.square(params['target.side']))
+    if kind == 'points':
+        flat = np.asarray(params['target.points'], dtype=float)
+        if flat.size < 3 or flat.size % 3:
+            raise ParameterError(f'target.points needs 3 values per point, got {flat.size}')
+        return Target('points', kind, PointSet(flat.reshape(-1, 3)))
+    return Target('points', kind, PointSet.table_3_1(kind.upper()))
+
+
+def make_extraction(p: Mapping[str, Any], target: Target, camera, cTo_desired) -> ExtractionStage:
+    """Return the dot extractor, its reference the desired image of the points."""
+    ref = camera.project(target.camera_points(cTo_desired))
+    if not np.isfinite(ref).all():
+        raise ValueError('the desired pose does not image every target point')
+    return ExtractionStage(target.n_points, ref, p['tracker.initial'],
+                           threshold=p['dots.threshold'], min_area=p['dots.min_area'],
+                           max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+
+
+def configure_extraction(stage: ExtractionStage, p: Mapping[str, Any]) -> None:
+    """Apply the live-changeable ``feature_extractor`` parameters."""
+    stage.configure(threshold=p['dots.threshold'], min_area=p['dots.min_area'],
+                    max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+
+
+def lost_measurement(target: Target) -> Measurement:
+    """Return every dot lost (NaN, quality 0)."""
+    n = target.n_points
+    return Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool))
+
+
+def target_distance(target: Target, cTo: np.ndarray) -> float:
+    """Return the smallest depth of the target's points."""
+    return float(target.camera_points(cTo)[:, 2].min())
+
+
+def family_options(fp: Mapping[str, Any], camera) -> dict:
+    """Return the point families' options: the mirror ξ (0 until the camera is known), pairs."""
+    pr = fp['point_cloud.pairs']
+    xi = (camera.xi or 0.0) if camera is not None else 0.0
+    return {'xi': xi, 'cloud_pairs': ((pr[0], pr[1]), (pr[2], pr[3])),
+            'cloud_frame': tuple(fp['point_cloud.frame'])}
+
+
+def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
+    """Return True when every point is inside the image."""
+    return bool(np.all(camera.visible(target.camera_points(cTo))))
+
+
+KIND = TargetKind('points', POINT_KINDS, build_target, (PointControlFamily,), 'dots',
+                  make_extraction, configure_extraction, lost_measurement, target_distance,
+                  family_options, in_view)

@@ -1,0 +1,190 @@
+"""
+Point feature families (thesis §2.1, J⊕ paper): measured dots lifted to the sphere.
+
+``point_xy`` (perspective ``(x, y)``, thesis 2.1), ``point_cylindrical``
+(``(ρ, θ)``), ``point_sphere`` / ``point_spherical`` /
+``point_spherical_cartesian`` (points on the unit sphere, thesis §2.1),
+``point_catadioptric`` (the unified model's image point), ``point_cloud``
+(decoupled cloud features, thesis §3.3), and the point-pair families
+``point_pair_segment``, ``point_pair_normalised`` and
+``point_pair_distance_orientation`` (thesis 2.19–2.22).  The 3D estimates of
+``L`` (depth ``Z``, distance ``‖P‖`` or the points) come from the
+``depth.source`` of :mod:`vs_ros.core.kinds.family`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..family import ControlFamily
+from ...features import points as fpoints
+from ...features.base import Feature, FeatureError
+from ...features.point_cloud import PointCloudDecoupled
+from ...features.point_pairs import (PointPairDistance, PointPairOrientation, PointPairSegment,
+                                     PointPairSegmentNormalised)
+
+POINT_FAMILIES = ('point_xy', 'point_cylindrical', 'point_sphere', 'point_spherical',
+                  'point_spherical_cartesian', 'point_catadioptric', 'point_cloud',
+                  'point_pair_segment', 'point_pair_normalised', 'point_pair_distance_orientation')
+#: image-plane families whose value comes from the perspective (x, y) of the points
+_FROM_XY = ('point_cylindrical', 'point_pair_segment', 'point_pair_normalised')
+
+
+class PointControlFamily(ControlFamily):
+    """Point families: measured dots lifted to the sphere; depths, distances or points."""
+
+    kind = 'points'
+    names = POINT_FAMILIES
+    perspective_only = ('point_xy', 'point_cylindrical', 'point_pair_segment',
+                        'point_pair_normalised')
+
+    _CLASSES = {
+        'point_xy': fpoints.PointsXY, 'point_cylindrical': fpoints.PointsCylindrical,
+        'point_sphere': fpoints.PointsSphere, 'point_spherical': fpoints.PointsSpherical,
+        'point_spherical_cartesian': fpoints.PointsSphericalCartesian,
+    }
+
+    def __init__(self, name, target, depth_source='ground_truth', depth_constant=0.8,
+                 radius_estimate=0.0, xi: float = 0.0,
+                 cloud_pairs=((0, 1), (0, 2)), cloud_frame=(0, 1)):
+        super().__init__(name, target, depth_source, depth_constant, radius_estimate)
+        n = target.n_points
+        if name == 'point_catadioptric':
+            self._feature = fpoints.PointsCatadioptric(n, xi)
+        elif name in ('point_pair_segment', 'point_pair_normalised'):
+            self._feature = (PointPairSegment() if name == 'point_pair_segment'
+                             else PointPairSegmentNormalised())
+        elif name == 'point_pair_distance_orientation':
+            self._feature = PairDistanceOrientation()
+        elif name == 'point_cloud':
+            self._feature = PointCloudDecoupled(n, distance_pairs=tuple(map(tuple, cloud_pairs)),
+                                                frame_pair=tuple(cloud_frame))
+        else:
+            self._feature = self._CLASSES[name](n)
+        # which estimate the matrix takes: depth Z, distance ‖P‖, or the points P
+        self._estimate = ('Z' if name in ('point_xy',) + _FROM_XY
+                          else 'P' if name in ('point_cloud', 'point_pair_distance_orientation')
+                          else 'dist')
+        self._P_star: np.ndarray | None = None
+
+    @property
+    def feature(self) -> Feature:
+        """Return the feature-library object."""
+        return self._feature
+
+    def _value(self, P_or_ps: np.ndarray, on_sphere: bool) -> np.ndarray:
+        f = self._feature
+        if self.name == 'point_xy':
+            p = P_or_ps
+            if np.any(p[:, 2] <= 0):
+                raise FeatureError('a point is behind the image plane')
+            return (p[:, :2] / p[:, 2:3]).reshape(-1)
+        if self.name in _FROM_XY:
+            p = P_or_ps
+            if np.any(p[:, 2] <= 0):
+                raise FeatureError('a point is behind the image plane')
+            return f.from_xy(p[:, :2] / p[:, 2:3])
+        ps = P_or_ps if on_sphere else P_or_ps / np.linalg.norm(P_or_ps, axis=1, keepdims=True)
+        return f.from_sphere(ps)
+
+    def _estimates(self, ps: np.ndarray, P_true: np.ndarray | None):
+        kind = self._estimate
+        if self.depth_source == 'ground_truth':
+            if P_true is None:
+                raise FeatureError('ground-truth depth requested but no camera pose is known')
+            P = P_true
+        elif self.depth_source == 'desired':
+            if self._P_star is None:
+                raise FeatureError('desired depths are unknown before set_desired()')
+            # thesis §3.2: |P̂zi| = k |P*zi| (k = depth.scale)
+            k = self.depth_scale
+            P = fpoints.estimated_points(ps, k * np.linalg.norm(self._P_star, axis=1))
+            if kind == 'Z':
+                return k * self._P_star[:, 2]
+        else:
+            if kind == 'Z':
+                return np.full(len(ps), self.depth_constant)
+            P = fpoints.estimated_points(ps, fpoints.distance_from_depth_guess(
+                ps, self.depth_constant))
+        if kind == 'Z':
+            if np.any(P[:, 2] <= 0):
+                raise FeatureError('a target point is behind the camera')
+            return P[:, 2]
+        return np.linalg.norm(P, axis=1) if kind == 'dist' else P
+
+    def set_desired(self, cTo_star):
+        """Fix the desired pose; return ``(s*, L*)`` (true desired depths)."""
+        P = self.target.camera_points(cTo_star)
+        self._P_star = P
+        if self.name in ('point_cloud', 'point_pair_distance_orientation'):
+            s = self._feature.set_desired(P)
+        else:
+            s = self._value(P, on_sphere=False)
+        est = P[:, 2] if self._estimate == 'Z' else (
+            np.linalg.norm(P, axis=1) if self._estimate == 'dist' else P)
+        return s, self._feature.interaction_matrix(s, est)
+
+    def from_truth(self, cTo):
+        """``s`` from the true points."""
+        return self._value(self.target.camera_points(cTo), on_sphere=False)
+
+    def compute_truth(self, cTo):
+        """``(s, L)`` from ground-truth geometry."""
+        P = self.target.camera_points(cTo)
+        s = self._value(P, on_sphere=False)
+        ps = P / np.linalg.norm(P, axis=1, keepdims=True)
+        return s, self._feature.interaction_matrix(s, self._estimates(ps, P))
+
+    def compute(self, meas, camera, cTo_true):
+        """``(s, L)`` from tracked dots (pixels → sphere via the camera model)."""
+        self.check_camera(camera)
+        uv, valid = meas.points(self.target.n_points)
+        if not valid.all():
+            lost = ', '.join(str(i) for i in np.flatnonzero(~valid))
+            raise FeatureError(f'point(s) {lost} lost')
+        xi = camera.xi or 0.0
+        if self.name == 'point_catadioptric' and abs(xi - self._feature.xi) > 1e-12:
+            self._feature = fpoints.PointsCatadioptric(self.target.n_points, xi)
+        ps = camera.lift(uv)
+        s = self._value(ps, on_sphere=True)
+        P_true = None if cTo_true is None else self.target.camera_points(cTo_true)
+        return s, self._feature.interaction_matrix(s, self._estimates(ps, P_true))
+
+
+class PairDistanceOrientation(Feature):
+    """
+    Two points as ``(d12, ζ)``: distance on the sphere (thesis 2.19) and orientation (2.20–2.22).
+
+    Four components: d12 controls translation only (rotation invariant), ζ is
+    tied to the rotation by −I3; together they fix 4 of the 6 DOF.
+    """
+
+    name = 'point_pair_distance_orientation'
+    cameras = frozenset({'perspective', 'unified', 'fisheye'})
+
+    def __init__(self):
+        self._d = PointPairDistance()
+        self._zeta = PointPairOrientation()
+
+    def labels(self) -> tuple[str, ...]:
+        """Return ``d12`` then the ζ components."""
+        return self._d.labels() + self._zeta.labels()
+
+    def set_desired(self, P_star: np.ndarray) -> np.ndarray:
+        """Fix V* from the desired points; return s*."""
+        self._zeta.set_desired(P_star)
+        return self.from_geometry(P_star)
+
+    def from_sphere(self, ps: np.ndarray) -> np.ndarray:
+        """Return ``s`` from the two unit vectors (2, 3)."""
+        return np.concatenate([self._d.from_sphere(ps), self._zeta.from_sphere(ps)])
+
+    def from_geometry(self, P: np.ndarray) -> np.ndarray:
+        """Return ``s`` from the two points in the camera frame."""
+        return self.from_sphere(P / np.linalg.norm(P, axis=1, keepdims=True))
+
+    def interaction_matrix(self, s: np.ndarray, P_hat: np.ndarray) -> np.ndarray:
+        """Stack (2.19) and the exact ζ matrix ``L_ω⁻(ζ)[L_ωv, −I3]``."""
+        s = np.asarray(s, dtype=float)
+        return np.vstack([self._d.interaction_matrix(s[:1], P_hat),
+                          self._zeta.interaction_matrix(s[1:], P_hat)])

@@ -1,0 +1,140 @@
+"""
+Stage 0: the simulated robot and camera (what the ``sim_robot`` node wraps).
+
+A free-flying camera (:class:`sim.robots.FreeFlyingCamera`, exact
+integration of the camera-frame twist) looking at the scenario's target,
+rendered through the configured camera model (:class:`sim.render.Renderer`):
+perspective, unified catadioptric or fish-eye.  The camera the other stages
+are told about (the published CameraInfo) may carry calibration errors
+(``camera_info.error``), as in the thesis's robustness runs.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import cv2
+import numpy as np
+
+from ..cameras.base import CameraModel
+from ..cameras.calibration_error import with_calibration_error
+from ..cameras.factory import make_camera
+from ..geometry.se3 import inv, pose_error, pose_from_tu
+from ..kinds import make_target
+from ..sim.render import Renderer
+from ..sim.robots import FreeFlyingCamera, UnicycleRobot
+from ..sim.scene import PointSet
+
+_UNIFIED = ('unified', 'paracatadioptric', 'hyperbolic')
+
+
+def camera_spec_from_params(p: Mapping[str, Any]) -> dict:
+    """Return the :func:`~vs_ros.core.cameras.factory.make_camera` spec of ``camera.*``."""
+    model = p['camera.model']
+    spec = {'model': model, 'fu': p['camera.fu'], 'fv': p['camera.fv'],
+            'width': p['camera.width'], 'height': p['camera.height']}
+    if p['camera.u0'] >= 0:
+        spec['u0'] = p['camera.u0']
+    if p['camera.v0'] >= 0:
+        spec['v0'] = p['camera.v0']
+    if model in _UNIFIED:
+        if p['camera.xi'] >= 0 and model != 'paracatadioptric':
+            spec['xi'] = p['camera.xi']
+        if p['camera.phi'] > 0:
+            spec['phi'] = p['camera.phi']
+        if p['camera.dead_zone_px'] > 0:
+            spec['dead_zone_px'] = p['camera.dead_zone_px']
+    if model in ('fisheye', 'equidistant'):
+        k = [float(x) for x in p['camera.k']]
+        if any(k):
+            spec['k'] = k
+    if p['camera.max_angle'] > 0 and model != 'perspective':
+        spec['max_angle'] = p['camera.max_angle']
+    return spec
+
+
+def camera_from_params(p: Mapping[str, Any]) -> CameraModel:
+    """Return the true camera model from ``camera.*`` parameters (−1 principal point = centre)."""
+    return make_camera(camera_spec_from_params(p))
+
+
+def estimated_camera(true_camera: CameraModel, p: Mapping[str, Any]) -> CameraModel:
+    """Return the camera the nodes are told about: ``camera_info.error`` applied."""
+    e = [float(x) for x in p['camera_info.error']]
+    if not any(e):
+        return true_camera
+    return with_calibration_error(true_camera, fu=e[0], fv=e[1], u0=e[2], v0=e[3])
+
+
+def pose_param(values) -> np.ndarray:
+    """Return ``cTo`` from a ``[tx, ty, tz, θux, θuy, θuz]`` parameter."""
+    v = np.asarray(values, dtype=float)
+    return pose_from_tu(v[:3], v[3:])
+
+
+class SimulationStage:
+    """Robot + renderer; the world frame is the target (object) frame."""
+
+    def __init__(self, params: Mapping[str, Any]):
+        p = params
+        self.camera = camera_from_params(p)
+        self.camera_estimate = estimated_camera(self.camera, p)
+        self.target = make_target(p)
+        self.oTc_desired = inv(pose_param(p['desired_pose']))
+        limits = {'max_linear': p['limits.max_linear'] or None,
+                  'max_angular': p['limits.max_angular'] or None}
+        if p['robot.type'] == 'unicycle':
+            x, y, yaw = p['robot.base_pose']
+            h, tilt, azimuth = p['robot.mount']
+            self.robot = UnicycleRobot(x, y, yaw, bTc=UnicycleRobot.mount(h, tilt, azimuth),
+                                       **limits)
+            self.robot_dof = tuple(int(i) for i in p['robot.dof'])
+        else:
+            self.robot = FreeFlyingCamera(inv(pose_param(p['initial_pose'])), **limits)
+            self.robot_dof = None
+        opts = {'supersample': p['render.supersample']}
+        mark = p['render.mark_radius_px']
+        self._mark_renderer = None
+        scene = self.target.scene_object
+        if self.target.kind == 'points' and mark > 0 and self.target.n_points > 1:
+            # point 0 is drawn larger (the target's mark): two renderers, composited
+            pts = self.target.points_o
+            self.renderer = Renderer(self.camera, PointSet(pts[1:], scene.radius),
+                                     dot_radius_px=p['render.dot_radius_px'], **opts)
+            self._mark_renderer = Renderer(self.camera, PointSet(pts[:1], scene.radius),
+                                           dot_radius_px=mark, rays=self.renderer.rays, **opts)
+        else:
+            self.renderer = Renderer(self.camera, scene,
+                                     dot_radius_px=p['render.dot_radius_px'], **opts)
+        self.noise_sigma = p['render.noise_sigma']
+        self._rng = np.random.default_rng(p['render.seed'])
+        self.steps = 0
+
+    @property
+    def pose(self) -> np.ndarray:
+        """Camera pose ``oTc`` in the world (target) frame."""
+        return self.robot.pose
+
+    def render(self) -> np.ndarray:
+        """Render the current image (mono8), with Gaussian noise of ``noise_sigma`` grey levels."""
+        img = self.renderer.render_float(self.robot.pose)
+        if self._mark_renderer is not None:
+            self._mark_renderer.draw_dots_max(img, self.robot.pose)
+        if self.noise_sigma > 0:
+            img = img + self._rng.normal(0.0, self.noise_sigma, img.shape)
+        # round half to even and clip to [0, 255]: np.clip(np.rint(img), 0, 255), one pass
+        return cv2.add(img, 0.0, dtype=cv2.CV_8U)
+
+    def step(self, twist: np.ndarray, dt: float) -> np.ndarray:
+        """Apply a camera twist for ``dt`` seconds (exact); return the new pose."""
+        self.steps += 1
+        if self.robot_dof is not None:      # the base realises two camera DOF (thesis §3.1)
+            twist = np.asarray(twist, dtype=float)
+            if twist.shape != (6,) or not np.isfinite(twist).all():
+                raise ValueError(f'twist must be 6 finite values, got {twist!r}')
+            return self.robot.camera_step(twist[list(self.robot_dof)], dt, self.robot_dof)
+        return self.robot.step(twist, dt)
+
+    def pose_error(self) -> tuple[float, float]:
+        """Return the translation (m) and rotation (rad) error to the desired pose."""
+        return pose_error(self.robot.pose, self.oTc_desired)
