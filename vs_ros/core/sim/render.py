@@ -14,7 +14,9 @@ its projected outline; inside it, a pixel entirely covered by one shape gets
 its grey level from the centre ray alone, and only pixels that straddle an
 outline (or where shapes overlap) are supersampled with
 ``supersample × supersample`` lifted rays.  Pixel ``(row i, col j)`` has its
-centre at ``(u, v) = (j, i)``.
+centre at ``(u, v) = (j, i)``.  Shapes with a ``shade(u, elem)`` method
+(textured squares, :mod:`.textures`: fiducial tags) give a grey level per ray
+instead of one per element.
 
 Dots (point sets): ``dot_mode='image_disc'`` (default) draws a disc of
 constant radius ``dot_radius_px`` centred at the exact projection, its
@@ -316,7 +318,9 @@ class Renderer:
             elem_l.append(elem[cand])
             grp_l.append(np.full(int(cand.sum()), gi))
             int_l.append(interior[cand])
-            val_l.append(g.intensity[elem[cand]])
+            shade = getattr(g, 'shade', None)       # textured shapes: grey level per ray
+            val_l.append(g.intensity[elem[cand]] if shade is None
+                         else shade(R.rays[pix[cand]], elem[cand]))
         pix = np.concatenate(pix_l)
         if len(pix) == 0:
             return
@@ -346,7 +350,9 @@ class Renderer:
                 t = g.hit(u, np.repeat(e, s2))
             t = np.where(sub_ok[w].reshape(-1), t, np.inf)
             t_l.append(t)
-            v_l.append(np.repeat(g.intensity[e], s2))
+            shade = getattr(g, 'shade', None)
+            v_l.append(np.repeat(g.intensity[e], s2) if shade is None
+                       else shade(u, np.repeat(e, s2)))
             k_l.append((w[:, None] * s2 + np.arange(s2)).reshape(-1))
         t, v, key = np.concatenate(t_l), np.concatenate(v_l), np.concatenate(k_l)
         order = np.lexsort((t, key))

@@ -1,0 +1,356 @@
+"""
+Fiducial tags (AprilTag, ArUco) on OpenCV's ``cv2.aruco.ArucoDetector``, with sub-pixel corners.
+
+Detection and decoding are OpenCV's (``ArucoDetector.detectMarkers``, any
+predefined dictionary: ``apriltag_36h11``, ``apriltag_16h5``, ``4x4_50`` …).
+Each tag's four outer corners (the outer edge of its black border) come in
+OpenCV's order — the tag's top-left, top-right, bottom-right, bottom-left as
+printed — so the order follows the tag's own orientation and a 180° roll is
+unambiguous.
+
+Pixel convention: the project's (pixel centres at integer coordinates,
+``u`` = column, ``v`` = row), which is OpenCV's own for its sub-pixel
+refinement (``CORNER_REFINE_SUBPIX``) and contours; the AprilTag refinement
+(``CORNER_REFINE_APRILTAG``) returns corners shifted by +½ px (pixel corners
+at integers), which :func:`detect_tags` subtracts.  ``test_tags.py`` checks
+both against rendered ground truth.
+
+Sub-pixel corners (``refine='edges'``, the default): OpenCV's corners are
+refined by fitting each of the four border edges and intersecting adjacent
+edges.  Edge points are found along the normal of the current edge estimate
+(centroid of the intensity derivative across the edge), lifted to
+the unit sphere through the camera model, and fitted with a great circle
+(the spherical image of a 3D line, thesis §2.2, for every central camera);
+a corner is the intersection of two great circles, ``n_a × n_b``, projected
+back to pixels.  With no camera model the pixel plane itself is used
+(``(u, v, 1)`` rays: straight image edges).  This is exact for curved edges
+of fish-eye and catadioptric images, and about 0.02–0.05 px on sharp
+perspective images (bench/bench_tags.py, docs/TAGS.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+__all__ = ['DICTIONARIES', 'REFINEMENTS', 'TagDetection', 'TagDetector', 'detect_tags',
+           'dictionary', 'tag_bitmap', 'tag_cells']
+
+#: predefined dictionaries by name (lower-case ``DICT_*`` suffix)
+DICTIONARIES = {name[5:].lower(): getattr(cv2.aruco, name)
+                for name in sorted(dir(cv2.aruco)) if name.startswith('DICT_')}
+#: corner refinements: our edge fit; OpenCV's subpix / contour / AprilTag; none
+REFINEMENTS = ('edges', 'subpix', 'apriltag', 'contour', 'none')
+_CV_REFINE = {'edges': cv2.aruco.CORNER_REFINE_SUBPIX, 'subpix': cv2.aruco.CORNER_REFINE_SUBPIX,
+              'apriltag': cv2.aruco.CORNER_REFINE_APRILTAG,
+              'contour': cv2.aruco.CORNER_REFINE_CONTOUR, 'none': cv2.aruco.CORNER_REFINE_NONE}
+#: the AprilTag refinement's corners are in the pixel-corner convention (+½ px)
+_OFFSET = {'apriltag': -0.5}
+
+
+def dictionary(name: str):
+    """Return OpenCV's predefined dictionary ``name`` (e.g. ``'apriltag_36h11'``)."""
+    key = str(name).strip().lower()
+    if key.startswith('dict_'):
+        key = key[5:]
+    if key not in DICTIONARIES:
+        raise ValueError(f'unknown tag dictionary {name!r}; expected one of '
+                         f'{", ".join(DICTIONARIES)}')
+    return cv2.aruco.getPredefinedDictionary(DICTIONARIES[key])
+
+
+def tag_cells(name: str) -> int:
+    """Cells across a tag of dictionary ``name``, border included (36h11: 6 + 2 = 8)."""
+    return int(dictionary(name).markerSize) + 2
+
+
+def tag_bitmap(name: str, tag_id: int, margin: int = 1) -> np.ndarray:
+    """
+    One cell per pixel: tag ``tag_id`` of ``name`` (0 black, 255 white) inside a white margin.
+
+    Shape ``(n + 2·margin)²`` with ``n`` = :func:`tag_cells`; the tag's outer
+    corners are at cell coordinates ``margin`` and ``margin + n``.
+    """
+    d = dictionary(name)
+    count = int(d.bytesList.shape[0])
+    if int(tag_id) != tag_id or not 0 <= int(tag_id) < count:
+        raise ValueError(f'tag id must be an integer in [0, {count}) for {name}, got {tag_id}')
+    if int(margin) != margin or margin < 0:
+        raise ValueError(f'margin must be a non-negative integer (cells), got {margin}')
+    n = int(d.markerSize) + 2
+    bits = cv2.aruco.generateImageMarker(d, int(tag_id), n, borderBits=1)
+    out = np.full((n + 2 * int(margin),) * 2, 255, np.uint8)
+    out[margin:margin + n, margin:margin + n] = bits
+    return out
+
+
+@dataclass(frozen=True)
+class TagDetection:
+    """One decoded tag: its id and four corners ``(4, 2)`` (OpenCV order, project pixels)."""
+
+    id: int  # noqa: A003 - the tag id
+    corners: np.ndarray
+
+    def to_json(self) -> dict:
+        """Return ``{"id": int, "corners": [[u, v] × 4]}``."""
+        return {'id': int(self.id), 'corners': [[float(u), float(v)] for u, v in self.corners]}
+
+
+def _to_uint8(gray: np.ndarray) -> np.ndarray:
+    g = np.asarray(gray)
+    if g.ndim != 2 or g.size == 0:
+        raise ValueError(f'tag detection needs a 2-D grey image, got shape {g.shape}')
+    if g.dtype == np.uint8:
+        return np.ascontiguousarray(g)
+    if g.dtype == np.uint16:
+        return (g >> 8).astype(np.uint8)
+    raise ValueError(f'tag detection needs uint8 or uint16 grey images, got {g.dtype}')
+
+
+class _PlaneLift:
+    """
+    Rays ``((u, v) − c)/scale, 1)`` of the pixel plane: straight image lines are great circles.
+
+    Centred on the tag and scaled by its size so that the fit is well conditioned.
+    """
+
+    def __init__(self, centre: np.ndarray, scale: float):
+        self.centre = np.asarray(centre, dtype=float)
+        self.scale = float(scale)
+
+    def lift(self, uv):
+        uv = (np.asarray(uv, dtype=float).reshape(-1, 2) - self.centre) / self.scale
+        r = np.column_stack([uv, np.ones(len(uv))])
+        return r / np.linalg.norm(r, axis=1, keepdims=True)
+
+    def project(self, P):
+        P = np.asarray(P, dtype=float).reshape(-1, 3)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            return P[:, :2] / P[:, 2:3] * self.scale + self.centre
+
+
+class TagDetector:
+    """
+    Tags of one dictionary in grey images (see the module docstring).
+
+    ``ids``: the tag ids kept (empty = every decoded tag).  ``camera``: a
+    :class:`~vs_ros.core.cameras.base.CameraModel` whose ``lift``/``project``
+    the edge refinement uses (None = the pixel plane).  Detector settings
+    map onto ``cv2.aruco.DetectorParameters``: ``adaptive_win`` = (min, max,
+    step) of the adaptive-threshold window (px), ``min_perimeter_rate`` /
+    ``max_perimeter_rate`` (tag perimeter / largest image side),
+    ``error_correction_rate`` (fraction of the dictionary's correction
+    capacity used), ``min_marker_distance_rate`` (None = 0.01 with the edge
+    refinement, OpenCV's 0.125 otherwise: 0.125 merges a large tag with the
+    outline of its own white margin on a dark background and then fails to
+    decode it; 0.01 keeps both candidates, and OpenCV may then report the
+    border's inner outline, which the edge refinement's coarse search
+    corrects but the OpenCV refinements do not),
+    ``edge_window`` (half length, px, of each edge search; 0 = a third of a
+    cell).
+    """
+
+    def __init__(self, dictionary_name: str = 'apriltag_36h11', ids=(), refine: str = 'edges',
+                 camera=None, adaptive_win=(3, 23, 10), min_perimeter_rate: float = 0.03,
+                 max_perimeter_rate: float = 4.0, error_correction_rate: float = 0.6,
+                 edge_window: float = 0.0, detect_inverted: bool = False,
+                 min_marker_distance_rate: float | None = None):
+        """Validate the settings and build the OpenCV detector."""
+        self.dictionary_name = str(dictionary_name).strip().lower()
+        self._dict = dictionary(self.dictionary_name)
+        count = int(self._dict.bytesList.shape[0])
+        ids = tuple(int(i) for i in ids)
+        bad = [i for i in ids if not 0 <= i < count]
+        if bad:
+            raise ValueError(f'tag ids {bad} are outside [0, {count}) of {self.dictionary_name}')
+        if len(set(ids)) != len(ids):
+            raise ValueError(f'tag ids must be distinct, got {list(ids)}')
+        self.ids = ids
+        if refine not in REFINEMENTS:
+            raise ValueError(f'refine must be one of {REFINEMENTS}, got {refine!r}')
+        self.refine = refine
+        lo, hi, step = (int(x) for x in adaptive_win)
+        if not (3 <= lo <= hi and step >= 1):
+            raise ValueError(f'adaptive_win must be (min >= 3, max >= min, step >= 1), got '
+                             f'{tuple(adaptive_win)}')
+        if not 0 < float(min_perimeter_rate) < float(max_perimeter_rate):
+            raise ValueError('perimeter rates must satisfy 0 < min < max, got '
+                             f'{min_perimeter_rate}, {max_perimeter_rate}')
+        if not 0 <= float(error_correction_rate) <= 1:
+            raise ValueError(f'error_correction_rate must be in [0, 1], got '
+                             f'{error_correction_rate}')
+        if min_marker_distance_rate is None:
+            min_marker_distance_rate = 0.01 if refine == 'edges' else 0.125
+        if not 0 <= float(min_marker_distance_rate) <= 1:
+            raise ValueError('min_marker_distance_rate must be in [0, 1], got '
+                             f'{min_marker_distance_rate}')
+        if not (np.isfinite(edge_window) and edge_window >= 0):
+            raise ValueError(f'edge_window must be >= 0 (px; 0 = automatic), got {edge_window}')
+        p = cv2.aruco.DetectorParameters()
+        p.adaptiveThreshWinSizeMin, p.adaptiveThreshWinSizeMax = lo, hi
+        p.adaptiveThreshWinSizeStep = step
+        p.minMarkerPerimeterRate = float(min_perimeter_rate)
+        p.maxMarkerPerimeterRate = float(max_perimeter_rate)
+        p.errorCorrectionRate = float(error_correction_rate)
+        p.detectInvertedMarker = bool(detect_inverted)
+        p.minMarkerDistanceRate = float(min_marker_distance_rate)
+        p.cornerRefinementMethod = _CV_REFINE[refine]
+        self.edge_window = float(edge_window)
+        self._detector = cv2.aruco.ArucoDetector(self._dict, p)
+        self.camera = camera
+        self.cells = int(self._dict.markerSize) + 2
+
+    def detect(self, gray: np.ndarray) -> list[TagDetection]:
+        """Decoded tags (wanted ids only), sorted by id; an id seen at two places keeps neither."""
+        img = _to_uint8(gray)
+        corners, ids, _ = self._detector.detectMarkers(img)
+        if ids is None or len(ids) == 0:
+            return []
+        ids = ids.reshape(-1).astype(int)
+        keep = {}
+        dup = set()
+        for c, i in zip(corners, ids):
+            if self.ids and i not in self.ids:
+                continue
+            c = np.asarray(c, dtype=float).reshape(4, 2) + _OFFSET.get(self.refine, 0.0)
+            if i in keep:
+                side = np.linalg.norm(c - np.roll(c, -1, axis=0), axis=1).min()
+                if np.abs(keep[i] - c).max() > 0.1 * side:
+                    dup.add(i)         # two different places: ambiguous (the same tag twice
+                continue               # found from two thresholds is kept once)
+            keep[i] = c
+        out = []
+        for i in sorted(keep):
+            if i in dup:
+                continue
+            c = keep[i]
+            if self.refine == 'edges':
+                c = refine_corners(img, c, self.cells, self.camera, self.edge_window)
+                if c is None:
+                    continue
+            out.append(TagDetection(int(i), c))
+        return out
+
+
+def detect_tags(gray: np.ndarray, dictionary_name: str = 'apriltag_36h11', **kw):
+    """One-shot :meth:`TagDetector.detect` (builds the detector each call)."""
+    return TagDetector(dictionary_name, **kw).detect(gray)
+
+
+# --------------------------------------------------------------------- edge refinement
+_STEP = 0.25        # profile sampling step along the edge normal (px)
+
+
+def _profiles(img, base, inward, off):
+    """Bilinear intensity profiles (m, len(off)) along ``inward`` through points ``base``."""
+    pts = base[:, None, :] + off[None, :, None] * inward[None, None, :]
+    return cv2.remap(img, pts[..., 0].astype(np.float32), pts[..., 1].astype(np.float32),
+                     cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE).astype(float)
+
+
+def _edge_points(img: np.ndarray, a: np.ndarray, b: np.ndarray, half: float, inward: np.ndarray,
+                 samples: int, reach: float):
+    """
+    Sub-pixel edge points near segment ``a``→``b`` (dark inside, along ``inward``).
+
+    For ``samples`` positions in the middle 80 % of the segment: a coarse
+    search over ``±reach`` px for the strongest bright → dark step (the tag's
+    outer edge is the only one of that polarity within a cell: the border's
+    inner edge and the margin's outer edge are dark → bright), then the
+    profile over ``±half`` px around it, and the edge at the centroid of its
+    bright → dark derivative.  The centroid of the derivative is the step's
+    position for any symmetric blur, and exact for a pixel-integrated
+    (box-filtered) step under bilinear interpolation, where the derivative's
+    peak is biased by up to ½ px.  Returns points (m, 2) and contrasts (m,).
+    """
+    t = np.linspace(0.1, 0.9, samples)
+    base = a[None] + t[:, None] * (b - a)[None]
+    if reach > half:
+        wide = np.arange(-reach, reach + 1e-9, _STEP)
+        p = _profiles(img, base, inward, wide)
+        d = p[:, :-2] - p[:, 2:]                  # central differences over ½ px
+        base = base + (0.5 * (wide[:-2] + wide[2:]))[np.argmax(d, axis=1)][:, None] * inward
+    off = np.linspace(-half, half, max(int(round(2 * half / _STEP)), 4) + 1)
+    prof = _profiles(img, base, inward, off)
+    d = prof[:, :-1] - prof[:, 1:]               # > 0 from bright (outside) to dark (inside)
+    mid = 0.5 * (off[:-1] + off[1:])
+    contrast = d.sum(axis=1)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        pos = (d * mid).sum(axis=1) / contrast
+    ok = np.isfinite(pos) & (contrast > 0) & (np.abs(pos) < half)
+    if ok.any():
+        ok &= contrast > 0.3 * np.median(contrast[ok])
+    return (base + np.nan_to_num(pos)[:, None] * inward[None])[ok], contrast[ok]
+
+
+def _great_circle(rays: np.ndarray, w: np.ndarray):
+    """Normal of the plane through the origin best fitting unit ``rays`` (weighted)."""
+    A = rays * np.sqrt(w)[:, None]
+    _, _, vt = np.linalg.svd(A, full_matrices=False)
+    n = vt[-1]
+    return n / np.linalg.norm(n)
+
+
+def refine_corners(img: np.ndarray, corners: np.ndarray, cells: int, camera=None,
+                   edge_window: float = 0.0, iterations: int = 3):
+    """
+    Corners ``(4, 2)`` refined by great-circle fits of the four border edges (module docstring).
+
+    Returns None when an edge cannot be fitted (too few edge points); the
+    caller drops the tag.
+    """
+    c = np.asarray(corners, dtype=float).reshape(4, 2).copy()
+    centre = c.mean(axis=0)
+    size = float(np.linalg.norm(c - np.roll(c, -1, axis=0), axis=1).max())
+    lifter = _PlaneLift(centre, max(size, 1.0)) if camera is None else camera
+    start = c.copy()
+    for it in range(iterations):
+        side = np.linalg.norm(c - np.roll(c, -1, axis=0), axis=1)
+        cell = float(side.min()) / cells
+        half = edge_window or max(min(cell / 3.0, 6.0), 1.0)
+        reach = 0.8 * cell if it == 0 else 0.0
+        normals = []
+        for k in range(4):
+            a, b = c[k], c[(k + 1) % 4]
+            L = float(np.linalg.norm(b - a))
+            if L < 4.0:
+                return None
+            tdir = (b - a) / L
+            nrm = np.array([-tdir[1], tdir[0]])
+            if nrm @ (centre - 0.5 * (a + b)) < 0:
+                nrm = -nrm
+            samples = int(np.clip(L / 1.0, 8, 200))
+            pts, w = _edge_points(img, a, b, half, nrm, samples, reach)
+            if len(pts) < 6:
+                return None
+            rays = np.asarray(lifter.lift(pts), dtype=float)
+            good = np.isfinite(rays).all(axis=1)
+            rays, w = rays[good], w[good]
+            if len(rays) < 6:
+                return None
+            n = _great_circle(rays, w)
+            # one pass of outlier rejection (clutter, a neighbouring edge)
+            r = np.abs(rays @ n)
+            mad = np.median(r) + 1e-12
+            keep = r <= 4.0 * 1.4826 * mad + 1e-9
+            if keep.sum() >= 6 and not keep.all():
+                n = _great_circle(rays[keep], w[keep])
+            normals.append(n)
+        init_rays = np.asarray(lifter.lift(c), dtype=float)
+        new = np.empty((4, 3))
+        for k in range(4):
+            p = np.cross(normals[k - 1], normals[k])      # edges k−1 and k meet at corner k
+            nn = np.linalg.norm(p)
+            if nn < 1e-12:
+                return None
+            p /= nn
+            if np.isfinite(init_rays[k]).all() and p @ init_rays[k] < 0:
+                p = -p
+            new[k] = p
+        uv = np.asarray(lifter.project(new), dtype=float).reshape(4, 2)
+        if not np.isfinite(uv).all() or np.abs(uv - start).max() > max(3.0, 1.2 * cell):
+            return None
+        c = uv
+    return c
