@@ -36,7 +36,7 @@ def _render(cam_name, board, cTo, **kw):
 
 
 def test_dictionary_names():
-    """AprilTag and ArUco dictionaries by lower-case name, with the DICT_ prefix too."""
+    """Dictionaries are named in lower case (AprilTag, ArUco), with the DICT_ prefix too."""
     for name in ('apriltag_36h11', 'apriltag_16h5', 'apriltag_25h9', '4x4_50', 'aruco_original'):
         assert name in DICTIONARIES
     assert dictionary('DICT_APRILTAG_36h11').markerSize == 6

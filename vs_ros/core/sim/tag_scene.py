@@ -51,7 +51,7 @@ class TagSpec:
         return np.array([c, s, 0.0]), np.array([-s, c, 0.0])
 
     def corners(self) -> np.ndarray:
-        """Return the four outer corners (4, 3), OpenCV order."""
+        """Return the four outer corners in OpenCV order, shape 4 × 3."""
         ex, ey = self.axes()
         ctr = np.array([self.x, self.y, 0.0])
         return ctr + 0.5 * self.side * (CORNER_SIGNS[:, :1] * ex + CORNER_SIGNS[:, 1:] * ey)

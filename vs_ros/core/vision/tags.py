@@ -203,7 +203,7 @@ class TagDetector:
         self.cells = int(self._dict.markerSize) + 2
 
     def detect(self, gray: np.ndarray) -> list[TagDetection]:
-        """Decoded tags (wanted ids only), sorted by id; an id seen at two places keeps neither."""
+        """Return the decoded tags (wanted ids only) by id; an id seen at two places is dropped."""
         img = _to_uint8(gray)
         corners, ids, _ = self._detector.detectMarkers(img)
         if ids is None or len(ids) == 0:
@@ -286,7 +286,7 @@ def _edge_points(img: np.ndarray, a: np.ndarray, b: np.ndarray, half: float, inw
 
 
 def _great_circle(rays: np.ndarray, w: np.ndarray):
-    """Normal of the plane through the origin best fitting unit ``rays`` (weighted)."""
+    """Return the normal of the plane through the origin best fitting unit ``rays``."""
     A = rays * np.sqrt(w)[:, None]
     _, _, vt = np.linalg.svd(A, full_matrices=False)
     n = vt[-1]
