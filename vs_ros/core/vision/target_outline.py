@@ -1,0 +1,143 @@
+"""
+Where the target should appear: the desired image of a target model, as overlay shapes.
+
+:func:`target_shapes` projects the target's geometry at a pose ``cTo``
+through any central camera model and returns :class:`~.overlay.Shapes` in
+pixels — the "goal" drawn on the overlay.  Curves are sampled in 3D and each
+sample projected, so a straight line or a circle keeps its true (bent) image
+in a fish-eye or catadioptric camera; samples the camera does not image are
+NaN (gaps in the drawing).  A sphere's outline is its rim circle, the circle
+of tangency of the cone from the camera centre (thesis §2.3: centre
+``O (1 − R²/‖O‖²)``, radius ``R √(1 − R²/‖O‖²)``, normal ``O/‖O‖``).
+
+One function per target kind in :data:`OUTLINE_OF_KIND`; a new kind adds
+its own (``OUTLINE_OF_KIND['tag'] = fn``) taking ``(target, camera, cTo)``.
+The target is duck-typed (``kind``, ``camera_points``, ``line_points``,
+``circle_in_camera``, ``polygon_in_camera``, ``sphere_in_camera``, as
+:class:`vs_ros.core.pipeline.targets.Target` offers).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .overlay import Shapes
+
+#: samples per drawn curve (circles, rims) and per straight edge
+CIRCLE_SAMPLES = 72
+EDGE_SAMPLES = 12
+
+
+def project_where_seen(camera, P: np.ndarray) -> np.ndarray:
+    """Pixels ``(..., 2)`` of camera-frame points, NaN where the camera does not image them."""
+    P = np.asarray(P, dtype=float)
+    flat = P.reshape(-1, 3)
+    uv = np.full((flat.shape[0], 2), np.nan)
+    ok = np.isfinite(flat).all(axis=1)
+    if ok.any():
+        seen = np.zeros(flat.shape[0], dtype=bool)
+        seen[ok] = camera.sees(flat[ok])
+        if seen.any():
+            uv[seen] = camera.project(flat[seen])
+    return uv.reshape(P.shape[:-1] + (2,))
+
+
+def circle_samples(centre, normal, radius: float, n: int = CIRCLE_SAMPLES) -> np.ndarray:
+    """Return ``n`` points ``(n, 3)`` on the circle (centre, unit normal, radius)."""
+    c = np.asarray(centre, dtype=float)
+    k = np.asarray(normal, dtype=float)
+    k = k / np.linalg.norm(k)
+    a = np.cross(k, [1.0, 0.0, 0.0])
+    if np.linalg.norm(a) < 1e-6:
+        a = np.cross(k, [0.0, 1.0, 0.0])
+    a /= np.linalg.norm(a)
+    b = np.cross(k, a)
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    return c + radius * (np.cos(t)[:, None] * a + np.sin(t)[:, None] * b)
+
+
+def segment_samples(P0, P1, n: int = EDGE_SAMPLES) -> np.ndarray:
+    """Return ``n + 1`` points ``(n + 1, 3)`` from P0 to P1."""
+    t = np.linspace(0.0, 1.0, n + 1)[:, None]
+    return (1.0 - t) * np.asarray(P0, dtype=float) + t * np.asarray(P1, dtype=float)
+
+
+def sphere_rim(cO, R: float) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """Rim circle ``(centre, normal, radius)`` of a sphere seen from the origin; None if inside."""
+    cO = np.asarray(cO, dtype=float)
+    d2 = float(cO @ cO)
+    if not d2 > R * R:
+        return None
+    f = 1.0 - R * R / d2
+    return cO * f, cO / np.sqrt(d2), R * np.sqrt(f)
+
+
+def _points(target, camera, cTo) -> Shapes:
+    uv = project_where_seen(camera, target.camera_points(cTo))
+    return Shapes(uv, tuple(f'p{i}' for i in range(len(uv))))
+
+
+def _sphere_outline(camera, cO, R) -> Shapes:
+    rim = sphere_rim(cO, R)
+    if rim is None:
+        return Shapes()
+    uv = project_where_seen(camera, circle_samples(*rim))
+    centre = project_where_seen(camera, np.asarray(cO, dtype=float)[None])
+    return Shapes(centre, ('sphere',), [uv], [True], ['sphere'])
+
+
+def _sphere(target, camera, cTo) -> Shapes:
+    return _sphere_outline(camera, *target.sphere_in_camera(cTo))
+
+
+def _marked_sphere(target, camera, cTo) -> Shapes:
+    marks = project_where_seen(camera, target.camera_points(cTo))
+    return (_sphere_outline(camera, *target.sphere_in_camera(cTo))
+            + Shapes(marks, tuple(f'mark{i}' for i in range(len(marks)))))
+
+
+def _circle(target, camera, cTo) -> Shapes:
+    c = target.circle_in_camera(cTo)
+    uv = project_where_seen(camera, circle_samples(c.centre, c.normal, c.radius))
+    centre = project_where_seen(camera, c.centre[None])
+    return Shapes(centre, ('circle',), [uv], [True], ['circle'])
+
+
+def _lines(target, camera, cTo) -> Shapes:
+    ends = target.line_points(cTo)
+    curves = [project_where_seen(camera, segment_samples(P[0], P[1])) for P in ends]
+    return Shapes(curves=curves, curve_closed=[False] * len(curves),
+                  curve_labels=[f'l{i}' for i in range(len(curves))])
+
+
+def _polygon(target, camera, cTo) -> Shapes:
+    V = target.polygon_in_camera(cTo)
+    edges = [segment_samples(V[i], V[(i + 1) % len(V)])[:-1] for i in range(len(V))]
+    uv = project_where_seen(camera, np.concatenate(edges))
+    return Shapes(curves=[uv], curve_closed=[True], curve_labels=['polygon'])
+
+
+#: the desired-image shapes of each target kind: ``fn(target, camera, cTo) -> Shapes``
+OUTLINE_OF_KIND: dict[str, Callable] = {
+    'points': _points,
+    'sphere': _sphere,
+    'marked_sphere': _marked_sphere,
+    'circle': _circle,
+    'lines': _lines,
+    'polygon': _polygon,
+}
+
+
+def target_shapes(target, camera, cTo: np.ndarray) -> Shapes:
+    """Return the image of ``target`` at pose ``cTo`` (object in camera frame) as shapes."""
+    cTo = np.asarray(cTo, dtype=float)
+    if cTo.shape != (4, 4) or not np.isfinite(cTo).all():
+        raise ValueError(f'cTo must be a finite 4x4 pose, got shape {cTo.shape}')
+    try:
+        fn = OUTLINE_OF_KIND[target.kind]
+    except KeyError:
+        raise ValueError(f'no outline for a {target.kind!r} target '
+                         f'(known: {", ".join(OUTLINE_OF_KIND)})') from None
+    return fn(target, camera, cTo)
