@@ -26,9 +26,11 @@ from ..core.pipeline.simulation import pose_param
 from ..core.pipeline.targets import make_target
 from ..core.scenarios.schema import node_schema
 from ..core.vision.image_input import as_gray
+from ..core.vision.target_outline import distorted, target_shapes
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
 from ..ros.compressed import compressed_to_gray, StampSync
 from ..ros.conversions import features_to_msg, image_to_numpy
+from ..ros.overlay import OverlayPublisher
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATEST_SENSOR, RELIABLE_OUT, SENSOR
 
@@ -61,8 +63,14 @@ class FeatureExtractorNode(Node):
         else:
             self.create_subscription(Image, TOPIC_IMAGE, self._receive, LATEST_SENSOR)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_info_msg, SENSOR)
+        # ~/overlay: what the servo sees (off while overlay.rate_hz = 0)
+        self.overlay = OverlayPublisher(self, self.params['overlay.rate_hz'],
+                                        self.params['overlay.trail_length'])
 
     def _on_params(self, changed: dict) -> None:
+        if {'overlay.rate_hz', 'overlay.trail_length'} & set(changed):
+            self.overlay.configure(self.params['overlay.rate_hz'],
+                                   self.params['overlay.trail_length'])
         if self.stage is not None:
             configure_extraction(self.stage, self.params)
 
@@ -81,9 +89,19 @@ class FeatureExtractorNode(Node):
             self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')
             return
         self._distortion = None if dist is None else (list(msg.k), dist)
+        self.overlay.feed.set_desired(self._desired_shapes(camera))
         self._meas_info = camera_info_from_model(camera, msg.header.frame_id)
         self._camera_info_key = key
         self.get_logger().info(f'camera_info received; {self.kind} extractor ready')
+
+    def _desired_shapes(self, camera):
+        """Return the goal drawn on the overlay: the target projected at the desired pose."""
+        try:
+            shapes = target_shapes(self.target, camera, pose_param(self.params['desired_pose']))
+        except ValueError as exc:
+            self._warn_once('ov:' + str(exc)[:40], f'overlay: no goal drawn: {exc}')
+            return None
+        return shapes if self._distortion is None else distorted(shapes, *self._distortion)
 
     def _lost(self) -> Measurement:
         return lost_measurement(self.kind, self.target)
@@ -121,7 +139,7 @@ class FeatureExtractorNode(Node):
         return Measurement(meas.labels, values, meas.quality)
 
     def _on_image(self, msg) -> None:
-        meas = None
+        meas = raw = gray = None
         if self.stage is None:
             self._warn_once('noinfo', 'image before camera_info: publishing lost measurements')
         else:
@@ -130,7 +148,8 @@ class FeatureExtractorNode(Node):
                     gray = compressed_to_gray(msg)
                 else:
                     gray = as_gray(image_to_numpy(msg), msg.encoding)
-                meas = self._undistort(self.stage.process(gray))
+                raw = self.stage.process(gray)
+                meas = self._undistort(raw)
             except ValueError as exc:
                 self._warn_once('img:' + str(exc)[:40], f'image rejected: {exc}')
         if meas is None:
@@ -141,6 +160,8 @@ class FeatureExtractorNode(Node):
         if self._meas_info is not None:
             self._meas_info.header = msg.header
             self.pub_info.publish(self._meas_info)
+        if gray is not None and self.overlay.active:
+            self.overlay.frame(msg.header, gray, raw)
 
 
 def main(args=None) -> int:

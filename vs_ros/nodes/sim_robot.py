@@ -13,6 +13,13 @@ as fast as the loop; a frame is re-sent at ``rate_hz`` when no answer comes);
 ``realtime`` renders at ``rate_hz`` and integrates the latest command over the
 elapsed wall time × ``time_scale``.  A command older than ``cmd_timeout``
 counts as zero velocity: the robot stops when its command stream stops.
+
+For RViz (all in ``frames.world``, the target's frame): ``target/markers``
+(``visualization_msgs/MarkerArray`` of the target model, transient local:
+published once, a late RViz still gets it), and, at most ``rviz.rate_hz``
+times per second of image time and only while subscribed, ``camera/frustum``
+(MarkerArray, the camera's field of view at its pose) and ``camera/path``
+(``nav_msgs/Path``: one pose per frame, the last ``rviz.path_length``).
 """
 
 from __future__ import annotations
@@ -20,17 +27,27 @@ from __future__ import annotations
 import time
 
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Path
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
+from visualization_msgs.msg import MarkerArray
 
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
 from ..core.pipeline.simulation import SimulationStage
 from ..core.scenarios.schema import node_schema
+from ..core.sim.markers import frustum_marker, target_markers
+from ..core.vision.overlay_feed import RateLimit
 from ..ros.camera_info import camera_info_from_model
-from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg
+from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg, stamp_to_sec
+from ..ros.markers import CameraPath, specs_to_array
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATEST, RELIABLE_OUT, SENSOR
+from ..ros.qos import LATCHED, LATEST, RELIABLE, RELIABLE_OUT, SENSOR
+
+#: RViz topics (relative, like the loop's)
+TOPIC_TARGET_MARKERS = 'target/markers'
+TOPIC_FRUSTUM = 'camera/frustum'
+TOPIC_PATH = 'camera/path'
 
 
 class SimRobotNode(Node):
@@ -59,10 +76,49 @@ class SimRobotNode(Node):
         self._last_tick = time.monotonic()
         self.frames = 0
         self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
+        self._init_rviz()
         self.get_logger().info(f'sim_robot ready: {self.stage.camera!r}, mode={p["mode"]}')
+
+    def _init_rviz(self) -> None:
+        p = self.params
+        world = p['frames.world']
+        self.pub_markers = self.create_publisher(MarkerArray, TOPIC_TARGET_MARKERS, LATCHED)
+        try:
+            specs = target_markers(self.stage.target)
+        except ValueError as exc:
+            self.get_logger().warning(f'no target markers: {exc}')
+            specs = []
+        self.pub_markers.publish(specs_to_array(specs, world, self.get_clock().now().to_msg(),
+                                                clear=True))
+        self.pub_frustum = self.create_publisher(MarkerArray, TOPIC_FRUSTUM, RELIABLE)
+        self.pub_path = self.create_publisher(Path, TOPIC_PATH, RELIABLE)
+        self.path = CameraPath(world, p['rviz.path_length'])
+        self._rviz_rate = RateLimit(p['rviz.rate_hz'])
+
+    def _publish_rviz(self, pose: PoseStamped) -> None:
+        """Record the frame's pose; publish the path and the frustum when due and listened to."""
+        self.path.append(pose)
+        if self._rviz_rate.rate_hz <= 0:
+            return
+        want_path = self.pub_path.get_subscription_count() > 0
+        want_frustum = self.pub_frustum.get_subscription_count() > 0
+        if not (want_path or want_frustum) or not self._rviz_rate.due(
+                stamp_to_sec(pose.header.stamp)):
+            return
+        if want_path:
+            self.pub_path.publish(self.path.msg())
+        if want_frustum:
+            spec = frustum_marker(self.stage.camera, self.stage.pose,
+                                  self.params['rviz.frustum_depth'])
+            self.pub_frustum.publish(specs_to_array([spec], self.params['frames.world'],
+                                                    pose.header.stamp))
 
     def _on_params(self, changed: dict) -> None:
         p = self.params
+        if 'rviz.rate_hz' in changed:
+            self._rviz_rate.configure(p['rviz.rate_hz'])
+        if 'rviz.path_length' in changed:
+            self.path.resize(p['rviz.path_length'])
         if 'rate_hz' in changed:
             self._timer.cancel()
             self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
@@ -94,6 +150,7 @@ class SimRobotNode(Node):
         self.pub_info.publish(self.camera_info)
         self.pub_pose.publish(pose)
         self.frames += 1
+        self._publish_rviz(pose)
 
     def _on_cmd(self, msg) -> None:
         try:

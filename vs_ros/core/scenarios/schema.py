@@ -123,6 +123,13 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('render.noise_sigma', 0.0, 'Gaussian image noise (grey levels)', min=0.0,
               max=128.0, dynamic=True),
     ParamSpec('render.seed', 0, 'noise seed', min=0),
+    ParamSpec('rviz.path_length', 1000, 'camera poses kept in the camera/path Path (one per '
+              'frame, oldest dropped)', min=1, max=100000, dynamic=True),
+    ParamSpec('rviz.rate_hz', 30.0, 'camera/path and the camera frustum markers at most this '
+              'often per second of image time, while subscribed; 0 = not published (the '
+              'latched target markers always are)', min=0.0, max=2000.0, dynamic=True),
+    ParamSpec('rviz.frustum_depth', 0.2, 'length of the drawn camera frustum (m)', min=0.0,
+              min_exclusive=True, max=100.0),
     ParamSpec('limits.max_linear', 0.0, 'max linear speed (m/s), 0 = unlimited', min=0.0,
               dynamic=True),
     ParamSpec('limits.max_angular', 0.0, 'max angular speed (rad/s), 0 = unlimited', min=0.0,
@@ -160,6 +167,11 @@ FEATURE_EXTRACTOR = ParamSchema([
               choices=('raw', 'compressed')),
     ParamSpec('image.sync_tolerance', 0.0, 'an image is processed with the CameraInfo of the '
               'same stamp (|Δt| ≤ this, s); -1 = with the latest CameraInfo', min=-1.0),
+    ParamSpec('overlay.rate_hz', 0.0, '~/overlay (rgb8: detections, goal, trails, servo '
+              'status) at most this often per second of image time, while subscribed; 0 = off '
+              '(nothing drawn, no status subscription)', min=0.0, max=1000.0, dynamic=True),
+    ParamSpec('overlay.trail_length', 50, 'frames of each point kept in its overlay trail',
+              min=1, max=10000, dynamic=True),
 ])
 
 SPHERICAL_FEATURES = ParamSchema([

@@ -141,3 +141,31 @@ def target_shapes(target, camera, cTo: np.ndarray) -> Shapes:
         raise ValueError(f'no outline for a {target.kind!r} target '
                          f'(known: {", ".join(OUTLINE_OF_KIND)})') from None
     return fn(target, camera, cTo)
+
+
+def distorted(shapes: Shapes, k, d) -> Shapes:
+    """
+    Move ideal pinhole pixels of ``K`` onto a distorted image (OpenCV ``d``, plumb_bob …).
+
+    The inverse of :func:`vs_ros.core.cameras.camera_info.undistort_pixels`:
+    the goal of a camera whose measurements are undistorted is drawn where it
+    appears in the raw image.  Ellipses are moved by their centre only.
+    """
+    import cv2
+    K = np.asarray(k, dtype=float).reshape(3, 3)
+    d = np.asarray(d, dtype=float)
+
+    def move(uv):
+        uv = np.asarray(uv, dtype=float).reshape(-1, 2)
+        out = np.full_like(uv, np.nan)
+        ok = np.isfinite(uv).all(axis=1)
+        if ok.any():
+            x = np.linalg.solve(K, np.column_stack([uv[ok], np.ones(ok.sum())]).T).T
+            pts, _ = cv2.projectPoints(x.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), K, d)
+            out[ok] = pts.reshape(-1, 2)
+        return out
+
+    ells = [tuple(move(e[:2])[0]) + tuple(e[2:]) for e in shapes.ellipses]
+    return Shapes(move(shapes.points), shapes.point_labels, [move(c) for c in shapes.curves],
+                  shapes.curve_closed, shapes.curve_labels, ells, shapes.ellipse_labels,
+                  shapes.lost)
