@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
-from machine import machine_info, stats, time_calls  # noqa: E402, I100
+from machine import floor_line, machine_info, numpy_floor, stats, time_calls  # noqa: E402, I100
 
 from vs_ros.core.geometry.se3 import exp_so3, make_pose  # noqa: E402
 
@@ -174,8 +174,11 @@ def cases():
             fam = make_family(name, make_target(fp))
             fam.set_desired(pose_param(fp['desired_pose']))
             cTo = pose_from_tu([0.03, -0.02, 0.55], [0.1, -0.05, 0.2])
-            return {'from_geometry': lambda: fam.from_truth(cTo),
-                    'value + interaction_matrix': lambda: fam.compute_truth(cTo)}
+            out = {'from_geometry': lambda: fam.from_truth(cTo),
+                   'value + interaction_matrix': lambda: fam.compute_truth(cTo)}
+            if name == 'polygon_spherical_moments':
+                out['value + L, loop-based reference'] = _polygon_reference(fam, cTo)
+            return out
         return make
 
     def marked(cls_name):
@@ -230,15 +233,38 @@ def cases():
     ]
 
 
+def _polygon_reference(fam, cTo):
+    """The loop-based spherical moments of before issue 18 (frozen in the tests), same input."""
+    sys.path.insert(0, str(ROOT / 'test' / 'core' / 'features'))
+    import region_moments_reference as ref
+    f = ref.PlanarRegionSphericalMoments()
+
+    def value_and_L():
+        cP = fam.target.polygon_in_camera(cTo)
+        m = ref.polygon_spherical_moments(cP, ref.MOMENT_ORDER)
+        s = f.from_moments(m)
+        return s, f.interaction_matrix(s, (m, ref.polygon_plane(cP)))
+    s0, L0 = value_and_L()
+    s1, L1 = fam.compute_truth(cTo)
+    print(f'polygon_spherical_moments: vectorised vs loop-based reference, max |ds| '
+          f'{np.abs(s1 - s0).max():.1e}, max |dL| {np.abs(L1 - L0).max():.1e}')
+    return value_and_L
+
+
 def main(argv=None) -> int:
     """Print the machine and one line per family and call."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--rounds', type=int, default=5)
     ap.add_argument('--calls', type=int, default=400)
+    ap.add_argument('--only', default='', help='only the families whose name contains this')
     a = ap.parse_args(argv)
     print(machine_info())
-    print(f'us per call; {a.rounds} rounds x {a.calls} calls')
+    floor = numpy_floor()
+    print(floor_line(floor))
+    print(f'us per call; {a.rounds} rounds x {a.calls} calls; [x floor] = median / one numpy call')
     for name, build in cases():
+        if a.only and a.only not in name:
+            continue
         try:
             calls = build()
             for fn in calls.values():
@@ -250,7 +276,8 @@ def main(argv=None) -> int:
             for _ in range(50):
                 fn()
             t = np.concatenate([time_calls(fn, a.calls) for _ in range(a.rounds)])
-            print(f'{name:42s} {label:24s} {stats(t, "us", 1e6)}')
+            print(f'{name:42s} {label:24s} {stats(t, "us", 1e6)} '
+                  f'[{np.median(t) * 1e6 / floor["numpy call"]:7.0f} x floor]')
     return 0
 
 

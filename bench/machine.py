@@ -96,3 +96,26 @@ def interleaved(candidates: dict, rounds: int, per_round: int) -> dict:
         for name, fn in candidates.items():
             res[name].append(time_calls(fn, per_round))
     return {name: np.concatenate(v) for name, v in res.items()}
+
+
+def numpy_floor(calls: int = 2000) -> dict:
+    """
+    Median cost (µs) of the smallest units a vectorised step is made of, on this machine now.
+
+    ``numpy call``: one ``np.add`` of two 6-vectors into an output (what every
+    small numpy call costs at least); ``6x6 matmul``: one small BLAS-backed
+    product.  A figure divided by these is comparable between machines and loads.
+    """
+    a, b, c = np.ones(6), np.ones(6), np.empty(6)
+    A = np.ones((6, 6))
+    out = {}
+    for name, fn in (('numpy call', lambda: np.add(a, b, out=c)), ('6x6 matmul', lambda: A @ A)):
+        for _ in range(200):
+            fn()
+        out[name] = float(np.median(time_calls(fn, calls))) * 1e6
+    return out
+
+
+def floor_line(floor: dict) -> str:
+    """``floor: numpy call 0.45 us | 6x6 matmul 1.10 us`` (measured in this run)."""
+    return 'floor (this run): ' + ' | '.join(f'{k} {v:.2f} us' for k, v in floor.items())

@@ -34,6 +34,7 @@ spherical centred moments, Tables 2.4–2.5) is not an implementation.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from math import comb
 
 import numpy as np
@@ -123,22 +124,30 @@ def polygon_quadrature(vertices, n: int = 6) -> tuple[np.ndarray, np.ndarray]:
     V = np.asarray(vertices, dtype=float)
     if V.ndim != 2 or V.shape[1] != 2 or V.shape[0] < 3 or not np.isfinite(V).all():
         raise FeatureError(f'a polygon needs >= 3 finite 2D vertices, got shape {V.shape}')
-    t, wt = np.polynomial.legendre.leggauss(int(n))
-    t, wt = 0.5 * (t + 1.0), 0.5 * wt
-    U, W = np.meshgrid(t, t, indexing='ij')
-    WU = np.outer(wt, wt)
-    pts, wts = [], []
-    for k in range(1, V.shape[0] - 1):
-        a, b, c = V[0], V[k], V[k + 1]
-        det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        P = a + U[..., None] * (b - a) + (U * W)[..., None] * (c - b)
-        pts.append(P.reshape(-1, 2))
-        wts.append((WU * U * det).reshape(-1))
-    pts, wts = np.concatenate(pts), np.concatenate(wts)
+    U, UW, WUU = _duffy_nodes(int(n))
+    a, b, c = V[0], V[1:-1], V[2:]                    # the fan's triangles (a, b_k, c_k)
+    det = (b[:, 0] - a[0]) * (c[:, 1] - a[1]) - (b[:, 1] - a[1]) * (c[:, 0] - a[0])
+    pts = a + U[None, ..., None] * (b - a)[:, None, None, :] \
+        + UW[None, ..., None] * (c - b)[:, None, None, :]
+    wts = WUU[None] * det[:, None, None]
+    pts, wts = pts.reshape(-1, 2), wts.reshape(-1)
     area = wts.sum()
     if abs(area) <= 1e-300:
         raise FeatureError('the polygon has zero area')
     return pts, wts * np.sign(area)
+
+
+@lru_cache(maxsize=None)
+def _duffy_nodes(n: int):
+    """Gauss–Legendre nodes on [0, 1]², as ``U``, ``U·W`` and the weights ``w_u w_w U``."""
+    t, wt = np.polynomial.legendre.leggauss(n)
+    t, wt = 0.5 * (t + 1.0), 0.5 * wt
+    U, W = np.meshgrid(t, t, indexing='ij')
+    WU = np.outer(wt, wt)
+    out = (U, U * W, WU * U)
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 def plane_parameters(cP) -> np.ndarray:

@@ -25,6 +25,7 @@ spherical cap's moments of any order are provided for simulation and tests.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from itertools import product
 
 import numpy as np
@@ -42,8 +43,13 @@ def moment_exponents(order: int) -> list[tuple[int, int, int]]:
     order = int(order)
     if order < 0:
         raise FeatureError(f'moment order must be >= 0, got {order}')
-    return sorted((e for e in product(range(order + 1), repeat=3) if sum(e) <= order),
-                  key=lambda e: (sum(e), tuple(-x for x in e)))
+    return list(_exponents(order))
+
+
+@lru_cache(maxsize=None)
+def _exponents(order: int) -> tuple[tuple[int, int, int], ...]:
+    return tuple(sorted((e for e in product(range(order + 1), repeat=3) if sum(e) <= order),
+                        key=lambda e: (sum(e), tuple(-x for x in e))))
 
 
 def _as_samples(ps, weights) -> tuple[np.ndarray, np.ndarray]:
@@ -66,12 +72,28 @@ def _as_samples(ps, weights) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _power_sums(X: np.ndarray, w: np.ndarray, order: int) -> Moments:
-    """``Σ w x^i y^j z^k`` for every exponent up to ``order``."""
-    pw = np.ones((order + 1,) + X.shape)          # pw[a, n, c] = X[n, c] ** a
-    for a in range(1, order + 1):
-        pw[a] = pw[a - 1] * X
-    return {e: float(np.dot(w, pw[e[0], :, 0] * pw[e[1], :, 1] * pw[e[2], :, 2]))
-            for e in moment_exponents(order)}
+    """``Σ w x^i y^j z^k`` for every exponent up to ``order`` (one matrix product for all)."""
+    flat = power_sum_array(X, w, order).ravel().tolist()
+    o1 = order + 1
+    return {e: flat[(e[0] * o1 + e[1]) * o1 + e[2]] for e in _exponents(order)}
+
+
+def power_sum_array(X: np.ndarray, w: np.ndarray, order: int) -> np.ndarray:
+    """
+    ``D[i, j, k] = Σ_n w_n x_n^i y_n^j z_n^k`` for ``0 <= i, j, k <= order`` (dense).
+
+    ``(w x^i) · (y^j z^k)``: one ``(order+1) × N`` by ``N × (order+1)²`` product;
+    entries with ``i + j + k > order`` are computed too (not moments of that order).
+    """
+    o1 = order + 1
+    N = X.shape[0]
+    pw = np.empty((o1, N, 3))                      # pw[a, n, c] = X[n, c] ** a
+    pw[0] = 1.0
+    for a in range(1, o1):
+        np.multiply(pw[a - 1], X, out=pw[a])
+    A = pw[:, :, 0] * w
+    B = (pw[:, None, :, 1] * pw[None, :, :, 2]).reshape(o1 * o1, N)
+    return (A @ B.T).reshape(o1, o1, o1)
 
 
 def spherical_moments(ps, weights=None, order: int = 2) -> Moments:
@@ -169,7 +191,82 @@ def moment_interaction_matrix(m: Moments, ijk, n, kind: str = REGION) -> np.ndar
 
 def moments_interaction(m: Moments, n, kind: str = REGION, order: int = 2) -> dict:
     """``{(i, j, k): L_m_ijk}`` for every exponent up to ``order`` (needs moments to order + 2)."""
-    return {e: moment_interaction_matrix(m, e, n, kind) for e in moment_exponents(order)}
+    rows = moments_interaction_array(m, n, kind, order)
+    return dict(zip(_exponents(int(order)), rows))
+
+
+@lru_cache(maxsize=None)
+def _interaction_plan(order: int):
+    """
+    Gather indices of :func:`moment_interaction_matrix` for every exponent, vectorised.
+
+    Into the moments up to ``order + 2`` laid out densely with a zero border
+    (index ``e + 1``, so ``e_b = −1`` reads 0): per exponent ``k``, the flat
+    indices of ``k + e_b + e_c`` and ``k − e_b + e_c`` (3 × 3), of ``k``, and of
+    the two moments of each ω entry with their coefficients.
+    """
+    S = order + 5
+    exps = np.array(_exponents(order), dtype=int)              # (K, 3)
+    need = _exponents(order + 2)
+
+    def flat(e):
+        e = np.asarray(e) + 1
+        return (e[..., 0] * S + e[..., 1]) * S + e[..., 2]
+
+    U = np.eye(3, dtype=int)
+    plus = exps[:, None, None, :] + U[None, :, None, :] + U[None, None, :, :]
+    minus = exps[:, None, None, :] - U[None, :, None, :] + U[None, None, :, :]
+    i, j, l_ = exps[:, 0], exps[:, 1], exps[:, 2]
+
+    def pair(a, b):
+        return np.stack([flat(np.stack(a, 1)), flat(np.stack(b, 1))], 1)
+
+    w_idx = np.stack([pair((i, j - 1, l_ + 1), (i, j + 1, l_ - 1)),
+                      pair((i + 1, j, l_ - 1), (i - 1, j, l_ + 1)),
+                      pair((i - 1, j + 1, l_), (i + 1, j - 1, l_))], 1)     # (K, 3, 2)
+    w_coef = np.stack([np.stack([j, -l_], 1), np.stack([l_, -i], 1), np.stack([i, -j], 1)],
+                      1).astype(float)
+    # a moment index that is negative never contributes (its coefficient is 0, or it is the
+    # zero border); clamp so that every index stays inside the array
+    clamp = np.clip
+    return (S, need, flat(np.array(need)), clamp(flat(plus), 0, S ** 3 - 1),
+            clamp(flat(minus), 0, S ** 3 - 1), flat(exps), exps.sum(1).astype(float),
+            exps.astype(float), clamp(w_idx, 0, S ** 3 - 1), w_coef)
+
+
+def moments_interaction_array(m: Moments, n, kind: str = REGION, order: int = 2) -> np.ndarray:
+    """
+    Rows ``L_m_ijk`` (K × 6) of every exponent up to ``order``, in :func:`moment_exponents` order.
+
+    :func:`moment_interaction_matrix` (thesis 2.71) for all exponents at once:
+    the moments are gathered into ``m_{k+e_b+e_c}`` and ``m_{k−e_b+e_c}``
+    arrays and contracted with ``n``.  Needs the moments up to ``order + 2``.
+    """
+    kind = _check_kind(kind)
+    n = _as_plane(n)
+    order = int(order)
+    S, need, need_idx, i_plus, i_minus, i_k, tot, kexp, i_w, c_w = _interaction_plan(order)
+    try:
+        vals = [m[e] for e in need]
+    except KeyError:
+        missing = next(e for e in need if e not in m)
+        raise FeatureError(f'moment m{missing} is needed but missing '
+                           '(compute higher orders)') from None
+    P = np.zeros(S ** 3)
+    P[need_idx] = vals
+    # a moment beyond order + 2 is never read: the plan's indices stay within the needed ones
+    lam, delta = (tot + 3.0, 1.0) if kind == REGION else (tot, 0.0)
+    out = np.empty((len(i_k), 6))
+    # the sum over c in the order of moment_interaction_matrix (same rounding, same rows)
+    Mp, Mm = P[i_plus], P[i_minus]                             # (K, 3, 3): [k, b, c]
+    lam = lam[:, None]
+    acc = -delta * n * P[i_k][:, None]
+    for c in range(3):
+        acc += n[c] * (lam * Mp[:, :, c] - kexp * Mm[:, :, c])
+    out[:, :3] = acc
+    W = P[i_w]
+    out[:, 3:] = c_w[:, :, 0] * W[:, :, 0] + c_w[:, :, 1] * W[:, :, 1]
+    return out
 
 
 def point_cloud_moments_interaction(ps, inv_dist, order: int = 2) -> dict:

@@ -30,13 +30,14 @@ integrated in its plane, ``ds = |h| dA/‖P‖³`` (``h`` the plane's distance).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
 from .image_moments import plane_parameters, polygon_quadrature
-from .moments import (central_second_moments, central_second_moments_interaction, centroid,
-                      centroid_interaction_matrix, Moments, moments_interaction, REGION,
-                      rotation_angles, rotation_angles_interaction_matrix, spherical_moments)
+from .moments import (_ANGLE_INDEX, _exponents, centroid, centroid_interaction_matrix, Moments,
+                      moments_interaction_array, power_sum_array, REGION)
 
 #: the moment order the features need (the rows of order-3 moments need order 5)
 MOMENT_ORDER = 5
@@ -49,18 +50,23 @@ def polygon_in_plane(cP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray
         raise FeatureError(f'a polygon needs >= 3 finite 3D vertices, got shape {cP.shape}')
     o = cP.mean(axis=0)
     d = cP - o
-    # Newell's normal: robust for non-convex polygons
-    nrm = np.cross(d, np.roll(d, -1, axis=0)).sum(axis=0)
-    if not np.linalg.norm(nrm) > 1e-12 * max(1.0, np.abs(d).max()) ** 2:
+    # Newell's normal Σ d_i × d_{i+1}: robust for non-convex polygons
+    dn = np.concatenate([d[1:], d[:1]])
+    nrm = (d[:, [1, 2, 0]] * dn[:, [2, 0, 1]] - d[:, [2, 0, 1]] * dn[:, [1, 2, 0]]).sum(axis=0)
+    dmax = float(np.abs(d).max())
+    nn = math.sqrt(float(nrm @ nrm))
+    if not nn > 1e-12 * max(1.0, dmax) ** 2:
         raise FeatureError('the polygon has zero area')
-    nrm /= np.linalg.norm(nrm)
-    if np.abs(d @ nrm).max() > 1e-9 * max(1.0, np.abs(d).max()):
+    nrm /= nn
+    if np.abs(d @ nrm).max() > 1e-9 * max(1.0, dmax):
         raise FeatureError('the polygon is not planar')
-    e1 = d[int(np.argmax(np.linalg.norm(d, axis=1)))]
+    e1 = d[int(np.argmax(np.einsum('ij,ij->i', d, d)))]
     e1 = e1 - (e1 @ nrm) * nrm
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(nrm, e1)
-    return o, e1, e2, np.stack([d @ e1, d @ e2], axis=1)
+    e1 /= math.sqrt(float(e1 @ e1))
+    n0, n1, n2 = nrm.tolist()
+    a0, a1, a2 = e1.tolist()
+    e2 = np.array([n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0])
+    return o, e1, e2, d @ np.stack([e1, e2], axis=1)
 
 
 def polygon_plane(cP) -> np.ndarray:
@@ -74,26 +80,21 @@ def polygon_spherical_moments(cP, order: int = MOMENT_ORDER, n: int = 16) -> Mom
 
     ``ds = |h| dA/‖P‖³``, ``h`` the distance of the polygon's plane to the
     camera centre; the polygon must lie in front of that plane's horizon,
-    which holds whenever ``h > 0`` (the camera is not in the plane).
+    which holds whenever ``h > 0`` (the camera is not in the plane).  The
+    quadrature's signed weights (a non-convex polygon's fan) are summed in
+    one pass (:func:`~.moments.power_sum_array`).
     """
     o, e1, e2, uv = polygon_in_plane(cP)
     h = abs(float(np.cross(e1, e2) @ o))
     if not h > 1e-9:
         raise SingularConfiguration("the camera is in the polygon's plane")
     pts, w = polygon_quadrature(uv, n)
-    P = o + pts[:, :1] * e1 + pts[:, 1:] * e2
-    r = np.linalg.norm(P, axis=1)
-    return _signed_moments(P / r[:, None], w * h / r ** 3, order)
-
-
-def _signed_moments(ps: np.ndarray, w: np.ndarray, order: int) -> Moments:
-    """Moments of a signed quadrature (a non-convex polygon's fan has negative weights)."""
-    pos, neg = w > 0, w < 0
-    mp = spherical_moments(ps[pos], w[pos], order)
-    if not neg.any():
-        return mp
-    mn = spherical_moments(ps[neg], -w[neg], order)
-    return {e: mp[e] - mn[e] for e in mp}
+    P = o + pts @ np.stack([e1, e2])
+    r2 = np.einsum('ij,ij->i', P, P)
+    r = np.sqrt(r2)
+    D = power_sum_array(P / r[:, None], w * h / (r2 * r), order).ravel().tolist()
+    o1 = order + 1
+    return {e: D[(e[0] * o1 + e[1]) * o1 + e[2]] for e in _exponents(order)}
 
 
 def _raw(m: Moments, *axes: int) -> float:
@@ -104,6 +105,58 @@ def _raw(m: Moments, *axes: int) -> float:
         return m[tuple(e)]
     except KeyError:
         raise FeatureError(f'moment m{tuple(e)} is needed but missing') from None
+
+
+def _tensor_index():
+    """Positions in ``moment_exponents(3)`` of ``e_a + e_b`` (3, 3) and ``e_a + e_b + e_c``."""
+    pos = {e: i for i, e in enumerate(_exponents(3))}
+    unit = np.eye(3, dtype=int)
+    i2 = np.array([[pos[tuple(unit[a] + unit[b])] for b in range(3)] for a in range(3)])
+    i3 = np.array([[[pos[tuple(unit[a] + unit[b] + unit[c])] for c in range(3)]
+                    for b in range(3)] for a in range(3)])
+    return i2, i3
+
+
+_I2, _I3 = _tensor_index()
+
+
+def _moment_vector(m: Moments) -> np.ndarray:
+    """Return the moments of order <= 3 in :func:`~.moments.moment_exponents` order."""
+    try:
+        return np.array([m[e] for e in _exponents(3)], dtype=float)
+    except KeyError:
+        missing = next(e for e in _exponents(3) if e not in m)
+        raise FeatureError(f'moment m{missing} is needed but missing') from None
+
+
+def _tensors(v: np.ndarray):
+    """``(m000, m_a, M_ab, M_abc)`` of a moment vector (:func:`_moment_vector`, or rows)."""
+    return v[0], v[1:4], v[_I2], v[_I3]
+
+
+def _centred(m0: float, m1: np.ndarray, M2: np.ndarray):
+    """``g`` (2.62), ``m1 = g m000`` and the centred inertia ``μ`` (as the loop-based code)."""
+    if not m0 > 0:
+        raise FeatureError(f'm000 must be > 0, got {m0}')
+    g = m1 / m0
+    m1 = g * m0
+    return g, m1, M2 - np.outer(m1, m1) / m0
+
+
+def _check_angles(mu: np.ndarray) -> None:
+    """Raise as :func:`~.moments.rotation_angles` does when an orientation angle is undefined."""
+    scale = 1e-14 * max(1.0, float(np.abs(mu).max()))
+    for a, (num, d1, d2) in enumerate(_ANGLE_INDEX):
+        if np.hypot(mu[d1] - mu[d2], 2.0 * mu[num]) < scale:
+            raise SingularConfiguration(f'orientation angle {"xyz"[a]} undefined '
+                                        '(isotropic second moments in that plane)')
+
+
+def _third(g, m0, M2, M3) -> np.ndarray:
+    """:func:`central_third_moments` from the tensors (broadcasts and transposed views)."""
+    X = g[:, None, None] * M2
+    return (M3 - X - X.transpose(1, 0, 2) - X.transpose(1, 2, 0)
+            + 2.0 * m0 * ((g[:, None] * g)[:, :, None] * g))
 
 
 def central_third_moments(m: Moments) -> np.ndarray:
@@ -160,14 +213,14 @@ class PlanarRegionSphericalMoments(Feature):
     @staticmethod
     def from_moments(m: Moments) -> np.ndarray:
         """Return the six features from the spherical moments (order >= 3)."""
-        g = centroid(m)
-        m0 = _raw(m)
-        mu = central_second_moments(m)
+        m0, m1, M2, M3 = _tensors(_moment_vector(m))
+        g, _, mu = _centred(m0, m1, M2)
         t = np.trace(mu)
         if not t > 0:
             raise SingularConfiguration('the region has no extent (tr μ = 0)')
-        T = central_third_moments(m)
-        phi_z = rotation_angles(m)[2]
+        T = _third(g, m0, M2, M3)
+        _check_angles(mu)
+        phi_z = 0.5 * np.arctan2(2.0 * mu[0, 1], mu[0, 0] - mu[1, 1])
         return np.array([g[0], g[1], 1.0 / np.sqrt(m0), np.trace(mu @ mu) / t ** 2,
                          np.einsum('abc,abc->', T, T) / m0 ** 5, phi_z])
 
@@ -176,27 +229,49 @@ class PlanarRegionSphericalMoments(Feature):
         return self.from_moments(polygon_spherical_moments(geometry, 3))
 
     def interaction_matrix(self, s, estimates) -> np.ndarray:
-        """Rows of the six features (6 × 6); ``estimates = (m, n)``, moments to order 5."""
+        """
+        Rows of the six features (6 × 6); ``estimates = (m, n)``, moments to order 5.
+
+        Vectorised: the moment rows (2.71) of every exponent up to order 3 come
+        from :func:`~.moments.moments_interaction_array` in one pass, and the
+        chain rule runs on the ``(3, 3, 6)``/``(3, 3, 3, 6)`` arrays of the
+        second/third-order rows.  Same result as the per-moment formulas
+        (``test_region_moments_vectorised.py``, to 1e-12).
+        """
         try:
             m, n = estimates
         except (TypeError, ValueError):
             raise FeatureError('estimates must be (moments up to order 5, n)') from None
-        Lm = moments_interaction(m, n, REGION, 3)
-        m0 = _raw(m)
-        Lg = centroid_interaction_matrix(m, Lm)
-        L0 = Lm[(0, 0, 0)]
-        mu = central_second_moments(m)
-        dmu = central_second_moments_interaction(m, Lm)
+        R = moments_interaction_array(m, n, REGION, 3)       # (20, 6) rows, exponent order
+        m0, m1r, M2, M3 = _tensors(_moment_vector(m))
+        L0, L1, dM2, dM3 = _tensors(R)
+        g, m1, mu = _centred(m0, m1r, M2)
+        Lg = (L1 - g[:, None] * L0) / m0                      # 2.82–2.84
+        dmu = (dM2 - (L1[:, None, :] * m1[None, :, None] + m1[:, None, None] * L1[None, :, :]) / m0
+               + (m1[:, None] * m1[None, :])[:, :, None] * L0 / (m0 * m0))
         t, t2 = np.trace(mu), np.trace(mu @ mu)
         dt = np.einsum('aaj->j', dmu)
         dt2 = 2.0 * np.einsum('ab,abj->j', mu, dmu)
-        T = central_third_moments(m)
-        dT = central_third_moments_interaction(m, Lm)
+        T = _third(g, m0, M2, M3)
+        dX = Lg[:, None, None, :] * M2[:, :, None] + g[:, None, None, None] * dM2
+        gg = g[:, None] * g
+        ggg = gg[:, :, None] * g
+        dggg = (Lg[:, None, :] * g[:, None])[:, :, None, :] * g[:, None]
+        dggg = dggg + dggg.transpose(1, 0, 2, 3) + dggg.transpose(1, 2, 0, 3)
+        dT = (dM3 - dX - dX.transpose(1, 0, 2, 3) - dX.transpose(1, 2, 0, 3)
+              + 2.0 * (ggg[..., None] * L0) + 2.0 * m0 * dggg)
         q = np.einsum('abc,abc->', T, T)
         dq = 2.0 * np.einsum('abc,abcj->j', T, dT)
+        # φ_z (2.100) as rotation_angles_interaction_matrix, which also checks φ_x and φ_y
+        for num, d1, d2 in _ANGLE_INDEX:
+            x, y = mu[d1] - mu[d2], 2.0 * mu[num]
+            if x * x + y * y <= 0:
+                raise SingularConfiguration('orientation angle undefined (isotropic moments)')
+        x, y = mu[0, 0] - mu[1, 1], 2.0 * mu[0, 1]
+        dy, dx = 2.0 * dmu[0, 1], dmu[0, 0] - dmu[1, 1]
         return np.stack([
             Lg[0], Lg[1],
             -0.5 * m0 ** -1.5 * L0,
             dt2 / t ** 2 - 2.0 * t2 * dt / t ** 3,
             dq / m0 ** 5 - 5.0 * q * L0 / m0 ** 6,
-            rotation_angles_interaction_matrix(m, Lm)[2]])
+            0.5 * (x * dy - y * dx) / (x * x + y * y)])
