@@ -234,7 +234,7 @@ def cases():
 
 
 def _polygon_reference(fam, cTo):
-    """The loop-based spherical moments of before issue 18 (frozen in the tests), same input."""
+    """Time the loop-based spherical moments of before issue 18 (frozen in the tests)."""
     sys.path.insert(0, str(ROOT / 'test' / 'core' / 'features'))
     import region_moments_reference as ref
     f = ref.PlanarRegionSphericalMoments()
