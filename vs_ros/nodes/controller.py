@@ -122,7 +122,8 @@ class ControllerNode(Node):
                              sv_threshold=p['sv_threshold'], max_linear=p['max_linear'],
                              max_angular=p['max_angular'],
                              convergence_tolerance=p['convergence_tolerance'],
-                             stop_on_convergence=p['stop_on_convergence'], dof=p['dof'])
+                             stop_on_convergence=p['stop_on_convergence'], dof=p['dof'],
+                             partitioned_variant=p['partitioned.variant'])
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""
@@ -151,7 +152,8 @@ class ControllerNode(Node):
             ServoStage(law=values['law'], lam=values['lambda'], blend_k=values['blend_k'],
                        sv_threshold=values['sv_threshold'], max_linear=values['max_linear'],
                        max_angular=values['max_angular'],
-                       convergence_tolerance=values['convergence_tolerance'], dof=values['dof'])
+                       convergence_tolerance=values['convergence_tolerance'], dof=values['dof'],
+                       partitioned_variant=values['partitioned.variant'])
         except ValueError as exc:
             return str(exc)
         return None

@@ -6,16 +6,23 @@ publishes ``measurements`` (JointState: ``p{i}.u``/``p{i}.v`` in pixels, NaN
 when lost; ``velocity`` = quality, 0 when lost) with the image's header.  A
 malformed image (unknown encoding, bad ``step``, empty) is logged once per
 cause and answered with a lost measurement, so the controller stops.
+
+With ``tracker.command_dt`` ≠ 0 it also subscribes ``cmd_twist``: the command
+stamped with the previous image's stamp (the one the camera applied between
+the two frames; the newest one for plain ``Twist``) centres each dot's
+tracking gate on its predicted position (issue 15, docs/LARGE_ROTATION.md).
 """
 
 from __future__ import annotations
 
+from collections import OrderedDict
 
+from geometry_msgs.msg import Twist, TwistStamped
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 
-from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS,
+from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_MEASUREMENTS,
                       WarnOnce)
 from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                         undistort_pixels)
@@ -28,9 +35,9 @@ from ..core.scenarios.schema import node_schema
 from ..core.vision.image_input import as_gray
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
 from ..ros.compressed import compressed_to_gray, StampSync
-from ..ros.conversions import features_to_msg, image_to_numpy
+from ..ros.conversions import features_to_msg, image_to_numpy, msg_to_twist, stamp_to_sec
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATEST_SENSOR, RELIABLE_OUT, SENSOR
+from ..ros.qos import LATEST_SENSOR, RELIABLE, RELIABLE_OUT, SENSOR
 
 
 class FeatureExtractorNode(Node):
@@ -61,6 +68,35 @@ class FeatureExtractorNode(Node):
         else:
             self.create_subscription(Image, TOPIC_IMAGE, self._receive, LATEST_SENSOR)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_info_msg, SENSOR)
+        # the controller's commands, by stamp, for the tracker's motion prediction
+        self._cmds: OrderedDict = OrderedDict()
+        self._prev_stamp = None
+        self.create_subscription(TwistStamped if self.params['cmd_type'] == 'twist_stamped'
+                                 else Twist, TOPIC_CMD, self._on_cmd, RELIABLE)
+
+    def _on_cmd(self, msg) -> None:
+        tw = msg_to_twist(msg)
+        if not np.isfinite(tw).all():
+            return
+        key = stamp_to_sec(msg.header.stamp) if isinstance(msg, TwistStamped) else None
+        self._cmds[key] = tw
+        self._cmds.move_to_end(key)
+        while len(self._cmds) > 20:
+            self._cmds.popitem(last=False)
+
+    def _command_for(self, stamp: float):
+        """Feed the stage the command applied since the previous image (if known)."""
+        cdt = self.params['tracker.command_dt']
+        prev, self._prev_stamp = self._prev_stamp, stamp
+        if cdt == 0 or prev is None or not hasattr(self.stage, 'command'):
+            return
+        tw = self._cmds.get(prev, self._cmds.get(None))
+        self._cmds.pop(None, None)
+        if tw is None:
+            return
+        dt = cdt if cdt > 0 else stamp - prev
+        if dt > 0:
+            self.stage.command(tw, dt)
 
     def _on_params(self, changed: dict) -> None:
         if self.stage is not None:
@@ -130,6 +166,7 @@ class FeatureExtractorNode(Node):
                     gray = compressed_to_gray(msg)
                 else:
                     gray = as_gray(image_to_numpy(msg), msg.encoding)
+                self._command_for(stamp_to_sec(msg.header.stamp))
                 meas = self._undistort(self.stage.process(gray))
             except ValueError as exc:
                 self._warn_once('img:' + str(exc)[:40], f'image rejected: {exc}')

@@ -9,6 +9,14 @@ and ``rigid`` modes this stage offers ``marked``: the target's point 0 is
 drawn larger (as real targets carry a mark), the largest blob is point 0 and
 the others follow in the angular order of the desired image, which any roll
 or positive-depth view of a planar target preserves.
+
+Large steps (issue 15): given the camera model and the desired distances of the
+points, :meth:`ExtractionStage.command` takes the twist the camera applies
+before the next frame; that frame's tracking gate is then centred on each
+dot's predicted position (:func:`vision.motion_prediction.predict_pixels`).
+With the ``marked`` initial rule, ids that leave their gates anyway (a step
+the stage was not told about) are re-identified from the mark as soon as every
+dot is seen.
 """
 
 from __future__ import annotations
@@ -17,6 +25,7 @@ import numpy as np
 
 from .measurement import Measurement
 from ..vision.dots import detect_dots
+from ..vision.motion_prediction import predict_pixels, scaled_distances
 from ..vision.tracking import angular_order, DotTracker, TrackResult
 
 INITIAL_MODES = ('marked', 'nearest', 'order', 'rigid')
@@ -53,7 +62,8 @@ class ExtractionStage:
 
     def __init__(self, n_points: int, reference_uv: np.ndarray | None = None,
                  initial: str = 'marked', threshold: float | None = None, min_area: int = 3,
-                 max_area: int | None = None, max_jump_px: float = 40.0):
+                 max_area: int | None = None, max_jump_px: float = 40.0, camera=None,
+                 reference_distances: np.ndarray | None = None):
         if initial not in INITIAL_MODES:
             raise ValueError(f'initial must be one of {INITIAL_MODES}, got {initial!r}')
         self.n_points = int(n_points)
@@ -65,6 +75,43 @@ class ExtractionStage:
         self.configure(threshold=threshold, min_area=min_area, max_area=max_area,
                        max_jump_px=max_jump_px)
         self.last: TrackResult | None = None
+        self.camera = camera
+        self.reference_uv = None if reference_uv is None else np.asarray(reference_uv, float)
+        self.reference_distances = (None if reference_distances is None
+                                    else np.asarray(reference_distances, dtype=float))
+        if (self.reference_distances is not None
+                and self.reference_distances.shape != (self.n_points,)):
+            raise ValueError(f'reference_distances must have {self.n_points} entries')
+        self._command = None            # (twist, dt) applied before the next frame
+
+    @property
+    def predicts(self) -> bool:
+        """Return True when commanded twists can centre the tracking gate."""
+        return (self.camera is not None and self.reference_uv is not None
+                and self.reference_distances is not None)
+
+    def command(self, twist, dt: float) -> None:
+        """
+        Announce that the camera applies ``twist`` (camera frame) for ``dt`` s before next frame.
+
+        Used once, by the next :meth:`process`; a frame without a command is
+        tracked with the constant-velocity guess.  Raises ``ValueError`` on a
+        non-finite twist or dt (the state is left unchanged).
+        """
+        tw = np.asarray(twist, dtype=float).reshape(-1)
+        if tw.shape != (6,) or not np.isfinite(tw).all():
+            raise ValueError(f'twist must be 6 finite values, got {twist!r}')
+        if not (np.isfinite(dt) and dt >= 0):
+            raise ValueError(f'dt must be finite and >= 0, got {dt}')
+        self._command = (tw.copy(), float(dt))
+
+    def predicted_pixels(self) -> np.ndarray | None:
+        """Where the pending command puts each id (N, 2), or None (nothing to predict)."""
+        if self._command is None or not self.predicts or not self.tracker.initialised:
+            return None
+        uv = self.tracker.positions
+        d = scaled_distances(uv, self.reference_uv, self.reference_distances)
+        return predict_pixels(uv, self.camera, d, *self._command)
 
     def configure(self, threshold=None, min_area=3, max_area=None, max_jump_px=40.0) -> None:
         """Change the detection thresholds and the tracking gate."""
@@ -82,6 +129,7 @@ class ExtractionStage:
     def reset(self) -> None:
         """Forget identities (the next frame is a new initial assignment)."""
         self.tracker.reset()
+        self._command = None
 
     def process(self, gray: np.ndarray) -> Measurement:
         """One frame (H, W) grey image → tracked measurement (lost dots flagged)."""
@@ -90,7 +138,16 @@ class ExtractionStage:
         if self._marked is not None and not self.tracker.initialised:
             self._marked.centroids = det.centroids
             self._marked.areas = det.areas.astype(float)
-        res = self.tracker.update(det)
+        predicted = self.predicted_pixels()
+        self._command = None
+        res = self.tracker.update(det, predicted)
+        if (self._marked is not None and not res.valid.all()
+                and all(r in ('ok', 'missing') for r in res.reason)):
+            # ids left their gates (a step nobody told us about): the mark identifies the
+            # points again when all of them are seen, whatever the roll
+            self._marked.centroids = det.centroids
+            self._marked.areas = det.areas.astype(float)
+            res = self.tracker.reacquire(det) or res
         self.last = res
         return Measurement.from_points(res.uv, res.valid)
 
@@ -160,9 +217,11 @@ def make_extraction(params, target, camera, cTo_desired):
                                            threshold=p['dots.threshold'],
                                            min_area=p['sphere.min_area'],
                                            truncated=p['sphere.truncated'])
+    dist = np.linalg.norm(target.camera_points(cTo_desired), axis=1)
     return ExtractionStage(target.n_points, ref, p['tracker.initial'],
                            threshold=p['dots.threshold'], min_area=p['dots.min_area'],
-                           max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+                           max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'],
+                           camera=camera, reference_distances=dist)
 
 
 def _line_extraction(p, target, camera, cTo_desired):

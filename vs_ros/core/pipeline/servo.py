@@ -36,6 +36,7 @@ import numpy as np
 from .control_features import FeatureSample
 from ..control.laws import (cond_from_singular_values, damped_pinv, InteractionChoice,
                             NormalEquations, pinv_solve)
+from ..control.partitioned import PartitionedLaw, VARIANTS
 from ..control.saturation import saturate_twist
 from ..control.status import ServoStatus
 
@@ -44,6 +45,10 @@ ZERO = np.zeros(6)
 JPLUS = 'jplus'
 #: J⊕ chosen from a multi-scale bank by ‖e‖ (our design; docs/REPRODUCTION.md)
 JPLUS_BANK = 'jplus_bank'
+#: the partitioned law on point (x, y) features, θ unwrapped with memory (Corke & Hutchinson
+#: 2001; :mod:`..control.partitioned`, docs/LARGE_ROTATION.md)
+PARTITIONED = 'partitioned'
+_OWN_LAWS = (JPLUS, JPLUS_BANK, PARTITIONED)
 _isfinite = math.isfinite
 #: laws whose L̂ is built in the step's work array (normal-equations fast path)
 _GRAM_LAWS = frozenset({InteractionChoice.CURRENT, InteractionChoice.MEAN,
@@ -88,23 +93,25 @@ class ServoStage:
     def __init__(self, law: str = 'current', lam: float = 0.2, blend_k: float = 0.5,
                  sv_threshold: float = 1e-6, max_linear: float = 0.0, max_angular: float = 0.0,
                  convergence_tolerance: float = 1e-5, stop_on_convergence: bool = False,
-                 dof=(0, 1, 2, 3, 4, 5)):
+                 dof=(0, 1, 2, 3, 4, 5), partitioned_variant: str = 'rotated'):
         """Configure the law (see :meth:`configure`); no desired features yet."""
         self.desired: FeatureSample | None = None
         self._k = 0                     # number of features of the desired sample
         self._desired_inv = None        # (sv_threshold, L*⁺, rank, cond) of self.desired
         self._learned = None            # (J⊕ (6 × k), labels, rank, cond) for law 'jplus'
         self._bank = None               # (error scales, [(J⊕, rank, cond)], labels)
+        self._partitioned: PartitionedLaw | None = None     # law 'partitioned' (has memory)
         self.configure(law=law, lam=lam, blend_k=blend_k, sv_threshold=sv_threshold,
                        max_linear=max_linear, max_angular=max_angular,
                        convergence_tolerance=convergence_tolerance,
-                       stop_on_convergence=stop_on_convergence, dof=dof)
+                       stop_on_convergence=stop_on_convergence, dof=dof,
+                       partitioned_variant=partitioned_variant)
 
     def configure(self, **kw) -> None:
         """Validate and apply options (all or nothing)."""
         cur = dict(getattr(self, '_opts', {}))
         cur.update(kw)
-        law = cur['law'] if cur['law'] in (JPLUS, JPLUS_BANK) else InteractionChoice(cur['law'])
+        law = cur['law'] if cur['law'] in _OWN_LAWS else InteractionChoice(cur['law'])
         for name in ('lam', 'convergence_tolerance', 'sv_threshold'):
             if not (np.isfinite(cur[name]) and cur[name] > 0):
                 raise ValueError(f'{name} must be > 0, got {cur[name]}')
@@ -114,6 +121,10 @@ class ServoStage:
             if not (np.isfinite(cur[name]) and cur[name] >= 0):
                 raise ValueError(f'{name} must be >= 0, got {cur[name]}')
         cur['law'] = law
+        cur.setdefault('partitioned_variant', 'rotated')
+        if cur['partitioned_variant'] not in VARIANTS:
+            raise ValueError(f'partitioned_variant must be one of {VARIANTS}, got '
+                             f'{cur["partitioned_variant"]!r}')
         cur.setdefault('cond_norm', 'fro')
         if cur['cond_norm'] not in ('fro', '2'):
             raise ValueError(f"cond_norm must be 'fro' or '2', got {cur['cond_norm']!r}")
@@ -130,6 +141,14 @@ class ServoStage:
         self._desired_inv = None
         self._select_desired()
         self._blend_star = None         # (1 − k) L* of the blend law, per desired/k
+        if getattr(self, '_law_in_force', law) != law:
+            self._partitioned = None    # another law was in charge: forget the memory
+        self._law_in_force = law
+
+    def reset_memory(self) -> None:
+        """Forget the state a law keeps between steps (the partitioned law's unwrapped θ)."""
+        if self._partitioned is not None:
+            self._partitioned.reset()
 
     def set_desired(self, sample: FeatureSample) -> None:
         """Set ``s*`` (and ``L*``), validated; the desired law's ``L*⁺`` is computed here."""
@@ -155,6 +174,7 @@ class ServoStage:
         self._normal = NormalEquations(self._gram_buf)
         self._desired_inv = None
         self._blend_star = None
+        self._partitioned = None
         self._version += 1
         self._select_desired()
         self._desired_inverse()
@@ -204,6 +224,34 @@ class ServoStage:
                                      cond_from_singular_values(p.singular_values, thr[1]))
         return c[1], c[2], c[3]
 
+    def _partitioned_step(self, L: np.ndarray, e: np.ndarray, err: float):
+        """``(−u/λ, rank, cond)`` of the partitioned law, or a zero output saying why not."""
+        d = self.desired
+        if self._dof is not None:
+            return self._zero(ServoStatus.FEATURES_LOST, 'the partitioned law controls all 6 '
+                              'DOF (dof must be 0..5)', err)
+        labels = d.labels
+        if len(labels) < 6 or any(labels[i] != f'{c}{i // 2}' for i in range(len(labels))
+                                  for c in ('xy'[i % 2],)):
+            return self._zero(ServoStatus.FEATURES_LOST, 'the partitioned law needs point_xy '
+                              'features (x0, y0, x1, y1, …)', err)
+        o = self._opts
+        law = self._partitioned
+        if (law is None or law.lam != o['lam'] or law.variant != o['partitioned_variant']
+                or law.sv_threshold != o['sv_threshold']):
+            keep = None if law is None else law.theta     # live changes keep the memory
+            self._partitioned = PartitionedLaw(d.s, o['lam'], o['partitioned_variant'],
+                                               sv_threshold=o['sv_threshold'])
+            self._partitioned.theta = keep
+        try:
+            v, rank, info = self._partitioned.twist(e + d.s, L)
+        except ValueError as exc:
+            self.reset_memory()
+            return self._zero(ServoStatus.SINGULAR, f'partitioned law: {exc}', err)
+        self.last_partition = info
+        # the common tail multiplies by −λ: hand back −v/λ (the law already includes λ)
+        return v / -o['lam'], rank, float('nan')
+
     def _zero(self, status: ServoStatus, reason: str, err: float = float('nan')) -> ServoOutput:
         return ServoOutput(ZERO.copy(), status, err, float('nan'), 0, reason)
 
@@ -213,6 +261,7 @@ class ServoStage:
         if d is None:
             return self._zero(ServoStatus.FEATURES_LOST, 'no desired features yet')
         if sample is None:
+            self.reset_memory()
             return self._zero(ServoStatus.FEATURES_LOST, 'features lost')
         s = np.asarray(sample.s, dtype=float)
         L = np.asarray(sample.L, dtype=float)
@@ -334,6 +383,11 @@ class ServoStage:
                 return self._zero(ServoStatus.FEATURES_LOST,
                                   'the learned J⊕ bank does not match the features', err)
             u = A @ e if sel is None else A[sel] @ e
+        elif law == PARTITIONED:
+            r = self._partitioned_step(L, e, err)
+            if isinstance(r, ServoOutput):
+                return r
+            u, rank, cond = r
         elif law == JPLUS:
             if self._learned is None:
                 return self._zero(ServoStatus.FEATURES_LOST, 'no learned J⊕ loaded', err)

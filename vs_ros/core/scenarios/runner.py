@@ -65,7 +65,8 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
     servo = ServoStage(law=cp['law'], lam=cp['lambda'], blend_k=cp['blend_k'],
                        sv_threshold=cp['sv_threshold'], max_linear=cp['max_linear'],
                        max_angular=cp['max_angular'],
-                       convergence_tolerance=cp['convergence_tolerance'], dof=cp['dof'])
+                       convergence_tolerance=cp['convergence_tolerance'], dof=cp['dof'],
+                       partitioned_variant=cp['partitioned.variant'])
     feats.configure(fp['depth.source'], fp['depth.constant'], fp['radius.estimate'],
                     fp['depth.scale'])
     servo.set_desired(feats.desired(cTo_star))
@@ -109,7 +110,7 @@ def _family_options(fp: Mapping[str, Any], camera) -> dict:
 
 def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int = 500,
                     record: bool = False, measurement: str = 'image',
-                    divergence_factor: float = 1e3) -> RunResult:
+                    divergence_factor: float = 1e3, stages=None) -> RunResult:
     """
     Iterate the loop with ``dt`` of the sim; stop once the pose is within tolerance.
 
@@ -117,12 +118,15 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
     it (what the nodes do); ``'geometry'`` computes them from the true pose
     (the thesis's simulations; fast).  The run also stops when the features
     are lost, the camera reaches the target (depth ≤ 1 cm) or the error grows
-    by ``divergence_factor``.
+    by ``divergence_factor``.  ``stages``: the four stages of :func:`build_stages`
+    for these parameters, already reset to the start (a sweep reuses them).
     """
     if measurement not in ('image', 'geometry'):
         raise ValueError(f"measurement must be 'image' or 'geometry', got {measurement!r}")
-    sim, extract, feats, servo = build_stages(params)
+    sim, extract, feats, servo = build_stages(params) if stages is None else stages
     dt = params['sim_robot']['dt']
+    cdt = params['feature_extractor']['tracker.command_dt']
+    predict_dt = cdt if cdt > 0 else (dt if cdt < 0 else 0.0)
     result = RunResult(False, 0, *sim.pose_error(), ServoStatus.RUNNING)
     positions = [sim.pose[:3, 3].copy()]
     full_rank = np.linalg.matrix_rank(servo.desired.L) == 6
@@ -142,6 +146,8 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
             result.status = ServoStatus.DIVERGED
             break
         sim.step(out.twist, dt)
+        if predict_dt and hasattr(extract, 'command'):   # the tracker's gate follows it
+            extract.command(out.twist, predict_dt)
         positions.append(sim.pose[:3, 3].copy())
         result.iterations = k + 1
         if _target_depth(sim) <= 0.01:

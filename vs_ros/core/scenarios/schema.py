@@ -154,6 +154,12 @@ FEATURE_EXTRACTOR = ParamSchema([
               choices=('marked', 'nearest', 'order', 'rigid')),
     ParamSpec('tracker.max_jump_px', 40.0, 'largest motion of a dot between frames after '
               'prediction (px)', min=0.0, min_exclusive=True, dynamic=True),
+    ParamSpec('tracker.command_dt', 0.0, "centre each dot's gate on its position predicted "
+              "from the controller's last command on cmd_twist held for this long (s; lockstep "
+              'sim: its dt); -1 = the interval between image stamps; 0 = no prediction, the '
+              'constant-velocity guess (docs/LARGE_ROTATION.md)', min=-1.0, dynamic=True),
+    ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command it listens to '
+              '(tracker.command_dt)', choices=('twist_stamped', 'twist')),
     ParamSpec('image.transport', 'raw', 'raw: sensor_msgs/Image on camera/image_raw; '
               'compressed: sensor_msgs/CompressedImage (JPEG/PNG) on '
               'camera/image_raw/compressed, as image_transport publishes it',
@@ -184,9 +190,17 @@ SPHERICAL_FEATURES = ParamSchema([
 
 CONTROLLER = ParamSchema([
     ParamSpec('law', 'current', 'the control law: L̂⁺ with L̂ current, desired, mean or blend '
-              '(thesis 1.15, 1.26–1.28), or jplus: the learned inverse Jacobian J⊕ (paper §2)',
-              choices=('current', 'desired', 'mean', 'blend', 'jplus', 'jplus_bank'),
+              '(thesis 1.15, 1.26–1.28), jplus: the learned inverse Jacobian J⊕ (paper §2), '
+              'jplus_bank: a multi-scale J⊕ bank, or partitioned: ω_z, v_z from the roll θ '
+              '(unwrapped with memory) and size of the points, the rest by L̂⁺ (Corke & '
+              'Hutchinson 2001; point_xy only; docs/LARGE_ROTATION.md)',
+              choices=('current', 'desired', 'mean', 'blend', 'jplus', 'jplus_bank',
+                       'partitioned'),
               dynamic=True),
+    ParamSpec('partitioned.variant', 'rotated', 'partitioned law (docs/LARGE_ROTATION.md): '
+              'rotated = in-plane error against s* rotated and scaled to the current roll and '
+              'size (our design); ch2001 = e = s − s* as Corke & Hutchinson 2001',
+              choices=('rotated', 'ch2001'), dynamic=True),
     ParamSpec('jplus.scales', [1.0, 0.4, 0.1, 0.02], 'jplus_bank: perturbation scales of the '
               'bank (× jplus.max_rotation / max_translation); the J⊕ whose training ‖Δs‖ '
               'matches ‖e‖ is used (our design, docs/REPRODUCTION.md)', min=0.0,

@@ -24,7 +24,12 @@ Identity tracking of a constellation of N dots from frame to frame.
 **Tracking**: every id is predicted with the similarity that moved the
 constellation between the two previous frames (constant velocity in the
 similarity group, so a fast roll or zoom is followed), then a Hungarian
-assignment with a gate of ``max_jump_px`` around each prediction.
+assignment with a gate of ``max_jump_px`` around each prediction.  A caller
+that knows how the camera moved since the last frame passes its own
+prediction (``update(det, predicted_uv=…)``, e.g.
+:func:`~.motion_prediction.predict_pixels` from the commanded twist): the gate
+is then centred on it, which follows a 36° roll step that the
+constant-velocity guess cannot (issue 15).
 
 **Loss**: an id is reported lost (``valid`` False, ``uv`` NaN) — never guessed —
 when no blob falls inside its gate (``'missing'``), when its blob touches the
@@ -268,10 +273,41 @@ class DotTracker:
         self._partner = partner
 
     # --- main entry point -------------------------------------------------------
-    def update(self, detections: DotDetections) -> TrackResult:
-        """Associate this frame's detections with the ids and return their positions."""
+    def reacquire(self, detections: DotDetections) -> TrackResult | None:
+        """
+        Make a new initial assignment from this frame if one is possible, else change nothing.
+
+        For callers whose initial rule is unambiguous (a marked target): ids
+        lost by the gate after an unexpected jump are found again at once.
+        Returns the new result, or None (state unchanged) when the frame does
+        not allow an initial assignment.
+        """
+        init = self._initial(detections)
+        if init is None or (init[0] < 0).any() or init[1]:
+            return None
+        self.reset()
+        return self.update(detections)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Return the last estimate of every id (measured, or predicted when lost), (N, 2)."""
+        return self._pos.copy()
+
+    def update(self, detections: DotDetections,
+               predicted_uv: np.ndarray | None = None) -> TrackResult:
+        """
+        Associate this frame's detections with the ids and return their positions.
+
+        ``predicted_uv`` (N, 2): where each id is expected in this frame (from
+        the camera's known motion); finite rows replace the constant-velocity
+        prediction, NaN rows keep it.  Ignored before the first assignment.
+        """
         if not isinstance(detections, DotDetections):
             raise ValueError('update() expects a DotDetections')
+        if predicted_uv is not None:
+            predicted_uv = np.asarray(predicted_uv, dtype=float)
+            if predicted_uv.shape != (self.n, 2):
+                raise ValueError(f'predicted_uv must be ({self.n}, 2), got {predicted_uv.shape}')
         det = detections
         areas = det.areas.astype(float)
         rel_all = self._relative_areas(areas)
@@ -296,6 +332,9 @@ class DotTracker:
             return self._result(assign, reasons, det, 'ambiguous' if ambiguous else 'init')
 
         predicted = apply_similarity(self._motion, self._pos)
+        if predicted_uv is not None:
+            given = np.isfinite(predicted_uv).all(axis=1)
+            predicted[given] = predicted_uv[given]
         assign = np.full(self.n, -1, dtype=np.int64)
         if len(det):
             cost = np.linalg.norm(predicted[:, None, :] - det.centroids[None, :, :], axis=2)
