@@ -12,6 +12,9 @@
 ``vs-ros reproduce [--full|--quick] [--only NAME …] [--out docs/REPRODUCTION.md]``
     every seed claim from ``config/scenarios/*.yaml``, in the core; writes the
     report and its figures.
+``vs-ros sweep <config> [--laws …] [--starts …] [--measurement …] [--out DIR]``
+    the basin-of-attraction sweep of several laws over the large-rotation
+    start set (docs/LARGE_ROTATION.md); a table, a CSV and a plot.
 ``vs-ros teach [--save]``
     call the running controller's ``~/teach`` service: its current features
     become ``s*`` (docs/REAL_ROBOT.md).
@@ -106,6 +109,12 @@ def _cmd_learn(a) -> int:
     return 0
 
 
+def _cmd_sweep(a) -> int:
+    from .core.experiments import sweep
+    return sweep.main(a.config, a.laws, a.starts, a.measurement, a.out, a.random, a.seed,
+                      a.max_iterations, a.workers, a.roll_step)
+
+
 def _cmd_params(a) -> int:
     print(params_markdown())
     return 0
@@ -184,6 +193,20 @@ def main(argv=None) -> int:
     ln.add_argument('--feature', default=None, help="default: the scenario's feature")
     ln.add_argument('--samples', type=int, default=None)
     ln.set_defaults(func=_cmd_learn)
+    from .core.experiments.sweep import DEFAULT_LAWS, STARTS, SWEEP_LAWS
+    sw = sub.add_parser('sweep', help='basin of attraction of several laws (large rotations)')
+    sw.add_argument('config')
+    sw.add_argument('--laws', nargs='+', default=list(DEFAULT_LAWS), choices=list(SWEEP_LAWS),
+                    metavar='LAW', help=f'laws to compare (default all: {", ".join(SWEEP_LAWS)})')
+    sw.add_argument('--starts', choices=STARTS, default='both')
+    sw.add_argument('--measurement', choices=('image', 'geometry'), default='image')
+    sw.add_argument('--out', default=None, help='write sweep.csv and basin.png here')
+    sw.add_argument('--random', type=int, default=30, help='number of random starts (30)')
+    sw.add_argument('--seed', type=int, default=0, help='seed of the random starts (0)')
+    sw.add_argument('--roll-step', type=float, default=10.0, help='roll grid step (deg, 10)')
+    sw.add_argument('--max-iterations', type=int, default=300)
+    sw.add_argument('--workers', type=int, default=0, help='processes (0 = up to 2 cores)')
+    sw.set_defaults(func=_cmd_sweep)
     tc = sub.add_parser('teach', help="make the controller's current features s* (~/teach)")
     tc.add_argument('--node', default='/controller', help='controller node (default '
                     '/controller)')

@@ -150,6 +150,16 @@ def _wait_for_publishers(executor, node, topics, timeout: float) -> bool:
     return False
 
 
+def _wait_until(executor, done, timeout: float) -> bool:
+    """Spin until ``done()`` (or ``timeout`` s)."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if done():
+            return True
+        executor.spin_once(timeout_sec=0.05)
+    return False
+
+
 def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | None = None,
                  quiet: bool = False, record: str | None = None,
                  single_process: bool = False) -> RunOutcome:
@@ -221,6 +231,12 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
                 # the recorder discover the other nodes' publishers first (it then only
                 # has to discover the simulator's, as the extractor does)
                 _wait_for_publishers(executor, node, _NODE_TOPICS, 20.0)
+            if n == 'sim_robot' and params['feature_extractor']['tracker.command_dt'] != 0:
+                # the extractor predicts each frame from the command before it: let the
+                # controller's cmd_twist and the extractor's subscription be discovered
+                # before the first frame (a missed command costs a re-identification)
+                _wait_for_publishers(executor, node, ('cmd_twist',), 20.0)
+                _wait_until(executor, lambda: node.count_subscribers('cmd_twist') >= 2, 20.0)
             procs.start(n, config, log_dir)
         t0 = time.monotonic()
         last_print = 0.0

@@ -71,6 +71,7 @@ class FeatureExtractorNode(Node):
         # the controller's commands, by stamp, for the tracker's motion prediction
         self._cmds: OrderedDict = OrderedDict()
         self._prev_stamp = None
+        self._cmd_logged = False
         self.create_subscription(TwistStamped if self.params['cmd_type'] == 'twist_stamped'
                                  else Twist, TOPIC_CMD, self._on_cmd, RELIABLE)
 
@@ -97,6 +98,10 @@ class FeatureExtractorNode(Node):
         dt = cdt if cdt > 0 else stamp - prev
         if dt > 0:
             self.stage.command(tw, dt)
+            if not self._cmd_logged:
+                self._cmd_logged = True
+                self.get_logger().info('tracking gates follow the commands on cmd_twist '
+                                       f'(each held {dt:g} s)')
 
     def _on_params(self, changed: dict) -> None:
         if self.stage is not None:

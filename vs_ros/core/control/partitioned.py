@@ -40,10 +40,9 @@ The law (:class:`PartitionedLaw`):
    (``= L_z ṙ_z`` for a fronto-parallel target, so only the coupling through
    the depth differences is left), CH2001 eq. 9.
 
-A field-of-view guard (:meth:`PartitionedLaw.twist`, ``fov``) scales the whole
-twist down (one factor ``α ≤ 1``, direction unchanged) when the first-order
-prediction ``s + L v dt`` of a point would leave the image margin — a
-FOV-aware gain in the spirit of CH2001 §IV's boundary potential.
+No field-of-view term is needed on the issue-15 start set (docs/LARGE_ROTATION.md:
+every frame keeps every point inside the 640×480 image); CH2001 §IV's boundary
+potential is not implemented.
 """
 
 from __future__ import annotations
@@ -114,11 +113,10 @@ def similarity_apply(s_star: np.ndarray, theta: float, log_scale: float) -> np.n
 
 @dataclass
 class PartitionedInfo:
-    """Diagnostics of one step: unwrapped θ, ln(σ/σ*), FOV scale α, in-plane error norm."""
+    """Diagnostics of one step: unwrapped θ, ln(σ/σ*), in-plane error norm."""
 
     theta: float
     log_scale: float
-    fov_scale: float
     error_xy: float
 
 
@@ -126,14 +124,13 @@ class PartitionedLaw:
     """
     The partitioned law of the module docstring, with its angle memory.
 
-    ``fov``: ``(x_min, x_max, y_min, y_max)`` of the usable image in normalised
-    coordinates (the image minus a margin), or None (no guard).  One law
-    object per run: :meth:`reset` forgets the unwrapped angle (a new run, lost
+    One law object per run: :meth:`reset` forgets the unwrapped angle (a new run, lost
     features, new ``s*``).
     """
 
     def __init__(self, s_star: np.ndarray, lam: float = 0.2, variant: str = 'rotated',
-                 fov=None, dt: float = 1.0, sv_threshold: float = 1e-6):
+                 sv_threshold: float = 1e-6):
+        """Fix ``s*`` (x, y per point), the gain and the variant (module docstring)."""
         if variant not in VARIANTS:
             raise ValueError(f'variant must be one of {VARIANTS}, got {variant!r}')
         if not (math.isfinite(lam) and lam > 0):
@@ -141,10 +138,6 @@ class PartitionedLaw:
         self.s_star = np.array(_points(s_star).reshape(-1))
         self.lam = float(lam)
         self.variant = variant
-        self.fov = None if fov is None else tuple(float(x) for x in fov)
-        if self.fov is not None and not (self.fov[0] < self.fov[1] and self.fov[2] < self.fov[3]):
-            raise ValueError(f'fov must be (x_min, x_max, y_min, y_max), got {fov}')
-        self.dt = float(dt)
         self.sv_threshold = float(sv_threshold)
         self.reset()
 
@@ -193,23 +186,4 @@ class PartitionedLaw:
         v = np.zeros(6)
         v[list(Z_COLS)] = u_z
         v[list(XY_COLS)] = u_xy
-        alpha = self._fov_scale(s, L, v)
-        v *= alpha
-        return v, rank + 2, PartitionedInfo(theta, log_k, alpha, float(np.linalg.norm(e_xy)))
-
-    def _fov_scale(self, s: np.ndarray, L: np.ndarray, v: np.ndarray) -> float:
-        """Largest ``α ≤ 1`` keeping every predicted point ``s + α L v dt`` inside ``fov``."""
-        if self.fov is None:
-            return 1.0
-        x0, x1, y0, y1 = self.fov
-        p = s.reshape(-1, 2)
-        d = (L @ v).reshape(-1, 2) * self.dt
-        alpha = 1.0
-        for k, (lo, hi) in enumerate(((x0, x1), (y0, y1))):
-            c, dc = p[:, k], d[:, k]
-            for ci, di in zip(c.tolist(), dc.tolist()):
-                if di > 0 and ci + di > hi:
-                    alpha = min(alpha, max(hi - ci, 0.0) / di)
-                elif di < 0 and ci + di < lo:
-                    alpha = min(alpha, max(lo - ci, 0.0) / -di)
-        return alpha
+        return v, rank + 2, PartitionedInfo(theta, log_k, float(np.linalg.norm(e_xy)))

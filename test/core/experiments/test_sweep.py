@@ -1,0 +1,67 @@
+"""``vs-ros sweep`` on tiny start sets: table, CSV, plot, and the start set itself."""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vs_ros.cli import main
+from vs_ros.core.experiments.starts import NEAR_180, random_starts, roll_starts
+from vs_ros.core.experiments.sweep import start_set, summarise, sweep
+from vs_ros.core.geometry.se3 import pose_from_tu
+from vs_ros.core.pipeline.simulation import SimulationStage
+from vs_ros.core.scenarios.schema import load_scenario
+
+ROOT = Path(__file__).resolve().parents[3]
+CONFIG = str(ROOT / 'config' / 'large_rotation.yaml')
+
+
+def test_sweep_cli_writes_table_csv_and_plot(tmp_path, capsys):
+    rc = main(['sweep', CONFIG, '--laws', 'current', 'partitioned', '--starts', 'random',
+               '--random', '2', '--seed', '3', '--workers', '1', '--out', str(tmp_path)])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert '| `partitioned` | 2/2 |' in out and '| `current` |' in out
+    rows = list(csv.DictReader(open(tmp_path / 'sweep.csv')))
+    assert [r['law'] for r in rows] == ['current'] * 2 + ['partitioned'] * 2
+    assert all(r['success'] == 'True' for r in rows if r['law'] == 'partitioned')
+    assert (tmp_path / 'basin.png').stat().st_size > 10000
+
+
+def test_sweep_in_two_processes_equals_one(tmp_path):
+    params = load_scenario(CONFIG)
+    starts = [s for s in start_set(params, 'roll', roll_step_deg=90.0)
+              if s.name in ('roll 90', 'roll 180', 'roll 180 +1mm')]
+    one = sweep(params, ['desired', 'partitioned'], starts, 'geometry', 200, workers=1)
+    two = sweep(params, ['desired', 'partitioned'], starts, 'geometry', 200, workers=2)
+    assert one == two
+    s = {x.law: x for x in summarise(one)}
+    assert s['partitioned'].successes == 3
+    # the desired-L law goes through the object plane at 180° (ViSP's failure)
+    assert s['desired'].nearest_m < 1.0 and s['desired'].successes < 3
+
+
+def test_unknown_law_is_rejected_before_running():
+    with pytest.raises(ValueError, match='unknown sweep law'):
+        sweep(load_scenario(CONFIG), ['nope'], [], 'image')
+
+
+def test_start_set_is_the_issue_set():
+    cTo_star = pose_from_tu([0, 0, 3.0], [0, 0, 0])
+    rolls = roll_starts(cTo_star)
+    names = {s.name for s in rolls}
+    assert {'roll 0', 'roll 179', 'roll 180', 'roll 181'} <= names
+    assert all(f'roll {r:g} +1mm' in names and f'roll {r:g} tilt 0.2' in names
+               for r in NEAR_180)
+    sim = SimulationStage(load_scenario(CONFIG)['sim_robot'])
+    rnd = random_starts(cTo_star, sim.target.points_o, sim.camera, 20, seed=1)
+    assert rnd == random_starts(cTo_star, sim.target.points_o, sim.camera, 20, seed=1)
+    for s in rnd:
+        cTo = pose_from_tu(s.pose[:3], s.pose[3:])
+        assert np.all(np.abs(cTo[:3, 3] - [0, 0, 3]) <= 0.3 + 1e-12)
+        n = cTo[:3, :3] @ [0, 0, 1.0]          # the target normal: tilt ≤ 25°
+        assert np.degrees(np.arccos(min(1.0, n[2]))) <= 25.0 + 1e-9
+        uv = sim.camera.project(sim.target.camera_points(cTo))
+        assert (uv >= 10).all() and (uv[:, 0] <= 629).all() and (uv[:, 1] <= 469).all()
+        assert 0 <= s.roll_deg <= 180
