@@ -43,9 +43,11 @@ def make_extraction(p: Mapping[str, Any], target: Target, camera, cTo_desired) -
     ref = camera.project(target.camera_points(cTo_desired))
     if not np.isfinite(ref).all():
         raise ValueError('the desired pose does not image every target point')
+    dist = np.linalg.norm(target.camera_points(cTo_desired), axis=1)
     return ExtractionStage(target.n_points, ref, p['tracker.initial'],
                            threshold=p['dots.threshold'], min_area=p['dots.min_area'],
-                           max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+                           max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'],
+                           camera=camera, reference_distances=dist)
 
 
 def configure_extraction(stage: ExtractionStage, p: Mapping[str, Any]) -> None:
