@@ -11,6 +11,11 @@ With ``tracker.command_dt`` ≠ 0 it also subscribes ``cmd_twist``: the command
 stamped with the previous image's stamp (the one the camera applied between
 the two frames; the newest one for plain ``Twist``) centres each dot's
 tracking gate on its predicted position (issue 15, docs/LARGE_ROTATION.md).
+
+``~/overlay`` (rgb8, :mod:`vs_ros.ros.overlay`): the image with the
+detections, the target projected at ``desired_pose``, trails and the
+controller's ``status``, at most ``overlay.rate_hz`` per second of image
+time while subscribed; off (nothing drawn, ``status`` not subscribed) at 0.
 """
 
 from __future__ import annotations
