@@ -2,9 +2,8 @@
 
 from pathlib import Path
 
-import yaml
-
 from vs_ros.core.scenarios.schema import node_schema
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 RVIZ = ROOT / 'config' / 'vs_ros.rviz'
