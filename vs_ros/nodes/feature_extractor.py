@@ -42,7 +42,7 @@ from ..core.vision.target_outline import distorted, target_shapes
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
 from ..ros.compressed import compressed_to_gray, StampSync
 from ..ros.conversions import features_to_msg, image_to_numpy, msg_to_twist, stamp_to_sec
-from ..ros.overlay import OverlayPublisher
+from ..ros.overlay import colour_view, OverlayPublisher
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATEST_SENSOR, RELIABLE, RELIABLE_OUT, SENSOR
 
@@ -185,7 +185,7 @@ class FeatureExtractorNode(Node):
         return Measurement(meas.labels, values, meas.quality)
 
     def _on_image(self, msg) -> None:
-        meas = raw = gray = None
+        meas = raw = gray = view = None
         if self.stage is None:
             self._warn_once('noinfo', 'image before camera_info: publishing lost measurements')
         else:
@@ -193,7 +193,9 @@ class FeatureExtractorNode(Node):
                 if isinstance(msg, CompressedImage):
                     gray = compressed_to_gray(msg)
                 else:
-                    gray = as_gray(image_to_numpy(msg), msg.encoding)
+                    arr = image_to_numpy(msg)
+                    gray = as_gray(arr, msg.encoding)
+                    view = colour_view(arr, msg.encoding)
                 self._command_for(stamp_to_sec(msg.header.stamp))
                 raw = self.stage.process(gray)
                 meas = self._undistort(raw)
@@ -208,7 +210,7 @@ class FeatureExtractorNode(Node):
             self._meas_info.header = msg.header
             self.pub_info.publish(self._meas_info)
         if gray is not None and self.overlay.active:
-            self.overlay.frame(msg.header, gray, raw)
+            self.overlay.frame(msg.header, gray if view is None else view, raw)
 
 
 def main(args=None) -> int:

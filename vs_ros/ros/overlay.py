@@ -33,6 +33,20 @@ STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                         durability=DurabilityPolicy.VOLATILE)
 
 
+#: channel order that turns a colour encoding into RGB (views, no copy)
+_RGB_VIEW = {'rgb8': slice(0, 3), 'rgba8': slice(0, 3), 'bgr8': slice(2, None, -1),
+             'bgra8': slice(2, None, -1)}
+
+
+def colour_view(array: np.ndarray, encoding: str) -> np.ndarray | None:
+    """Return an RGB view of a colour image (the overlay is drawn in colour), else None."""
+    sl = _RGB_VIEW.get(str(encoding).strip().lower())
+    a = np.asarray(array)
+    if sl is None or a.ndim != 3 or a.dtype != np.uint8:
+        return None
+    return a[:, :, sl]
+
+
 class OverlayPublisher:
     """Owns the overlay publisher, the status subscription and the feed of a node."""
 
