@@ -20,6 +20,9 @@
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- rosbags (bag writing/reading) and mcap (salvaging unfinished MCAP recordings) have no
+       rosdep keys: install them with pip from requirements.txt (pinned there) -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

@@ -64,7 +64,8 @@ def params_markdown() -> str:
 def _cmd_plot(a) -> int:
     from .bag.plot import plot_bag
     out = Path(a.out) if a.out else Path(a.bag).with_name(Path(a.bag).name + '_plots')
-    for f in plot_bag(a.bag, out):
+    for f in plot_bag(a.bag, out, log=lambda text: print(f'vs-ros plot: {text}',
+                                                         file=sys.stderr)):
         print(f)
     return 0
 

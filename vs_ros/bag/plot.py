@@ -30,6 +30,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 import re
+import warnings
 
 import matplotlib
 
@@ -279,16 +280,22 @@ def _condition(data: BagData, out: Path, t0: int) -> Path | None:
     return _save(fig, out, 'condition_number', cols)
 
 
-def plot_bag(path, out_dir, namespace: str | None = None) -> list[Path]:
+def plot_bag(path, out_dir, namespace: str | None = None, log=None) -> list[Path]:
     """
     Write the figures (see module doc) of the bag at ``path`` into ``out_dir``.
 
     Returns the PNG paths in a fixed order (feature_error, camera_velocity,
     image_trajectories, camera_path, condition_number), omitting figures
     whose topics are absent.  Raises :class:`BagError` when the bag has none
-    of the plotted topics.
+    of the plotted topics.  ``log(text)`` is told what was salvaged from an
+    unfinished recording (default: a warning).
     """
     data = read_bag(path, namespace=namespace)
+    if data.recovery is not None:
+        if log is None:
+            warnings.warn(data.recovery, stacklevel=2)
+        else:
+            log(data.recovery)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = _t0(data)

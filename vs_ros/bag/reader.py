@@ -18,6 +18,14 @@ namespace when a bag holds several robots.
 
 Images are not all kept: :class:`ImageSeries` has every stamp plus the first
 and last frame; :func:`iter_images` decodes frames on demand.
+
+Unfinished recordings (the recorder was killed, the power failed, the file
+was cut): an MCAP file without its summary and footer is read by
+:class:`~vs_ros.bag.salvage.SalvageReader` up to its last complete chunk;
+:attr:`BagData.salvage` then says what was recovered (``None`` for a
+finalised bag) and :attr:`BagData.recovery` is a one-line account for the
+user.  The ``custom_data`` of such a bag comes from the recorder's
+:data:`~vs_ros.bag.writer.SIDECAR` file.
 """
 
 from __future__ import annotations
@@ -35,6 +43,8 @@ from rosbags.typesys import get_typestore, Stores
 
 from . import topics as T
 from .cdr import header_stamp_ns
+from .salvage import SalvageError, SalvageReader, SalvageReport, storage_file
+from .writer import read_sidecar
 
 _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 _STORAGE_SUFFIXES = ('.mcap', '.db3')
@@ -198,6 +208,19 @@ class BagData:
     camera_info: CameraInfoSeries | None = None
     images: ImageSeries | None = None
     skipped: dict[str, int] = field(default_factory=dict)
+    salvage: SalvageReport | None = None   # set when the MCAP was not finalised
+    unfinalised: bool = False               # no metadata.yaml / no MCAP footer
+
+    @property
+    def recovery(self) -> str | None:
+        """One line on what an unfinished bag still held (None for a finalised bag)."""
+        if self.salvage is not None and not self.salvage.complete:
+            return self.salvage.summary()
+        if self.unfinalised:
+            n = sum(i.count for i in self.topics.values())
+            return (f'{self.path.name} was not finalised (no metadata.yaml: recorder killed?); '
+                    f'read its {n} committed messages')
+        return None
 
     @property
     def target_points(self) -> np.ndarray | None:
@@ -246,18 +269,53 @@ def bag_dir(path) -> Path:
 
 
 @contextmanager
-def open_reader(path) -> Iterator[AnyReader]:
-    """Context manager: an opened rosbags ``AnyReader`` on the bag at ``path``."""
+def open_reader(path) -> Iterator[AnyReader | SalvageReader]:
+    """
+    Context manager: an opened reader on the bag at ``path``.
+
+    A rosbags ``AnyReader`` for a finalised bag (or a bare storage file
+    rosbags can open); for an MCAP file it cannot open (no footer, cut
+    short) a :class:`~vs_ros.bag.salvage.SalvageReader`, which reads it up
+    to its last complete record.
+    """
     p = bag_dir(path)
     reader = AnyReader([p], default_typestore=_TYPESTORE)
     try:
         reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError) as exc:
-        raise BagError(f'cannot read bag {p}: {exc}') from None
+    except (AnyReaderError, OSError, ValueError, KeyError, IndexError) as exc:
+        mcap = storage_file(p)
+        if mcap is None:
+            raise BagError(f'cannot read bag {p}: {exc}') from None
+        salvager = SalvageReader(mcap, typestore=get_typestore(Stores.ROS2_JAZZY))
+        try:
+            salvager.open()
+        except (SalvageError, OSError) as err:
+            raise BagError(f'cannot read bag {p}: {exc}; nothing to salvage: {err}') from None
+        yield salvager
+        return
     try:
         yield reader
     finally:
         reader.close()
+
+
+def _bag_info(reader, path: Path) -> tuple[str, int, int, dict[str, str], bool]:
+    """``(storage, start_ns, duration_ns, custom_data, unfinalised)`` of an open reader."""
+    if isinstance(reader, SalvageReader):
+        r = reader.report
+        start = r.first_ns or 0
+        custom = read_sidecar(reader.path.parent).get('custom_data', {})
+        return 'mcap', start, (r.last_ns - start) if r.messages else 0, custom, True
+    store = reader.readers[0].storage
+    meta = store.metadata
+    inner = getattr(store, 'storages', None) or [store]
+    storage = type(inner[0]).__name__.replace('Reader', '').lower()
+    custom = dict(getattr(meta, 'custom', None) or {})
+    unfinalised = path.is_file() and not (path.parent / 'metadata.yaml').is_file()
+    if unfinalised and not custom:
+        custom = read_sidecar(path.parent).get('custom_data', {})
+    return (storage, int(meta.start_time) if meta.message_count else 0, int(meta.duration),
+            custom, unfinalised)
 
 
 def find_topic(names, rel: str, namespace: str | None = None) -> str | None:
@@ -357,10 +415,7 @@ def read_bag(path, namespace: str | None = None, images: bool = True) -> BagData
     bag or holds malformed messages.
     """
     with open_reader(path) as reader:
-        store = reader.readers[0].storage
-        meta = store.metadata
-        inner = getattr(store, 'storages', None) or [store]
-        storage = type(inner[0]).__name__.replace('Reader', '').lower()
+        storage, start, duration, custom, unfinalised = _bag_info(reader, bag_dir(path))
         topics = {}
         for conn in reader.connections:
             info = topics.setdefault(conn.topic, TopicInfo(conn.msgtype, 0))
@@ -370,8 +425,10 @@ def read_bag(path, namespace: str | None = None, images: bool = True) -> BagData
             name = find_topic(topics, rel, namespace)
             if name is not None:
                 roles[name] = rel
-        data = BagData(bag_dir(path), storage, int(meta.start_time) if meta.message_count else 0,
-                       int(meta.duration), dict(getattr(meta, 'custom', None) or {}), topics)
+        data = BagData(bag_dir(path), storage, start, duration, custom, topics,
+                       unfinalised=unfinalised)
+        if isinstance(reader, SalvageReader):
+            data.salvage = reader.report
         cols = {rel: _Collector(name) for name, rel in roles.items()}
         conns = [c for c in reader.connections if c.topic in roles]
         img_first = img_last = None

@@ -3,9 +3,10 @@ Record the vs_ros topics into a rosbag2 bag (MCAP or sqlite3), serialized, witho
 
 :class:`BagRecorder` subscribes with ``raw=True`` (the callback gets the CDR
 bytes, nothing is deserialised) and hands ``(topic, time, bytes)`` to a
-writer thread through an unbounded queue, so disk I/O never blocks the
-executor.  The bag is written with ``rosbags.rosbag2.Writer`` (format
-version 9, the one Jazzy's rosbag2 writes); every connection carries the
+writer thread (:class:`~vs_ros.bag.writer.DurableBagWriter`) through an
+unbounded queue, so disk I/O never blocks the executor.  The bag is written
+with ``rosbags.rosbag2.Writer`` (format version 9, the one Jazzy's rosbag2
+writes); every connection carries the
 message definition and RIHS01 type hash generated from rosbags' Jazzy
 typestore, so the bag is self-describing for ``ros2 bag``, Foxglove, the
 ``mcap`` library and :func:`vs_ros.bag.reader.read_bag`.
@@ -18,6 +19,13 @@ Timestamps (``timestamps=``):
   without deserialising); types without a header fall back to receive time.
 
 The header stamps themselves are always inside the recorded messages.
+
+Crash safety: every message is on disk (MCAP chunk closed, flushed and
+fsynced; sqlite3 committed) at most ``flush_period`` (0.5 s) after it was
+written, so a recorder killed with SIGKILL, or a power cut, loses only the
+last fraction of a second; :func:`vs_ros.bag.reader.read_bag`, ``vs-ros
+plot`` and ``vs-ros replay`` read such an unfinished bag and say what was
+salvaged (:mod:`vs_ros.bag.salvage`).
 
 QoS: each subscription uses the topic's reliability and durability
 (sensor-data for images and camera_info, reliable otherwise, transient-local
@@ -41,10 +49,8 @@ recorder's side; start the recorder before the run.
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass, field
 import json
 from pathlib import Path
-import queue
 import sys
 import threading
 
@@ -55,17 +61,15 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
-from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
-from rosbags.typesys import get_typestore, Stores
 
 from .cdr import header_stamp_ns
 from .topics import CMD, CMD_TYPES, message_class, TARGET_POINTS_KEY, TOPICS, TopicSpec
+from .writer import (BagWriteError, Channel, DEFAULT_FLUSH_PERIOD, DurableBagWriter, STORAGES,
+                     TYPESTORE as _TYPESTORE)
 from ..ros.qos import LATCHED, RELIABLE, SENSOR
 
-STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 TIMESTAMPS = ('receive', 'header')
 _PROFILES = {'sensor': SENSOR, 'reliable': RELIABLE, 'latched': LATCHED}
-_TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 _DISCOVERY_PERIOD = 0.1  # s, graph polling for topics whose type comes from the graph
 
 
@@ -88,19 +92,6 @@ def _has_header(msgtype: str) -> bool:
     return bool(fields) and fields[0][0] == 'header' and fields[0][1][1] == 'std_msgs/msg/Header'
 
 
-@dataclass
-class _Channel:
-    """One subscribed topic: what the writer thread needs, and its counters."""
-
-    topic: str
-    msgtype: str
-    offered: list
-    stamped: bool
-    received: int = 0
-    written: int = 0
-    connection: object = field(default=None, repr=False)
-
-
 class BagRecorder:
     """
     Record vs_ros topics of ``node``'s namespace into a new bag at ``path``.
@@ -114,7 +105,8 @@ class BagRecorder:
 
     def __init__(self, node: Node, path, topics: list[str] | None = None, storage: str = 'mcap',
                  *, timestamps: str = 'receive', depth: int = 100,
-                 metadata: dict[str, str] | None = None):
+                 metadata: dict[str, str] | None = None,
+                 flush_period: float = DEFAULT_FLUSH_PERIOD, fsync: bool = True):
         """Open the bag, start the writer thread and subscribe (see the class doc)."""
         if storage not in STORAGES:
             raise ValueError(f'storage must be one of {sorted(STORAGES)}, got {storage!r}')
@@ -130,11 +122,9 @@ class BagRecorder:
         self._timestamps = timestamps
         self._depth = int(depth)
         self._clock = node.get_clock()
-        self._queue: queue.SimpleQueue = queue.SimpleQueue()
-        self._channels: dict[str, _Channel] = {}
+        self._channels: dict[str, Channel] = {}
         self._subs = []
         self._pending: dict[str, TopicSpec] = {}
-        self._error: BaseException | None = None
         self._closed = False
         self._lock = threading.Lock()
         specs = []
@@ -142,21 +132,9 @@ class BagRecorder:
             rel = name.lstrip('/') if name.lstrip('/') in TOPICS else name
             spec = TOPICS.get(rel, TopicSpec(name, None, 'reliable'))
             specs.append((node.resolve_topic_name(name), spec))
-        writer = Writer(self.path, version=Writer.VERSION_LATEST,
-                        storage_plugin=STORAGES[storage])
-        for key, value in (metadata or {}).items():
-            writer.set_custom_data(str(key), value)
-        # the storage (sqlite3 in particular) must live on one thread: the writer thread
-        opened: queue.SimpleQueue = queue.SimpleQueue()
-        self._thread = threading.Thread(target=self._write_loop, args=(writer, opened),
-                                        name='vs_ros_bag_writer', daemon=True)
-        self._thread.start()
-        failure = opened.get()
-        if failure is not None:
-            self._thread.join()
-            self._closed = True
-            raise FileExistsError(f'cannot create bag {self.path}: {failure}') \
-                if isinstance(failure, WriterError) else failure
+        self._writer = DurableBagWriter(self.path, storage, metadata=metadata,
+                                        flush_period=flush_period, fsync=fsync,
+                                        stamp=header_stamp_ns)
         for topic, spec in specs:
             if spec.msgtype is None:
                 self._pending[topic] = spec
@@ -178,14 +156,13 @@ class BagRecorder:
         profile = offered if offered is not None else _PROFILES[spec.qos]
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._depth,
                          reliability=profile.reliability, durability=profile.durability)
-        chan = _Channel(topic, msgtype, [_bag_qos(profile)],
-                        self._timestamps == 'header' and _has_header(msgtype))
+        chan = Channel(topic, msgtype, [_bag_qos(profile)],
+                       self._timestamps == 'header' and _has_header(msgtype))
         self._channels[topic] = chan
-        clock, put = self._clock, self._queue.put
+        clock, put = self._clock, self._writer.put
 
         def on_message(data: bytes) -> None:
-            chan.received += 1
-            put((chan, clock.now().nanoseconds, data))
+            put(chan, clock.now().nanoseconds, data)
 
         sub = self.node.create_subscription(cls, topic, on_message, qos, raw=True)
         self._subs.append((sub, on_message))
@@ -222,42 +199,6 @@ class BagRecorder:
             i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
         return SENSOR if best_effort else (LATCHED if latched else RELIABLE)
 
-    # -- writing ---------------------------------------------------------
-
-    def _write_loop(self, writer: Writer, opened: queue.SimpleQueue) -> None:
-        try:
-            writer.open()
-        except Exception as exc:  # noqa: BLE001 - re-raised by __init__
-            opened.put(exc)
-            return
-        opened.put(None)
-        get = self._queue.get
-        while True:
-            item = get()
-            if item is None:
-                break
-            if self._error is not None:
-                continue
-            chan, t_ns, data = item
-            try:
-                if chan.stamped:
-                    t_ns = header_stamp_ns(data)
-                if chan.connection is None:
-                    chan.connection = writer.add_connection(
-                        chan.topic, chan.msgtype, typestore=_TYPESTORE,
-                        offered_qos_profiles=chan.offered)
-                writer.write(chan.connection, t_ns, data)
-                chan.written += 1
-            except Exception as exc:  # noqa: BLE001 - reported by close()
-                self._error = exc
-        try:
-            if self._error is None:
-                writer.close()
-            else:
-                writer.abort()
-        except Exception as exc:  # noqa: BLE001 - reported by close()
-            self._error = self._error or exc
-
     # -- state -----------------------------------------------------------
 
     @property
@@ -278,9 +219,17 @@ class BagRecorder:
         """Messages written to the bag per absolute topic name."""
         return {t: c.written for t, c in self._channels.items()}
 
+    def flushed(self) -> dict[str, int]:
+        """Messages on disk (flushed or finalised) per absolute topic name."""
+        return {t: c.flushed for t, c in self._channels.items()}
+
     def backlog(self) -> int:
         """Messages received but not yet written (queue depth)."""
         return sum(c.received - c.written for c in self._channels.values())
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Add a ``custom_data`` entry to the bag's ``metadata.yaml`` (written at close)."""
+        self._writer.set_custom_data(key, value)
 
     @staticmethod
     def _drain(sub, on_message) -> None:
@@ -319,10 +268,10 @@ class BagRecorder:
             except Exception:  # noqa: BLE001 - context may already be shut down
                 pass
         self._subs.clear()
-        self._queue.put(None)
-        self._thread.join()
-        if self._error is not None:
-            raise RecorderError(f'writing {self.path} failed: {self._error}') from self._error
+        try:
+            self._writer.close()
+        except BagWriteError as exc:
+            raise RecorderError(str(exc)) from exc.__cause__
         return self.counts()
 
     def __enter__(self) -> 'BagRecorder':
@@ -345,6 +294,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('--timestamps', choices=TIMESTAMPS, default='receive')
     p.add_argument('--target-points', metavar='JSON',
                    help='target points [[x,y,z],...] stored in the bag metadata for plots')
+    p.add_argument('--flush-period', type=float, default=DEFAULT_FLUSH_PERIOD, metavar='S',
+                   help='seconds after which a received message is on disk (default '
+                        f'{DEFAULT_FLUSH_PERIOD}); a crash loses at most about this much')
     p.add_argument('--node-name', default='vs_ros_recorder')
     return p
 
@@ -377,7 +329,8 @@ def record_main(argv: list[str] | None = None) -> int:
     try:
         node = Node(args.node_name)
         recorder = BagRecorder(node, args.bag, args.topics, args.storage,
-                               timestamps=args.timestamps, metadata=meta)
+                               timestamps=args.timestamps, metadata=meta,
+                               flush_period=args.flush_period)
         node.get_logger().info(f'recording {len(args.topics or TOPICS)} topics to {args.bag}')
         executor = SingleThreadedExecutor()
         executor.add_node(node)

@@ -7,6 +7,10 @@ pixels — on the same *relative* names resolved in the replaying node's
 namespace, with the vs_ros QoS of each topic.  Pacing follows the bag
 timestamps divided by ``rate`` (``math.inf``: as fast as possible) on a
 monotonic clock.
+
+An unfinished recording (recorder killed, file cut short) is replayed up to
+its last complete chunk (:mod:`vs_ros.bag.salvage`); ``on_salvage`` (default:
+the node's logger) is told what was salvaged before the first message.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from rclpy.utilities import remove_ros_args
 
 from . import topics as T
 from .reader import BagError, find_topic, open_reader
+from .salvage import SalvageReader
 from ..ros.qos import LATCHED, RELIABLE, SENSOR
 
 _PROFILES = {'sensor': SENSOR, 'reliable': RELIABLE, 'latched': LATCHED}
@@ -43,7 +48,8 @@ def _wait_subscribers(pubs, count: int, timeout: float, stop) -> None:
 
 def replay_bag(node: Node, path, topics=DEFAULT_TOPICS, rate: float = 1.0, *,
                namespace: str | None = None, wait_for_subscribers: int = 0,
-               timeout: float = 10.0, stop: threading.Event | None = None) -> dict[str, int]:
+               timeout: float = 10.0, stop: threading.Event | None = None,
+               on_salvage=None) -> dict[str, int]:
     """
     Publish the recorded ``topics`` (relative names) of the bag; return counts per topic.
 
@@ -51,7 +57,9 @@ def replay_bag(node: Node, path, topics=DEFAULT_TOPICS, rate: float = 1.0, *,
     :func:`vs_ros.bag.reader.find_topic`).  ``wait_for_subscribers``: wait
     (up to ``timeout`` s) until every publisher has that many matched
     subscriptions before the first message.  ``stop``: an event that ends
-    the replay early.  Blocks until done; the node need not be spinning.
+    the replay early.  ``on_salvage(text)``: called with the salvage summary
+    when the bag was not finalised.  Blocks until done; the node need not be
+    spinning.
     """
     if not (rate > 0):
         raise ValueError(f'rate must be > 0 (math.inf = no pacing), got {rate}')
@@ -60,6 +68,8 @@ def replay_bag(node: Node, path, topics=DEFAULT_TOPICS, rate: float = 1.0, *,
     if not topics:
         raise ValueError('no topics to replay')
     with open_reader(path) as reader:
+        if isinstance(reader, SalvageReader) and not reader.report.complete:
+            (on_salvage or node.get_logger().warning)(reader.report.summary())
         names = {c.topic for c in reader.connections}
         chosen: dict[str, str] = {}
         for rel in topics:
@@ -132,7 +142,9 @@ def replay_main(argv: list[str] | None = None) -> int:
         node = Node(args.node_name)
         counts = replay_bag(node, args.bag, args.topics, args.rate,
                             namespace=args.bag_namespace,
-                            wait_for_subscribers=args.wait_subscribers, timeout=args.timeout)
+                            wait_for_subscribers=args.wait_subscribers, timeout=args.timeout,
+                            on_salvage=lambda text: print(f'[vs_ros] replay: {text}',
+                                                          file=sys.stderr))
         print('[vs_ros] replayed ' + ', '.join(f'{t} {n}' for t, n in counts.items()),
               file=sys.stderr)
         return 0
