@@ -6,16 +6,23 @@ publishes ``measurements`` (JointState: ``p{i}.u``/``p{i}.v`` in pixels, NaN
 when lost; ``velocity`` = quality, 0 when lost) with the image's header.  A
 malformed image (unknown encoding, bad ``step``, empty) is logged once per
 cause and answered with a lost measurement, so the controller stops.
+
+With ``tracker.command_dt`` ≠ 0 it also subscribes ``cmd_twist``: the command
+stamped with the previous image's stamp (the one the camera applied between
+the two frames; the newest one for plain ``Twist``) centres each dot's
+tracking gate on its predicted position (issue 15, docs/LARGE_ROTATION.md).
 """
 
 from __future__ import annotations
 
+from collections import OrderedDict
 
+from geometry_msgs.msg import Twist, TwistStamped
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 
-from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_IMAGE, TOPIC_MEASUREMENTS,
+from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_MEASUREMENTS,
                       WarnOnce)
 from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                         undistort_pixels)
@@ -26,11 +33,13 @@ from ..core.pipeline.simulation import pose_param
 from ..core.pipeline.targets import make_target
 from ..core.scenarios.schema import node_schema
 from ..core.vision.image_input import as_gray
+from ..core.vision.target_outline import distorted, target_shapes
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
 from ..ros.compressed import compressed_to_gray, StampSync
-from ..ros.conversions import features_to_msg, image_to_numpy
+from ..ros.conversions import features_to_msg, image_to_numpy, msg_to_twist, stamp_to_sec
+from ..ros.overlay import OverlayPublisher
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATEST_SENSOR, RELIABLE_OUT, SENSOR
+from ..ros.qos import LATEST_SENSOR, RELIABLE, RELIABLE_OUT, SENSOR
 
 
 class FeatureExtractorNode(Node):
@@ -61,8 +70,48 @@ class FeatureExtractorNode(Node):
         else:
             self.create_subscription(Image, TOPIC_IMAGE, self._receive, LATEST_SENSOR)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_info_msg, SENSOR)
+        # ~/overlay: what the servo sees (off while overlay.rate_hz = 0)
+        self.overlay = OverlayPublisher(self, self.params['overlay.rate_hz'],
+                                        self.params['overlay.trail_length'])
+        # the controller's commands, by stamp, for the tracker's motion prediction
+        self._cmds: OrderedDict = OrderedDict()
+        self._prev_stamp = None
+        self._cmd_logged = False
+        self.create_subscription(TwistStamped if self.params['cmd_type'] == 'twist_stamped'
+                                 else Twist, TOPIC_CMD, self._on_cmd, RELIABLE)
+
+    def _on_cmd(self, msg) -> None:
+        tw = msg_to_twist(msg)
+        if not np.isfinite(tw).all():
+            return
+        key = stamp_to_sec(msg.header.stamp) if isinstance(msg, TwistStamped) else None
+        self._cmds[key] = tw
+        self._cmds.move_to_end(key)
+        while len(self._cmds) > 20:
+            self._cmds.popitem(last=False)
+
+    def _command_for(self, stamp: float):
+        """Feed the stage the command applied since the previous image (if known)."""
+        cdt = self.params['tracker.command_dt']
+        prev, self._prev_stamp = self._prev_stamp, stamp
+        if cdt == 0 or prev is None or not hasattr(self.stage, 'command'):
+            return
+        tw = self._cmds.get(prev, self._cmds.get(None))
+        self._cmds.pop(None, None)
+        if tw is None:
+            return
+        dt = cdt if cdt > 0 else stamp - prev
+        if dt > 0:
+            self.stage.command(tw, dt)
+            if not self._cmd_logged:
+                self._cmd_logged = True
+                self.get_logger().info('tracking gates follow the commands on cmd_twist '
+                                       f'(each held {dt:g} s)')
 
     def _on_params(self, changed: dict) -> None:
+        if {'overlay.rate_hz', 'overlay.trail_length'} & set(changed):
+            self.overlay.configure(self.params['overlay.rate_hz'],
+                                   self.params['overlay.trail_length'])
         if self.stage is not None:
             configure_extraction(self.stage, self.params)
 
@@ -81,9 +130,19 @@ class FeatureExtractorNode(Node):
             self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')
             return
         self._distortion = None if dist is None else (list(msg.k), dist)
+        self.overlay.feed.set_desired(self._desired_shapes(camera))
         self._meas_info = camera_info_from_model(camera, msg.header.frame_id)
         self._camera_info_key = key
         self.get_logger().info(f'camera_info received; {self.kind} extractor ready')
+
+    def _desired_shapes(self, camera):
+        """Return the goal drawn on the overlay: the target projected at the desired pose."""
+        try:
+            shapes = target_shapes(self.target, camera, pose_param(self.params['desired_pose']))
+        except ValueError as exc:
+            self._warn_once('ov:' + str(exc)[:40], f'overlay: no goal drawn: {exc}')
+            return None
+        return shapes if self._distortion is None else distorted(shapes, *self._distortion)
 
     def _lost(self) -> Measurement:
         return lost_measurement(self.kind, self.target)
@@ -121,7 +180,7 @@ class FeatureExtractorNode(Node):
         return Measurement(meas.labels, values, meas.quality)
 
     def _on_image(self, msg) -> None:
-        meas = None
+        meas = raw = gray = None
         if self.stage is None:
             self._warn_once('noinfo', 'image before camera_info: publishing lost measurements')
         else:
@@ -130,7 +189,9 @@ class FeatureExtractorNode(Node):
                     gray = compressed_to_gray(msg)
                 else:
                     gray = as_gray(image_to_numpy(msg), msg.encoding)
-                meas = self._undistort(self.stage.process(gray))
+                self._command_for(stamp_to_sec(msg.header.stamp))
+                raw = self.stage.process(gray)
+                meas = self._undistort(raw)
             except ValueError as exc:
                 self._warn_once('img:' + str(exc)[:40], f'image rejected: {exc}')
         if meas is None:
@@ -141,6 +202,8 @@ class FeatureExtractorNode(Node):
         if self._meas_info is not None:
             self._meas_info.header = msg.header
             self.pub_info.publish(self._meas_info)
+        if gray is not None and self.overlay.active:
+            self.overlay.frame(msg.header, gray, raw)
 
 
 def main(args=None) -> int:
