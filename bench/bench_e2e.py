@@ -2,7 +2,19 @@
 End-to-end benchmark over DDS: the four nodes as separate processes, a monitor here.
 
 Run (every process that calls ``rclpy.init`` must be in a private network namespace):
-``/work/shared/bin/rosns python bench/bench_e2e.py [--seconds S] [--quick]`` (3–5 min).
+``bash scripts/netns.sh .venv/bin/python bench/bench_e2e.py --quick`` (about 2 min; without
+``--quick`` 6–8 min).
+
+Every row is printed with its **floor**, measured just before the row in the same
+environment (executor, Fast DDS profile, image size, rate; :mod:`floor`): one DDS
+hop of each message of the loop (image, measurements, features, twist) between two
+processes that spin the nodes' executor, and the core work of each stage in-process.
+The latency floor is ``hop(image) + extraction + hop(meas) + features + hop(features) +
+control + hop(twist)`` (medians); the row prints its p50 and p99 as multiples of it
+(targets of issue 18: p99 ≤ 1.5× at 30 and 100 Hz VGA, no drops up to 100 Hz, lockstep
+≥ 200 Hz).  **CPU per frame** of each node (``utime + stime`` over the window ÷ frames)
+is printed beside its floor: the node's core work plus the conversion and
+(de)serialisation of the messages it takes and sends (target ≤ 1.5×).
 
 For each configuration (image size, ``sim_robot`` mode and rate, Fast DDS profile) the
 benchmark writes a temporary copy of ``config/four_points_45deg.yaml`` with
@@ -51,7 +63,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
-from machine import machine_info  # noqa: E402, I100
+import floor as floor_mod  # noqa: E402, I100
+from machine import machine_info  # noqa: E402
 
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 NODE_ORDER = ('controller', 'spherical_features', 'feature_extractor', 'sim_robot')
@@ -198,6 +211,7 @@ def run_one(cfg: dict) -> dict:
         state['measuring'] = False
         cpu1 = {n: cpu_seconds(pid) for n, pid in pg.items()}
         out['cpu_pct'] = {n: 100.0 * (cpu1[n] - cpu0[n]) / wall for n in pg}
+        out['cpu_s'] = {n: cpu1[n] - cpu0[n] for n in pg}
         out['cpu_pct']['monitor'] = 100.0 * (time.process_time() - mon0) / wall
         out['rss_mb'] = {n: rss_mb(pid) for n, pid in pg.items()}
         out['wall'] = wall
@@ -216,6 +230,60 @@ def run_one(cfg: dict) -> dict:
         node.destroy_node()
         rclpy.try_shutdown()
     return out
+
+
+def run_floor(cfg: dict) -> dict:
+    """Child process: the row's floors (:mod:`floor`), with the nodes' environment."""
+    tmp = Path(cfg['tmp'])
+    scen = tmp / f'scenario_{cfg["name"]}_floor.yaml'
+    write_scenario(scen, cfg['width'], cfg['height'], cfg['mode'], cfg['rate_hz'])
+    out = {}
+    try:
+        out['work'] = floor_mod.measure_work(scen, calls=cfg.get('floor_calls', 100))
+        rate = cfg['rate_hz'] if cfg['mode'] == 'realtime' else 100.0
+        hops = floor_mod.measure_hops(cfg['width'], cfg['height'], rate,
+                                      samples=cfg.get('floor_samples', 150), env=os.environ.copy())
+        out['hops_ms'] = {t: ({'p50': float(np.median(hops[t])) * 1e3,
+                               'p99': float(np.percentile(hops[t], 99)) * 1e3,
+                               'n': int(hops[t].size)} if hops[t].size else None)
+                          for t in floor_mod.HOP_TOPICS}
+        out['cpu_receive'], out['cpu_send'] = hops['cpu_receive'], hops['cpu_send']
+        out['floor_ms'] = floor_mod.latency_floor(hops, out['work']['stages']) * 1e3
+    except Exception as exc:  # noqa: BLE001 - reported in the table
+        out['error'] = f'{type(exc).__name__}: {exc}'
+    return out
+
+
+def fmt_floor(r: dict, fl: dict) -> list[str]:
+    """Return the floor lines of a row: latency / floor, CPU per frame per node."""
+    if 'error' in fl:
+        return [f'    floor: ERROR {fl["error"]}']
+    h = fl['hops_ms']
+    st = fl['work']['stages']
+    hop = ' '.join(f'{t[:5]} {v["p50"]:.2f}' if v else f'{t[:5]} -' for t, v in h.items())
+    lines = [f'    floor {fl["floor_ms"]:6.2f} ms = hops p50 ({hop}) + work (extract '
+             f'{st["extraction"] * 1e3:.2f} features {st["features"] * 1e3:.3f} control '
+             f'{st["control"] * 1e3:.3f}) ms; render {st["render"] * 1e3:.2f} ms (not in the '
+             f'latency)']
+    lat = r.get('lat_ms')
+    if lat and fl['floor_ms'] > 0:
+        lines.append(f'    latency / floor: p50 {lat["p50"] / fl["floor_ms"]:.2f}x  '
+                     f'p99 {lat["p99"] / fl["floor_ms"]:.2f}x  (target p99 <= 1.5x)')
+    fr = r.get('frames', 0)
+    if fr and 'cpu_s' in r:
+        parts = []
+        rx, tx = fl.get('cpu_receive', float('nan')), fl.get('cpu_send', float('nan'))
+        for n, budget in fl['work']['nodes'].items():
+            b = sum(budget.values()) * 1e3
+            n_in, n_out = floor_mod.MESSAGES_PER_FRAME[n]
+            bt = b + (n_in * rx + n_out * tx) * 1e3
+            c = r['cpu_s'][n] / fr * 1e3
+            parts.append(f'{n[:4]} {c:5.2f} ms = {c / b:4.1f}x work+ser {b:5.2f}, '
+                         f'{c / bt:4.1f}x +transport {bt:5.2f}')
+        lines.append('    CPU per frame: ' + ' | '.join(parts))
+        lines.append(f'    (transport per message, this run: receive {rx * 1e3:.3f} ms, send '
+                     f'{tx * 1e3:.3f} ms of CPU; target CPU <= 1.5x work+ser)')
+    return lines
 
 
 # ------------------------------------------------------------------ the table
@@ -240,14 +308,14 @@ def compare_configurations() -> list[dict]:
 def configurations(quick: bool) -> list[dict]:
     """Image size × mode × rate × DDS profile rows."""
     rows = []
-    vga_rates = (30, 100, 200) if quick else (30, 100, 200, 300)
+    vga_rates = (30, 100) if quick else (30, 100, 200, 300)
     for r in vga_rates:
         rows.append({'width': 640, 'height': 480, 'mode': 'realtime', 'rate_hz': r,
                      'profile': 'default'})
-    for prof in ('default', 'shm'):
+    for prof in ('default',) if quick else ('default', 'shm'):
         rows.append({'width': 640, 'height': 480, 'mode': 'lockstep', 'rate_hz': 10,
                      'profile': prof})
-    for prof in ('default', 'shm'):
+    for prof in () if quick else ('default', 'shm'):
         rows.append({'width': 1280, 'height': 720, 'mode': 'realtime', 'rate_hz': 30,
                      'profile': prof})
         rows.append({'width': 1280, 'height': 720, 'mode': 'lockstep', 'rate_hz': 5,
@@ -287,10 +355,15 @@ def main(argv=None) -> int:
                     help='each configuration with every variant of COMPARE, interleaved')
     ap.add_argument('--stages', action='store_true',
                     help='also time the measurements and features topics (stamp → reception)')
+    ap.add_argument('--no-floor', action='store_true', help='skip the floors (faster)')
     ap.add_argument('--one', help=argparse.SUPPRESS)
+    ap.add_argument('--floor', help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.one:
         print(json.dumps(run_one(json.loads(a.one))))
+        return 0
+    if a.floor:
+        print(json.dumps(run_floor(json.loads(a.floor))))
         return 0
     print(machine_info())
     tmp = Path(tempfile.mkdtemp(prefix='vs_ros_bench_e2e_'))
@@ -306,6 +379,16 @@ def main(argv=None) -> int:
         if cfg['profile'] != 'shm':     # 'shm': the launcher sets the shipped profile
             env['VS_ROS_FASTDDS_PROFILE'] = '0'
         env['VS_ROS_EXECUTOR'] = cfg.get('executor', 'events')
+        fl = None
+        if not a.no_floor:
+            from vs_ros.launcher import child_environment
+            q = subprocess.run([sys.executable, __file__, '--floor', json.dumps(cfg)],
+                               env=child_environment(env), capture_output=True, text=True,
+                               timeout=240)
+            try:
+                fl = json.loads(q.stdout.strip().splitlines()[-1])
+            except (IndexError, json.JSONDecodeError):
+                fl = {'error': f'floor child failed rc={q.returncode}: {q.stderr[-300:]}'}
         p = subprocess.run([sys.executable, __file__, '--one', json.dumps(cfg)], env=env,
                            capture_output=True, text=True, timeout=a.seconds + 120)
         try:
@@ -313,6 +396,8 @@ def main(argv=None) -> int:
         except (IndexError, json.JSONDecodeError):
             res = dict(cfg, error=f'child failed rc={p.returncode}: {p.stderr[-300:]}')
         print(fmt_row(res), flush=True)
+        if fl is not None and 'error' not in res:
+            print('\n'.join(fmt_floor(res, fl)), flush=True)
     print(f'load average after the run: {os.getloadavg()}')
     return 0
 

@@ -1,0 +1,382 @@
+"""
+Floors of the end-to-end loop, measured in the same run as the loop (issue 18).
+
+Two kinds, both with the nodes' own code, executor and Fast DDS profile:
+
+* **hops** (:func:`measure_hops`): one DDS hop of each message the loop sends —
+  the image (``sensor_msgs/Image`` mono8 at the row's size, sensor-data QoS),
+  the measurements and the features (``JointState`` as the nodes build them,
+  reliable) and the twist (``TwistStamped``) — from a sender process to a
+  receiver process that spins :func:`vs_ros.nodes.runtime.make_executor` with
+  :func:`~vs_ros.nodes.runtime.spin`, as the nodes do.  Latency = reception −
+  ``header.stamp`` set just before ``publish``, the same definition as the
+  loop's.  The four messages are sent once per period, a quarter period
+  apart, at the row's rate.  The receiver's CPU per message taken (its whole
+  process: executor, Fast DDS threads, conversion) and the sender's per message
+  sent are the **transport** part of a node's CPU floor.
+* **core work** (:func:`measure_work`): what each node computes per frame, in
+  this process, from the row's scenario file: the render, the extraction,
+  the features, the control step, the message conversions, and the
+  (de)serialisation of every message the node takes or sends
+  (``rclpy.serialization``, the C code path of ``publish`` and of the
+  executor's take).
+
+The loop's latency floor is ``hop(image) + extraction + hop(measurements) +
+features + hop(features) + control + hop(twist)`` (medians); a node's CPU floor
+per frame is its core work plus the (de)serialisation of its messages, and, as a
+second floor, plus the transport CPU of each message it takes and sends.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+HOP_TOPICS = ('image', 'measurements', 'features', 'twist')
+
+
+# ------------------------------------------------------------------ hops
+def _messages(width: int, height: int, n_points: int = 4):
+    """Return one message of each kind, built as the nodes build them."""
+    from vs_ros.ros.conversions import features_to_msg, numpy_to_image, twist_to_msg
+    img = numpy_to_image(np.full((height, width), 20, np.uint8), 'mono8')
+    img.header.frame_id = 'camera_optical_frame'
+    labels = tuple(f'p{i}.{c}' for i in range(n_points) for c in 'uv')
+    meas = features_to_msg(labels, np.linspace(100, 400, 2 * n_points),
+                           velocity=np.ones(2 * n_points))
+    flabels = tuple(f'{c}{i}' for i in range(n_points) for c in 'xy')
+    feat = features_to_msg(flabels, np.linspace(-0.2, 0.2, 2 * n_points),
+                           effort=np.linspace(-1, 1, 12 * n_points))
+    tw = twist_to_msg(np.array([0.01, -0.02, 0.03, 0.001, -0.002, 0.003]), stamped=True)
+    tw.header.frame_id = 'camera_optical_frame'
+    return {'image': img, 'measurements': meas, 'features': feat, 'twist': tw}
+
+
+def _qos_pairs():
+    """Return (publisher QoS, subscription QoS) of each hop, as in the loop."""
+    from vs_ros.ros.qos import LATEST, LATEST_SENSOR, RELIABLE_OUT, SENSOR
+    return {'image': (SENSOR, LATEST_SENSOR), 'measurements': (RELIABLE_OUT, LATEST),
+            'features': (RELIABLE_OUT, LATEST), 'twist': (RELIABLE_OUT, LATEST)}
+
+
+def _receiver(out_path: str, samples: int, timeout: float) -> int:
+    """Child: subscribe to the four hop topics with the nodes' executor; write latencies."""
+    import rclpy
+    from geometry_msgs.msg import TwistStamped
+    from sensor_msgs.msg import Image, JointState
+
+    from vs_ros.nodes.runtime import make_executor
+    rclpy.init(args=[])
+    node = rclpy.create_node('bench_floor_receiver')
+    clock = node.get_clock()
+    lat = {t: [] for t in HOP_TOPICS}
+    types = {'image': Image, 'measurements': JointState, 'features': JointState,
+             'twist': TwistStamped}
+    qos = _qos_pairs()
+
+    cpu = {'t0': None, 'n': 0}
+
+    def cb(topic):
+        def f(msg):
+            s = msg.header.stamp
+            lat[topic].append((clock.now().nanoseconds - (s.sec * 1_000_000_000 + s.nanosec))
+                              * 1e-9)
+            if cpu['t0'] is None and min(len(v) for v in lat.values()) >= 10:
+                cpu['t0'], cpu['n0'] = time.process_time(), sum(len(v) for v in lat.values())
+            cpu['t1'], cpu['n1'] = time.process_time(), sum(len(v) for v in lat.values())
+        return f
+
+    for t in HOP_TOPICS:
+        node.create_subscription(types[t], f'floor/{t}', cb(t), qos[t][1])
+    ready = node.create_publisher(JointState, 'floor/ready', qos['twist'][0])
+    ex = make_executor()
+    ex.add_node(node)
+    t0 = time.monotonic()
+    last_ready = 0.0
+    try:
+        while time.monotonic() - t0 < timeout and min(len(v) for v in lat.values()) < samples:
+            ex.spin_once(timeout_sec=0.05)
+            if time.monotonic() - last_ready > 0.2:    # tell the sender we are here
+                ready.publish(JointState())
+                last_ready = time.monotonic()
+    finally:
+        if cpu['t0'] is not None and cpu['n1'] > cpu['n0']:
+            lat['cpu_per_message'] = [(cpu['t1'] - cpu['t0']) / (cpu['n1'] - cpu['n0'])]
+        Path(out_path).write_text(json.dumps(lat))
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def measure_hops(width: int, height: int, rate_hz: float, samples: int = 150,
+                 timeout: float = 60.0, env: dict | None = None) -> dict:
+    """
+    Return ``{topic: latencies (s)}`` of one hop per message kind (receiver in a child).
+
+    Call inside the private network namespace, with ``env`` the environment
+    the nodes get (executor, Fast DDS profile).  Warm-up samples (the first
+    10 of each topic) are dropped.
+    """
+    import tempfile
+
+    import rclpy
+    from sensor_msgs.msg import JointState
+
+    from vs_ros.nodes.runtime import make_executor
+    out = Path(tempfile.mkdtemp(prefix='vs_ros_floor_')) / 'hops.json'
+    child = subprocess.Popen([sys.executable, __file__, '--receiver', str(out),
+                              str(samples + 10), str(timeout)],
+                             env=env, start_new_session=True)
+    msgs = _messages(width, height)
+    types = {t: type(m) for t, m in msgs.items()}
+    qos = _qos_pairs()
+    rclpy.init(args=[])
+    node = rclpy.create_node('bench_floor_sender')
+    clock = node.get_clock()
+    pubs = {t: node.create_publisher(types[t], f'floor/{t}', qos[t][0]) for t in HOP_TOPICS}
+    seen = {'ready': False}
+    node.create_subscription(JointState, 'floor/ready',
+                             lambda _m: seen.__setitem__('ready', True), qos['twist'][1])
+    ex = make_executor()
+    ex.add_node(node)
+    period = 1.0 / max(float(rate_hz), 1.0)
+    try:
+        t0 = time.monotonic()
+        while not seen['ready'] and child.poll() is None and time.monotonic() - t0 < timeout:
+            ex.spin_once(timeout_sec=0.05)
+        t_end = time.monotonic() + timeout
+        nxt = time.monotonic()
+        sent, c0 = 0, time.process_time()
+        while child.poll() is None and time.monotonic() < t_end:
+            for i, t in enumerate(HOP_TOPICS):
+                time.sleep(max(0.0, nxt + i * period / 4 - time.monotonic()))
+                m = msgs[t]
+                m.header.stamp = clock.now().to_msg()
+                pubs[t].publish(m)
+                sent += 1
+            nxt += period
+        send_cpu = (time.process_time() - c0) / max(sent, 1)
+        child.wait(timeout=10)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    lat = json.loads(out.read_text()) if out.is_file() else {}
+    res = {t: np.asarray(lat.get(t, [])[10:]) for t in HOP_TOPICS}
+    res['cpu_receive'] = float(lat.get('cpu_per_message', [float('nan')])[0])
+    res['cpu_send'] = send_cpu
+    return res
+
+
+# ------------------------------------------------------------------ core work
+_CPU = []      # (wall, cpu) medians of the last measure_work, in call order
+
+
+def _timed(fn, n: int) -> float:
+    """
+    Median wall seconds of ``fn()`` over ``n`` calls (after a warm-up).
+
+    The median CPU seconds (this process, all threads) of the same calls is
+    appended to :data:`_CPU`: on a loaded machine a call's wall time includes
+    the time it waited for a core, its CPU time does not.
+    """
+    import gc
+    for _ in range(min(20, n)):
+        fn()
+    out = np.empty(n)
+    cpu = np.empty(n)
+    gc.disable()
+    try:
+        for i in range(n):
+            c = time.process_time()
+            t = time.perf_counter()
+            fn()
+            out[i] = time.perf_counter() - t
+            cpu[i] = time.process_time() - c
+    finally:
+        gc.enable()
+    _CPU.append(float(np.median(cpu)))
+    return float(np.median(out))
+
+
+def measure_work(scenario: Path, calls: int = 100) -> dict:
+    """
+    Median seconds of each node's per-frame work, from the row's scenario file.
+
+    Returns ``{'stages': {...}, 'stages_cpu': {...}, 'nodes': {node: {part: s}}}``:
+    ``stages`` holds the wall time of the four core computations (for the latency
+    floor), ``stages_cpu`` their CPU time; ``nodes`` lists, per node, the CPU time
+    of its core work, its message conversions and the (de)serialisation of each
+    message it handles.
+    """
+    from geometry_msgs.msg import PoseStamped, TwistStamped
+    from rclpy.serialization import deserialize_message, serialize_message
+    from sensor_msgs.msg import CameraInfo, Image, JointState
+
+    from vs_ros.core.pipeline.control_features import ControlFeatureStage
+    from vs_ros.core.pipeline.extraction import make_extraction
+    from vs_ros.core.pipeline.measurement import Measurement
+    from vs_ros.core.pipeline.servo import ServoStage
+    from vs_ros.core.pipeline.simulation import pose_param, SimulationStage
+    from vs_ros.core.pipeline.targets import make_target
+    from vs_ros.core.scenarios.schema import load_scenario
+    from vs_ros.core.vision.image_input import as_gray
+    from vs_ros.nodes.controller import sample_from_msg
+    from vs_ros.ros.camera_info import camera_info_from_model, model_from_camera_info
+    from vs_ros.ros.conversions import (features_to_msg, image_to_numpy, msg_to_features,
+                                        msg_to_pose, msg_to_twist, numpy_to_image, pose_to_msg,
+                                        twist_to_msg)
+
+    p = load_scenario(scenario)
+    sp, ep, fp, cp = (p['sim_robot'], p['feature_extractor'], p['spherical_features'],
+                      p['controller'])
+    sim = SimulationStage(sp)
+    img = sim.render()
+    image_msg = numpy_to_image(img, 'mono8')
+    info_msg = camera_info_from_model(sim.camera_estimate, 'camera_optical_frame')
+    pose_msg = pose_to_msg(sim.pose)
+    camera = model_from_camera_info(info_msg)
+    target = make_target(ep)
+    ext = make_extraction(ep, target, camera, pose_param(ep['desired_pose']))
+    meas = ext.process(as_gray(image_to_numpy(image_msg), 'mono8'))
+    meas_msg = features_to_msg(meas.labels, meas.values, velocity=meas.quality)
+    pr = fp['point_cloud.pairs']
+    fstage = ControlFeatureStage(
+        fp['feature'], make_target(fp), fp['depth.source'], fp['depth.constant'],
+        fp['radius.estimate'],
+        **({'cloud_pairs': ((pr[0], pr[1]), (pr[2], pr[3])),
+            'cloud_frame': tuple(fp['point_cloud.frame'])}
+           if fp['feature'].startswith('point_') else {}))
+    fstage.configure(fp['depth.source'], fp['depth.constant'], fp['radius.estimate'],
+                     fp['depth.scale'])
+    desired = fstage.desired(pose_param(fp['desired_pose']))
+    oTc = sim.pose
+
+    def features():
+        labels, values, quality, _ = msg_to_features(meas_msg)
+        m = Measurement(labels, values, quality)
+        return fstage.compute(m, camera, oTc)
+    sample = features()
+    feat_msg = features_to_msg(sample.labels, sample.s, effort=sample.L)
+    servo = ServoStage(law=cp['law'], lam=cp['lambda'], blend_k=cp['blend_k'],
+                       sv_threshold=cp['sv_threshold'], max_linear=cp['max_linear'],
+                       max_angular=cp['max_angular'],
+                       convergence_tolerance=cp['convergence_tolerance'],
+                       stop_on_convergence=cp['stop_on_convergence'], dof=cp['dof'])
+    servo.set_desired(desired)
+    out = servo.step(sample)
+    tw_msg = twist_to_msg(out.twist, stamped=True)
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    diag = DiagnosticArray()
+    st = DiagnosticStatus()
+    st.name, st.message = 'vs_ros/controller', 'running'
+    st.values = [KeyValue(key=k, value='0.000000') for k in ('error_norm', 'cond', 'rank')]
+    diag.status = [st]
+
+    def ser(msg):
+        return lambda: serialize_message(msg)
+
+    def deser(msg):
+        data, cls = serialize_message(msg), type(msg)
+        return lambda: deserialize_message(data, cls)
+
+    n = calls
+
+    def T(fn, calls):
+        """CPU seconds (median) of ``fn()``."""
+        _timed(fn, calls)
+        return _CPU[-1]
+
+    stages = {
+        'render': _timed(sim.render, max(10, n // 4)),
+        'extraction': _timed(lambda: ext.process(as_gray(image_to_numpy(image_msg), 'mono8')),
+                             n),
+        'features': _timed(features, n),
+        'control': _timed(lambda: servo.step(sample_from_msg(feat_msg)), n),
+    }
+    stage_cpu = dict(zip(stages, _CPU[-4:]))
+    nodes = {
+        'sim_robot': {
+            'render': stage_cpu['render'],
+            'image conversion': T(lambda: numpy_to_image(img, 'mono8'), n),
+            'pose conversion': T(lambda: pose_to_msg(sim.pose), n),
+            'ser Image': T(ser(image_msg), n), 'ser CameraInfo': T(ser(info_msg), n),
+            'ser PoseStamped': T(ser(pose_msg), n),
+            'deser TwistStamped': T(deser(tw_msg), n),
+            'twist in': T(lambda: msg_to_twist(tw_msg), n),
+        },
+        'feature_extractor': {
+            'extraction': stage_cpu['extraction'],
+            'deser Image': T(deser(image_msg), n), 'deser CameraInfo': T(deser(info_msg), n),
+            'measurement conversion': T(lambda: features_to_msg(meas.labels, meas.values,
+                                                                velocity=meas.quality), n),
+            'ser JointState': T(ser(meas_msg), n), 'ser CameraInfo': T(ser(info_msg), n),
+        },
+        'spherical_features': {
+            'features': stage_cpu['features'],
+            'deser JointState': T(deser(meas_msg), n), 'deser CameraInfo': T(deser(info_msg), n),
+            'deser PoseStamped': T(deser(pose_msg), n),
+            'pose in': T(lambda: msg_to_pose(pose_msg), n),
+            'features conversion': T(lambda: features_to_msg(sample.labels, sample.s,
+                                                             effort=sample.L), n),
+            'ser JointState': T(ser(feat_msg), n),
+        },
+        'controller': {
+            'control': stage_cpu['control'],
+            'deser JointState': T(deser(feat_msg), n),
+            'twist conversion': T(lambda: twist_to_msg(out.twist, stamped=True), n),
+            'ser TwistStamped': T(ser(tw_msg), n), 'ser DiagnosticArray': T(ser(diag), n),
+        },
+    }
+    del JointState, CameraInfo, Image, PoseStamped, TwistStamped   # imported for the types
+    return {'stages': stages, 'stages_cpu': stage_cpu, 'nodes': nodes}
+
+
+#: messages a node takes and sends per frame in the 4-point loop (status: ≤ 10 Hz, not counted)
+MESSAGES_PER_FRAME = {'sim_robot': (1, 3), 'feature_extractor': (2, 2),
+                      'spherical_features': (3, 1), 'controller': (1, 1)}
+
+
+def latency_floor(hops: dict, stages: dict) -> float:
+    """Median hop of each message + extraction + features + control (seconds)."""
+    h = {t: float(np.median(hops[t])) if len(hops[t]) else float('nan') for t in HOP_TOPICS}
+    return (h['image'] + stages['extraction'] + h['measurements'] + stages['features']
+            + h['features'] + stages['control'] + h['twist'])
+
+
+def main(argv=None) -> int:
+    """Child entry points (``--receiver``), or print the floors of a scenario."""
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == '--receiver':
+        return _receiver(argv[1], int(argv[2]), float(argv[3]))
+    import argparse
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    ap.add_argument('--config', default=str(ROOT / 'config' / 'four_points_45deg.yaml'))
+    ap.add_argument('--rate', type=float, default=30.0)
+    a = ap.parse_args(argv)
+    w = measure_work(Path(a.config))
+    print(json.dumps(w, indent=1))
+    if os.environ.get('VS_ROS_IN_NETNS') == '1':
+        hops = measure_hops(640, 480, a.rate)
+        print('CPU per message: receive', hops['cpu_receive'], 'send', hops['cpu_send'])
+        for t in HOP_TOPICS:
+            v = hops[t]
+            print(t, f'p50 {np.median(v) * 1e3:.3f} ms p99 {np.percentile(v, 99) * 1e3:.3f} ms'
+                  if len(v) else 'no samples')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
