@@ -258,6 +258,10 @@ def test_sim_publishes_target_markers_frustum_and_a_path_of_every_frame(tmp_path
         pts = np.array([[q.x, q.y, q.z] for q in spheres[0].points])
         target = make_target(load_scenario(CONFIG)['sim_robot'])
         np.testing.assert_allclose(pts, target.points_o)
+        # and the desired camera's frustum, at inv(cTo*)
+        (goal,) = [m for m in arr.markers if m.ns == 'desired_camera']
+        oTc_star = np.linalg.inv(pose_param(load_scenario(CONFIG)['sim_robot']['desired_pose']))
+        np.testing.assert_allclose(msg_to_pose(goal.pose), oTc_star, atol=1e-9)
 
         # every Path is the newest ≤ 5 frames' poses, in order, one pose per frame
         frames = [m for _, m in probe.messages(poses)]

@@ -15,8 +15,9 @@ elapsed wall time × ``time_scale``.  A command older than ``cmd_timeout``
 counts as zero velocity: the robot stops when its command stream stops.
 
 For RViz (all in ``frames.world``, the target's frame): ``target/markers``
-(``visualization_msgs/MarkerArray`` of the target model, transient local:
-published once, a late RViz still gets it), and, at most ``rviz.rate_hz``
+(``visualization_msgs/MarkerArray`` of the target model and the camera
+frustum at the desired pose, transient local: published once, a late RViz
+still gets it), and, at most ``rviz.rate_hz``
 times per second of image time and only while subscribed, ``camera/frustum``
 (MarkerArray, the camera's field of view at its pose) and ``camera/path``
 (``nav_msgs/Path``: one pose per frame, the last ``rviz.path_length``).
@@ -36,7 +37,7 @@ from visualization_msgs.msg import MarkerArray
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
 from ..core.pipeline.simulation import SimulationStage
 from ..core.scenarios.schema import node_schema
-from ..core.sim.markers import frustum_marker, target_markers
+from ..core.sim.markers import DESIRED_FRUSTUM_RGBA, frustum_marker, target_markers
 from ..core.vision.overlay_feed import RateLimit
 from ..ros.camera_info import camera_info_from_model
 from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg, stamp_to_sec
@@ -88,6 +89,10 @@ class SimRobotNode(Node):
         except ValueError as exc:
             self.get_logger().warning(f'no target markers: {exc}')
             specs = []
+        # where the camera should end: the frustum at the desired pose
+        specs.append(frustum_marker(self.stage.camera, self.stage.oTc_desired,
+                                    p['rviz.frustum_depth'], 'desired_camera',
+                                    DESIRED_FRUSTUM_RGBA))
         self.pub_markers.publish(specs_to_array(specs, world, self.get_clock().now().to_msg(),
                                                 clear=True))
         self.pub_frustum = self.create_publisher(MarkerArray, TOPIC_FRUSTUM, RELIABLE)

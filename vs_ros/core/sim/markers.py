@@ -27,6 +27,7 @@ TARGET_RGBA = (0.95, 0.95, 0.95, 1.0)
 MARK_RGBA = (1.0, 0.35, 0.1, 1.0)
 SPHERE_RGBA = (0.63, 0.63, 0.63, 0.8)
 FRUSTUM_RGBA = (0.1, 0.8, 1.0, 1.0)
+DESIRED_FRUSTUM_RGBA = (1.0, 0.0, 1.0, 1.0)
 #: drawn width of outlines (m)
 OUTLINE_WIDTH = 0.005
 
@@ -234,7 +235,12 @@ def frustum_points(camera, depth: float, per_side: int = 8) -> np.ndarray:
     return np.concatenate(pairs) if pairs else np.zeros((0, 3))
 
 
-def frustum_marker(camera, oTc: np.ndarray, depth: float) -> MarkerSpec:
-    """Return the camera frustum at pose ``oTc`` as a world-frame LINE_LIST (pose = ``oTc``)."""
-    return MarkerSpec('LINE_LIST', 'camera', 0, oTc, (0.004, 1.0, 1.0), FRUSTUM_RGBA,
+def frustum_marker(camera, oTc: np.ndarray, depth: float, ns: str = 'camera',
+                   rgba=FRUSTUM_RGBA) -> MarkerSpec:
+    """
+    Return the camera frustum at pose ``oTc`` as a world-frame LINE_LIST (pose = ``oTc``).
+
+    ``ns='desired_camera'`` with :data:`DESIRED_FRUSTUM_RGBA` shows the goal pose.
+    """
+    return MarkerSpec('LINE_LIST', ns, 0, oTc, (0.004, 1.0, 1.0), rgba,
                       frustum_points(camera, depth))
