@@ -100,9 +100,12 @@ def _cmd_learn(a) -> int:
     from .core.scenarios.schema import load_scenario
     cp = load_scenario(a.config)['controller']
     feature = a.feature or load_scenario(a.config)['spherical_features']['feature']
+    if not a.scale > 0:
+        raise ValueError(f'--scale must be > 0, got {a.scale}')
     J = learn_for_scenario(cp, feature, n_samples=a.samples or cp['jplus.samples'],
-                           max_rotation=cp['jplus.max_rotation'],
-                           max_translation=cp['jplus.max_translation'], seed=cp['jplus.seed'])
+                           max_rotation=min(cp['jplus.max_rotation'] * a.scale, 3.14159),
+                           max_translation=cp['jplus.max_translation'] * a.scale,
+                           seed=cp['jplus.seed'])
     path = J.save(a.out)
     print(f'{path}: J⊕ {J.matrix.shape[0]}x{J.matrix.shape[1]} on {feature}, '
           f'rank(Δs) = {J.rank}, {J.n_samples} samples')
@@ -192,6 +195,9 @@ def main(argv=None) -> int:
     ln.add_argument('--out', required=True)
     ln.add_argument('--feature', default=None, help="default: the scenario's feature")
     ln.add_argument('--samples', type=int, default=None)
+    ln.add_argument('--scale', type=float, default=1.0,
+                    help='× jplus.max_rotation / max_translation (default 1: the paper; 0.1 '
+                    'gives a J⊕ that converges in ~50 iterations at 45°, docs/LARGE_ROTATION.md)')
     ln.set_defaults(func=_cmd_learn)
     from .core.experiments.sweep import DEFAULT_LAWS, STARTS, SWEEP_LAWS
     sw = sub.add_parser('sweep', help='basin of attraction of several laws (large rotations)')

@@ -65,3 +65,10 @@ def test_start_set_is_the_issue_set():
         uv = sim.camera.project(sim.target.camera_points(cTo))
         assert (uv >= 10).all() and (uv[:, 0] <= 629).all() and (uv[:, 1] <= 469).all()
         assert 0 <= s.roll_deg <= 180
+
+
+def test_pose_sensitivity_runs_the_reproduce_batch():
+    from vs_ros.core.experiments.pose_sensitivity import DISTRIBUTIONS, run_distribution
+    label, overrides = DISTRIBUTIONS[3]
+    out = run_distribution((label, overrides, 's_n', 2))
+    assert out[:2] == (label, 's_n') and out[3] == 2 and 0 <= out[2] <= 2
