@@ -37,9 +37,9 @@ def _cmd_run(a) -> int:
 
 
 def _cmd_sim(a) -> int:
-    from .core.scenarios.runner import run_closed_loop
+    from .core.loop.scenario import run
     from .core.scenarios.schema import load_scenario
-    res = run_closed_loop(load_scenario(a.config), max_iterations=a.max_iterations)
+    res = run(load_scenario(a.config), max_iterations=a.max_iterations)
     print(res.summary())
     return 0 if res.converged else 1
 

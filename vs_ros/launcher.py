@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from .core.geometry.se3 import inv, pose_error
-from .core.scenarios.runner import ROTATION_TOL, TRANSLATION_TOL
+from .core.loop.stops import ROTATION_TOL, TRANSLATION_TOL
 from .core.scenarios.schema import load_scenario, NODES
 from .core.stages.simulation import pose_param
 

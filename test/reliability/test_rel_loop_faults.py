@@ -22,7 +22,7 @@ from rel_support import (config_with, FOUR, FULL, is_finite, is_zero, Nodes, rec
                          RelProbe, stamp_key, status_of)
 
 from vs_ros.core.geometry.se3 import inv, pose_error
-from vs_ros.core.scenarios.runner import ROTATION_TOL, TRANSLATION_TOL
+from vs_ros.core.loop.stops import ROTATION_TOL, TRANSLATION_TOL
 from vs_ros.core.stages.simulation import pose_param
 from vs_ros.faults.fault_proxy import FaultRelay, FaultSpec
 

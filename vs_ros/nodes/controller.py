@@ -34,10 +34,10 @@ from .runtime import (main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_
                       WarnOnce)
 from ..core.control.status import ServoStatus
 from ..core.params import ParameterError
-from ..core.scenarios.runner import learn_jplus_bank, load_or_learn_jplus
 from ..core.scenarios.schema import node_schema
 from ..core.stages.control_features import FeatureSample
-from ..core.stages.servo import ServoOutput, ServoStage
+from ..core.stages.learned import learn_jplus_bank, load_or_learn_jplus
+from ..core.stages.servo import servo_options, ServoOutput, ServoStage
 from ..core.stages.teach import DesiredSelector, save_desired
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
@@ -117,13 +117,7 @@ class ControllerNode(Node):
 
     # ----------------------------------------------------------------- params
     def _configure_stage(self) -> None:
-        p = self.params
-        self.stage.configure(law=p['law'], lam=p['lambda'], blend_k=p['blend_k'],
-                             sv_threshold=p['sv_threshold'], max_linear=p['max_linear'],
-                             max_angular=p['max_angular'],
-                             convergence_tolerance=p['convergence_tolerance'],
-                             stop_on_convergence=p['stop_on_convergence'], dof=p['dof'],
-                             partitioned_variant=p['partitioned.variant'])
+        self.stage.configure(**servo_options(self.params))     # the engine's options too
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""
@@ -149,11 +143,7 @@ class ControllerNode(Node):
             self.get_logger().info(f'J⊕ {J.matrix.shape[0]}×{J.matrix.shape[1]} {how}, '
                                    f'rank(Δs) = {J.rank}')
         try:    # the stage's own rules too (the blend law needs blend_k < 1): reject, not crash
-            ServoStage(law=values['law'], lam=values['lambda'], blend_k=values['blend_k'],
-                       sv_threshold=values['sv_threshold'], max_linear=values['max_linear'],
-                       max_angular=values['max_angular'],
-                       convergence_tolerance=values['convergence_tolerance'], dof=values['dof'],
-                       partitioned_variant=values['partitioned.variant'])
+            ServoStage(**servo_options(values))
         except ValueError as exc:
             return str(exc)
         return None
@@ -277,10 +267,12 @@ class ControllerNode(Node):
             msg = twist_to_msg(out.twist, stamped=False)
         dry = self.params['dry_run'] and not force_cmd
         (self.pub_dry if dry else self.pub_cmd).publish(msg)
+        if out.status is ServoStatus.CONVERGED and self.iterations is None:
+            # the engine's definition (core/loop/engine.py): the commands applied before the
+            # measurement that converged (this output's twist is not counted)
+            self.iterations = self.commands
         if out.twist.any():
             self.commands += 1
-        if out.status is ServoStatus.CONVERGED and self.iterations is None:
-            self.iterations = self.commands     # the motions it took to converge (once)
         self._publish_status(out, msg.header.stamp if self._stamped else None)
 
     def _publish_status(self, out: ServoOutput, stamp) -> None:

@@ -43,13 +43,8 @@ class SphericalFeaturesNode(Node):
         self.params = DeclaredParameters(self, node_schema('spherical_features'),
                                          on_change=self._on_params)
         p = self.params
-        pr = p['point_cloud.pairs']
-        self.stage = ControlFeatureStage(
-            p['feature'], make_target(p), p['depth.source'], p['depth.constant'],
-            p['radius.estimate'],
-            **({'cloud_pairs': ((pr[0], pr[1]), (pr[2], pr[3])),
-                'cloud_frame': tuple(p['point_cloud.frame'])}
-               if p['feature'].startswith('point_') else {}))
+        # built as the engine builds it (core/loop/scenario.py: build_stages)
+        self.stage = ControlFeatureStage.from_params(p, make_target(p))
         self.camera = None
         self._camera_info_key = None
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()

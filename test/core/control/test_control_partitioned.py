@@ -23,7 +23,7 @@ from vs_ros.core.experiments.sweep import FARTHEST_OK, frame_metrics, NEAREST_OK
 from vs_ros.core.features.finite_difference import numeric_interaction_matrix
 from vs_ros.core.features.points import PointsXY
 from vs_ros.core.geometry.se3 import exp_so3, inv, make_pose, pose_from_tu
-from vs_ros.core.scenarios.runner import build_stages, run_closed_loop
+from vs_ros.core.loop.scenario import build_stages, run
 from vs_ros.core.scenarios.schema import load_scenario
 from vs_ros.core.stages.control_features import FeatureSample
 from vs_ros.core.stages.servo import ServoStage
@@ -152,8 +152,7 @@ def _run(params, pose, measurement='image'):
     p = copy.deepcopy(params)
     p['sim_robot']['initial_pose'] = list(pose)
     stages = build_stages(p)
-    res = run_closed_loop(p, max_iterations=200, record=True, measurement=measurement,
-                          stages=stages)
+    res = run(p, max_iterations=200, record=True, measurement=measurement, stages=stages)
     nearest, farthest, margin = frame_metrics(stages[0], list(res.poses) + [stages[0].pose])
     return res, nearest, farthest, margin
 

@@ -8,7 +8,7 @@ import pytest
 from vs_ros.core.control.monitor import MonitorConfig
 from vs_ros.core.control.status import ServoStatus
 from vs_ros.core.experiments.closed_loop import (InteractionLaw, LearnedParamsLaw,
-                                                 LearnedTwistLaw, run_closed_loop)
+                                                 LearnedTwistLaw, run_controller)
 from vs_ros.core.experiments.designed_laws import (MultiScaleParamsLaw, MultiScaleTwistLaw,
                                                    SwitchingLaw)
 from vs_ros.core.experiments.four_points import (camera_points, CylindricalPoints, desired_pose,
@@ -50,16 +50,16 @@ def test_interaction_matrices_match_finite_differences(feature):
 def test_pose_params_jplus_converges_at_45():
     feat = PixelPoints()
     j = learn_pose_inverse(_fn(feat), CTS, parameterisation='pose_params', n_samples=300)
-    r = run_closed_loop(LearnedParamsLaw(j), feat, OP, CTS, _start('roll45'))
+    r = run_controller(LearnedParamsLaw(j), feat, OP, CTS, _start('roll45'))
     assert r.status is ServoStatus.CONVERGED
-    assert r.final_translation_error < 1e-3 and r.final_rotation_error_deg < 0.1
+    assert r.translation_error < 1e-3 and r.rotation_error_deg < 0.1
 
 
 def test_pose_params_jplus_pixel_goes_through_plane_at_180():
     # paper §4 / Fig. 2 claims convergence at 180°: not reproduced
     feat = PixelPoints()
     j = learn_pose_inverse(_fn(feat), CTS, parameterisation='pose_params', n_samples=300)
-    r = run_closed_loop(LearnedParamsLaw(j), feat, OP, CTS, _start('roll180'))
+    r = run_controller(LearnedParamsLaw(j), feat, OP, CTS, _start('roll180'))
     assert r.status is ServoStatus.CAMERA_THROUGH_PLANE
 
 
@@ -67,20 +67,20 @@ def test_twist_jplus_converges_but_slowly_at_45():
     feat = PixelPoints()
     j = learn_pose_inverse(_fn(feat), CTS, parameterisation='twist', n_samples=1000)
     mon = MonitorConfig(tolerance=1e-4, max_iterations=30000, min_depth=1e-3, max_depth=1e3)
-    r = run_closed_loop(LearnedTwistLaw(j), feat, OP, CTS, _start('roll45'), mon)
+    r = run_controller(LearnedTwistLaw(j), feat, OP, CTS, _start('roll45'), mon)
     assert r.status is ServoStatus.CONVERGED                # not a biased equilibrium
     assert r.iterations > 2000                              # slow mode: eig(J⊕ L*) ~ 3e-3
-    assert r.final_translation_error < 1e-3 and r.final_rotation_error_deg < 0.1
+    assert r.translation_error < 1e-3 and r.rotation_error_deg < 0.1
 
 
 @pytest.mark.parametrize('scenario', ['roll160', 'roll180'])
 def test_multiscale_twist_jplus_converges_at_large_rolls(scenario):
     feat = PixelPoints()
     bank = learn_multiscale(_fn(feat), CTS, parameterisation='twist', n_samples=400)
-    r = run_closed_loop(MultiScaleTwistLaw(bank), feat, OP, CTS, _start(scenario))
+    r = run_controller(MultiScaleTwistLaw(bank), feat, OP, CTS, _start(scenario))
     assert r.status is ServoStatus.CONVERGED
-    assert r.final_translation_error < 1e-3 and r.final_rotation_error_deg < 0.1
-    assert r.min_plane_distance > 0.0
+    assert r.translation_error < 1e-3 and r.rotation_error_deg < 0.1
+    assert r.min_distance > 0.0
 
 
 def test_cylindrical_pose_params_jplus_converges_at_180():
@@ -88,9 +88,9 @@ def test_cylindrical_pose_params_jplus_converges_at_180():
     # sample-set dependent: with 300 samples one seed in three goes through the plane
     j = learn_pose_inverse(_fn(feat), CTS, parameterisation='pose_params', n_samples=1000,
                            difference=feat.error)
-    r = run_closed_loop(LearnedParamsLaw(j), feat, OP, CTS, _start('roll180'))
+    r = run_controller(LearnedParamsLaw(j), feat, OP, CTS, _start('roll180'))
     assert r.status is ServoStatus.CONVERGED
-    assert r.final_rotation_error_deg < 0.1 and r.min_plane_distance > 2.5
+    assert r.rotation_error_deg < 0.1 and r.min_distance > 2.5
 
 
 def test_multiscale_params_and_switching_laws():
@@ -98,13 +98,13 @@ def test_multiscale_params_and_switching_laws():
     fn = _fn(feat)
     bank = learn_multiscale(fn, CTS, parameterisation='pose_params', n_samples=200,
                             difference=feat.error, scales=(1.0, 0.1))
-    r = run_closed_loop(MultiScaleParamsLaw(bank), feat, OP, CTS, _start('roll160'))
+    r = run_controller(MultiScaleParamsLaw(bank), feat, OP, CTS, _start('roll160'))
     assert r.status is ServoStatus.CONVERGED
     s_star = fn(CTS)
     j = learn_pose_inverse(fn, CTS, n_samples=200, difference=feat.error)
     law = SwitchingLaw(LearnedTwistLaw(j), InteractionLaw(feat, s_star, 3.0, 'current'),
                        0.1 * np.linalg.norm(s_star))
-    r = run_closed_loop(law, feat, OP, CTS, _start('x50z50'))
+    r = run_controller(law, feat, OP, CTS, _start('x50z50'))
     assert r.status is ServoStatus.CONVERGED and law.switched_at is not None
 
 

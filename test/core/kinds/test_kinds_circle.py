@@ -13,8 +13,8 @@ from vs_ros.core.geometry import se3
 from vs_ros.core.kinds import make_family, make_target
 from vs_ros.core.kinds.circle import CIRCLE_FAMILIES
 from vs_ros.core.kinds.circle.extraction import CircleExtractionStage, REGION_LABELS
+from vs_ros.core.loop.scenario import run
 from vs_ros.core.params import ParameterError
-from vs_ros.core.scenarios.runner import run_closed_loop
 from vs_ros.core.scenarios.schema import load_scenario, node_schema
 from vs_ros.core.sim.render import Renderer
 from vs_ros.core.stages.extraction import lost_measurement, make_extraction
@@ -180,7 +180,7 @@ def test_the_circle_extractor_refuses_the_fit_policy():
 @pytest.mark.parametrize('config', ['circle_perspective.yaml', 'circle_spherical.yaml'])
 def test_circle_config_converges_in_closed_loop_from_images(config):
     params = load_scenario(ROOT / 'config' / config)
-    res = run_closed_loop(params, max_iterations=200, record=True)
+    res = run(params, max_iterations=200, record=True)
     assert res.converged, res.summary()
     assert res.error_norms[-1] < 0.01 * res.error_norms[0]
     # five DOF: the camera ends anywhere on the rotation about the circle's axis, with the

@@ -13,8 +13,8 @@ from vs_ros.core.kinds import make_family, make_target
 from vs_ros.core.kinds.lines import LINE_FAMILIES
 from vs_ros.core.kinds.lines.extraction import line_labels, LineExtractionStage
 from vs_ros.core.kinds.lines.families import constant_depth_line
+from vs_ros.core.loop.scenario import run
 from vs_ros.core.params import ParameterError
-from vs_ros.core.scenarios.runner import run_closed_loop
 from vs_ros.core.scenarios.schema import load_scenario, node_schema
 from vs_ros.core.sim.render import Renderer
 from vs_ros.core.sim.scene import Scene
@@ -206,6 +206,6 @@ def test_angular_components_are_flagged():
 
 def test_lines_config_converges_in_the_core_loop():
     params = load_scenario(ROOT / 'config' / 'lines_spherical.yaml')
-    res = run_closed_loop(params, max_iterations=300)
+    res = run(params, max_iterations=300)
     assert res.converged, res.summary()
     assert res.translation_error < 1e-3 and np.rad2deg(res.rotation_error) < 0.1

@@ -14,8 +14,8 @@ from vs_ros.core.geometry import se3
 from vs_ros.core.kinds import make_family, make_target
 from vs_ros.core.kinds.polygon import PENTAGON, POLYGON_FAMILIES
 from vs_ros.core.kinds.polygon.extraction import POLYGON_LABELS, PolygonExtractionStage
+from vs_ros.core.loop.scenario import run
 from vs_ros.core.params import ParameterError
-from vs_ros.core.scenarios.runner import run_closed_loop
 from vs_ros.core.scenarios.schema import load_scenario, node_schema
 from vs_ros.core.sim.render import Renderer
 from vs_ros.core.stages.extraction import lost_measurement, make_extraction
@@ -194,7 +194,7 @@ def test_polygon_config_converges_in_six_dof_from_images(config):
     params = load_scenario(ROOT / 'config' / config)
     assert params['spherical_features']['feature'] in POLYGON_FAMILIES
     assert params['controller']['dof'] == [0, 1, 2, 3, 4, 5]
-    res = run_closed_loop(params, max_iterations=120, record=True)
+    res = run(params, max_iterations=120, record=True)
     assert res.converged, res.summary()
     # all six DOF: the runner's pose tolerance (1 mm, 0.1°) is met, not just a small ‖e‖
     assert res.translation_error < 1e-3 and res.rotation_error < np.radians(0.1)

@@ -15,7 +15,7 @@ from vs_ros.core.kinds.polygon import PENTAGON, POLYGON_FAMILIES
 from vs_ros.core.kinds.polygon.extraction import (IMAGE_MOMENT_LABELS, metric_image_moments,
                                                   pixel_image_moments, POLYGON_LABELS,
                                                   POLYGON_MOMENT_LABELS)
-from vs_ros.core.scenarios.runner import run_closed_loop
+from vs_ros.core.loop.scenario import run
 from vs_ros.core.scenarios.schema import load_scenario, node_schema
 from vs_ros.core.sim.render import Renderer
 from vs_ros.core.stages.extraction import make_extraction
@@ -155,7 +155,7 @@ def test_the_image_moment_config_converges_in_six_dof_from_images():
     params = load_scenario(ROOT / 'config' / 'polygon_image_moments.yaml')
     assert params['spherical_features']['feature'] == NAME
     assert params['controller']['dof'] == [0, 1, 2, 3, 4, 5]
-    res = run_closed_loop(params, max_iterations=120, record=True)
+    res = run(params, max_iterations=120, record=True)
     assert res.converged, res.summary()
     # all six DOF: the runner's pose tolerance (1 mm, 0.1°) is met, not just a small ‖e‖
     assert res.translation_error < 1e-3 and res.rotation_error < np.radians(0.1)

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from vs_ros.cli import main
-from vs_ros.core.scenarios.runner import run_closed_loop
+from vs_ros.core.loop.scenario import run
 from vs_ros.core.scenarios.schema import load_scenario
 
 CONFIG = str(Path(__file__).resolve().parents[3] / 'config' / 'four_points_45deg.yaml')
@@ -21,7 +21,7 @@ CONFIG = str(Path(__file__).resolve().parents[3] / 'config' / 'four_points_45deg
 def _run(J, measurement, max_iterations):
     p = copy.deepcopy(load_scenario(CONFIG))
     p['controller'].update({'law': 'jplus', 'jplus.file': str(J)})
-    return run_closed_loop(p, max_iterations=max_iterations, measurement=measurement)
+    return run(p, max_iterations=max_iterations, measurement=measurement)
 
 
 def test_learn_at_a_tenth_of_the_paper_amplitudes_converges_at_45(tmp_path, capsys):

@@ -8,7 +8,7 @@ from vs_ros.core.cameras.base import Intrinsics
 from vs_ros.core.cameras.perspective import PerspectiveCamera
 from vs_ros.core.control.status import ServoStatus
 from vs_ros.core.features.points import PointsXY
-from vs_ros.core.scenarios.runner import run_closed_loop
+from vs_ros.core.loop.scenario import run
 from vs_ros.core.scenarios.schema import load_scenario
 from vs_ros.core.stages.control_features import FeatureSample
 from vs_ros.core.stages.point_servo import point_monomial_map, point_monomials, PointServo
@@ -112,7 +112,7 @@ def test_fused_loop_converges_from_the_45_degree_scenario_like_the_staged_loop()
             break
         oTc = oTc @ exp_se3(out.twist * p['sim_robot']['dt'])
     t_err, r_err = pose_error(inv(oTc), cTo_star)
-    staged = run_closed_loop(p)
+    staged = run(p)
     assert out.status is ServoStatus.CONVERGED
     assert t_err < 1e-4 and r_err < 1e-4
     assert abs(i - staged.iterations) <= 0.2 * staged.iterations + 3

@@ -9,7 +9,7 @@ from vs_ros.core.control.status import ServoStatus
 from vs_ros.core.features.base import FeatureError
 from vs_ros.core.geometry import se3
 from vs_ros.core.kinds.points.extraction import ExtractionStage
-from vs_ros.core.scenarios.runner import build_stages, run_closed_loop
+from vs_ros.core.loop.scenario import build_stages, run
 from vs_ros.core.scenarios.schema import load_scenario, scenario_parameters
 from vs_ros.core.stages.control_features import ControlFeatureStage, FeatureSample
 from vs_ros.core.stages.measurement import Measurement
@@ -21,7 +21,7 @@ CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 
 
 def test_core_loop_converges_from_45_degrees_like_the_nodes():
-    res = run_closed_loop(load_scenario(CONFIG), max_iterations=300, record=True)
+    res = run(load_scenario(CONFIG), max_iterations=300, record=True)
     assert res.converged, res.summary()
     assert res.translation_error < 1e-3 and np.rad2deg(res.rotation_error) < 0.1
     # a proper exponential decay: the error norm decreases monotonically at rate ~λ dt
@@ -34,7 +34,7 @@ def test_core_loop_converges_from_45_degrees_like_the_nodes():
 def test_every_classical_law_converges_at_45_degrees_through_the_image(law):
     params = load_scenario(CONFIG)
     params['controller']['law'] = law
-    res = run_closed_loop(params, max_iterations=400)
+    res = run(params, max_iterations=400)
     assert res.converged, (law, res.summary())
 
 
@@ -169,10 +169,10 @@ def test_jplus_bank_law_converges_at_a_180_degree_roll_in_geometry():
     params['sim_robot']['initial_pose'][5] = np.pi
     params['controller']['law'] = 'jplus_bank'
     params['controller']['jplus.samples'] = 300
-    res = run_closed_loop(params, max_iterations=600, measurement='geometry')
+    res = run(params, max_iterations=600, measurement='geometry')
     assert res.converged, res.summary()
     params['controller']['law'] = 'jplus'
-    single = run_closed_loop(params, max_iterations=600, measurement='geometry')
+    single = run(params, max_iterations=600, measurement='geometry')
     assert not single.converged
 
 

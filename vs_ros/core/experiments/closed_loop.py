@@ -1,8 +1,10 @@
 """
-A deterministic discrete closed loop: features from geometry, one law step per iteration.
+The paper's four-point loop for the engine: features from geometry, one law step per iteration.
 
-Each iteration: ``cP = cTo oP``, ``s = feature.value(cP)``, ``e = feature.error(s, s*)``;
-the controller returns the next camera pose ``oTc``.  Twist laws move the camera by
+:class:`PaperLoop` is a :class:`~vs_ros.core.loop.engine.ClosedLoop` (the one
+engine defines an iteration and convergence): at each iteration ``cP = cTo oP``,
+``s = feature.value(cP)``, ``e = feature.error(s, s*)``; the controller returns
+the next camera pose ``oTc``.  Twist laws move the camera by
 ``oTc ← oTc exp(ξ^)`` with ``ξ = −λ C e`` (unit time step, paper eq. 3 read as an
 increment); the paper's pose-parameter law updates ``θ ← θ − λ J⊕ e`` instead.
 
@@ -16,18 +18,19 @@ Controllers:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 import math
 
 import numpy as np
 
 from .four_points import camera_points
-from ..control.monitor import MonitorConfig, ServoMonitor
+from ..control.monitor import MonitorConfig
 from ..control.status import ServoStatus
 from ..control.task import VisualServoTask
 from ..geometry.se3 import exp_se3, inv, rotation_angle
 from ..learning.jplus import LearnedInverse, Parameterisation
 from ..learning.pose_params import params_from_pose, pose_from_params
+from ..loop.engine import Result, run_loop, Step
+from ..loop.stops import MonitorRule, ThroughPlane
 
 
 class Controller:
@@ -122,28 +125,6 @@ class LearnedParamsLaw(Controller):
         return inv(pose_from_params(self.theta, self.convention))
 
 
-@dataclass
-class RunResult:
-    """Outcome and path measures of one closed-loop run."""
-
-    law: str
-    status: ServoStatus
-    iterations: int
-    final_translation_error: float
-    final_rotation_error_deg: float
-    path_length: float
-    max_depth_excursion: float
-    min_plane_distance: float
-    final_error_norm: float
-    errors: list = field(default_factory=list, repr=False)
-    poses: list = field(default_factory=list, repr=False)
-
-    @property
-    def converged(self) -> bool:
-        """Return True when the monitor reported convergence."""
-        return self.status is ServoStatus.CONVERGED
-
-
 def default_monitor(tolerance: float = 1e-4, max_iterations: int = 1500) -> MonitorConfig:
     """Thresholds used by the experiments (stall: < 0.1 % progress in 150 iterations)."""
     return MonitorConfig(tolerance=tolerance, max_iterations=max_iterations,
@@ -151,66 +132,80 @@ def default_monitor(tolerance: float = 1e-4, max_iterations: int = 1500) -> Moni
                          stall_window=150, stall_fraction=1e-3)
 
 
-def run_closed_loop(controller: Controller, feature, oP: np.ndarray, cTo_star: np.ndarray,
-                    cTo_0: np.ndarray, monitor: MonitorConfig | None = None,
-                    record: bool = False) -> RunResult:
+class PaperLoop:
     """
-    Run ``controller`` from ``cTo_0`` towards ``cTo_star`` until the monitor stops it.
+    ``controller`` moving a free camera in front of the points ``oP``, as an engine loop.
 
-    Path measures use the camera centre in the object frame: path length, the largest
-    ``|d − d*|`` of its distance ``d`` to the object plane ``Z_o = 0``, and ``min d``
-    (≤ 0 means the camera went through the plane).
+    The target distance is the camera centre's signed distance to the object
+    plane ``Z_o = 0`` (≤ 0: through it).
     """
-    mon = ServoMonitor(monitor or default_monitor())
-    oP = np.asarray(oP, dtype=float)
-    s_star = feature.value(camera_points(cTo_star, oP))
-    oTc_star = inv(cTo_star)
-    d_star = -float(oTc_star[2, 3])
-    oTc = inv(np.asarray(cTo_0, dtype=float))
-    controller.reset(oTc)
-    path = 0.0
-    max_exc = 0.0
-    min_d = math.inf
-    errors, poses = [], []
-    status = ServoStatus.RUNNING
-    e_norm = math.nan
-    while True:
-        d = -float(oTc[2, 3])
-        min_d = min(min_d, d)
-        max_exc = max(max_exc, abs(d - d_star)) if math.isfinite(d) else math.inf
-        if record:
-            poses.append(oTc.copy())
-        if not np.isfinite(oTc).all():
-            status = mon.update(math.nan)
-            break
-        if d <= 0.0:
-            status = ServoStatus.CAMERA_THROUGH_PLANE
-            mon.iteration += 1
-            break
-        cTo = inv(oTc)
-        cP = camera_points(cTo, oP)
+
+    def __init__(self, controller: Controller, feature, oP: np.ndarray, cTo_star: np.ndarray,
+                 cTo_0: np.ndarray):
+        self.controller = controller
+        self.name = controller.name
+        self.feature = feature
+        self.oP = np.asarray(oP, dtype=float)
+        self.s_star = feature.value(camera_points(cTo_star, self.oP))
+        self._oTc_star = inv(cTo_star)
+        self._oTc = inv(np.asarray(cTo_0, dtype=float))
+        controller.reset(self._oTc)
+
+    @property
+    def pose(self) -> np.ndarray:
+        """Return the camera pose ``oTc``."""
+        return self._oTc
+
+    @property
+    def desired_pose(self) -> np.ndarray:
+        """Return ``oTc*``."""
+        return self._oTc_star
+
+    def step(self, visible: bool = True) -> Step:
+        """Features at the current pose, then the controller's next pose."""
+        oTc = self._oTc
+        cP = camera_points(inv(oTc), self.oP)
         Z = cP[:, 2]
         try:
-            s = feature.value(cP)
-        except ValueError:
-            status = mon.update(e_norm, depths=Z) if np.any(Z <= 1e-3) else \
-                mon.update(e_norm, features_valid=False)
-            if status is ServoStatus.RUNNING:
-                status = ServoStatus.FEATURES_LOST
-            break
-        e = feature.error(s, s_star)
-        e_norm = float(np.linalg.norm(e))
-        errors.append(e_norm)
-        status = mon.update(e_norm, depths=Z)
-        if status.terminal:
-            break
-        new = controller.next_pose(oTc, s, e, Z)
-        path += float(np.linalg.norm(new[:3, 3] - oTc[:3, 3]))
-        oTc = new
-    if np.isfinite(oTc).all():
-        t_err = float(np.linalg.norm(oTc[:3, 3] - oTc_star[:3, 3]))
-        r_err = math.degrees(rotation_angle(oTc[:3, :3].T @ oTc_star[:3, :3]))
-    else:
-        t_err = r_err = math.inf
-    return RunResult(controller.name, status, mon.iteration, t_err, r_err, path, max_exc,
-                     min_d, e_norm, errors, poses)
+            if not visible:
+                raise ValueError('out of view')
+            s = self.feature.value(cP)
+        except ValueError as exc:
+            return Step(math.nan, ServoStatus.FEATURES_LOST, lost=True, depths=Z,
+                        reason=str(exc))
+        e = self.feature.error(s, self.s_star)
+        return Step(float(np.linalg.norm(e)), next_pose=self.controller.next_pose(oTc, s, e, Z),
+                    depths=Z)
+
+    def apply(self, step: Step) -> None:
+        """Move the camera to the controller's next pose."""
+        self._oTc = step.next_pose
+
+    def target_distance(self, oTc: np.ndarray) -> float:
+        """Return the camera centre's signed distance to the object plane ``Z_o = 0``."""
+        return -float(oTc[2, 3])
+
+    def pose_error(self) -> tuple[float, float]:
+        """Return the translation (m) and rotation (rad) error to the desired pose."""
+        oTc, oTc_star = self._oTc, self._oTc_star
+        if not np.isfinite(oTc).all():
+            return math.inf, math.inf
+        return (float(np.linalg.norm(oTc[:3, 3] - oTc_star[:3, 3])),
+                rotation_angle(oTc[:3, :3].T @ oTc_star[:3, :3]))
+
+
+def run_controller(controller: Controller, feature, oP: np.ndarray, cTo_star: np.ndarray,
+                   cTo_0: np.ndarray, monitor: MonitorConfig | None = None,
+                   record: bool = False) -> Result:
+    """
+    Run ``controller`` from ``cTo_0`` towards ``cTo_star`` in the engine until a rule stops it.
+
+    Stop rules: the camera through the object plane, then the monitor's checks
+    (``‖e‖ ≤`` its tolerance, divergence, point depths, stall); at most
+    ``monitor.max_iterations`` commands (25 000 when unset).
+    """
+    mon = monitor or default_monitor()
+    loop = PaperLoop(controller, feature, oP, cTo_star, cTo_0)
+    rule = MonitorRule(mon)
+    return run_loop(loop, [ThroughPlane(0.0), rule], max_iterations=rule.max_iterations or 25000,
+                    record=record)

@@ -14,8 +14,7 @@ from typing import Iterable
 
 import numpy as np
 
-from .closed_loop import (InteractionLaw, LearnedParamsLaw, LearnedTwistLaw, run_closed_loop,
-                          RunResult)
+from .closed_loop import InteractionLaw, LearnedParamsLaw, LearnedTwistLaw, run_controller
 from .designed_laws import MultiScaleParamsLaw, MultiScaleTwistLaw, SwitchingLaw
 from .four_points import (camera_points, desired_pose, FEATURES, initial_params, PAPER_GAIN,
                           SCENARIOS, square_points)
@@ -23,6 +22,7 @@ from ..control.monitor import MonitorConfig
 from ..learning.jplus import learn_pose_inverse
 from ..learning.multiscale import learn_multiscale
 from ..learning.pose_params import pose_from_params
+from ..loop.engine import Result
 
 
 def build_laws(feature, n_samples: int = 1000, seed: int = 0, gain: float = PAPER_GAIN,
@@ -60,7 +60,7 @@ def build_laws(feature, n_samples: int = 1000, seed: int = 0, gain: float = PAPE
 def run_table(features: Iterable[str] = ('pixel', 'cylindrical'),
               scenarios: Iterable[str] = tuple(SCENARIOS), n_samples: int = 1000,
               max_iterations: int = 25000, seed: int = 0,
-              convention: str = 'paper') -> list[tuple[str, str, RunResult]]:
+              convention: str = 'paper') -> list[tuple[str, str, Result]]:
     """Run every law from every scenario; returns ``(feature, scenario, result)`` rows."""
     monitor = MonitorConfig(tolerance=1e-4, max_iterations=max_iterations,
                             divergence_factor=1e3, min_depth=1e-3, max_depth=1e3)
@@ -73,7 +73,7 @@ def run_table(features: Iterable[str] = ('pixel', 'cylindrical'),
         for sc in scenarios:
             c0 = pose_from_params(initial_params(sc), convention)
             for law in laws:
-                rows.append((fname, sc, run_closed_loop(law, feature, oP, cTs, c0, monitor)))
+                rows.append((fname, sc, run_controller(law, feature, oP, cTs, c0, monitor)))
     return rows
 
 
@@ -84,9 +84,9 @@ def format_table(rows) -> str:
     lines = [head, '|' + '---|' * 10]
     for fname, sc, r in rows:
         lines.append(f'| {fname} | {sc} | {r.law} | {r.status.value} | {r.iterations} | '
-                     f'{_fmt(r.final_translation_error)} | {_fmt(r.final_rotation_error_deg)} | '
-                     f'{_fmt(r.path_length)} | {_fmt(r.max_depth_excursion)} | '
-                     f'{_fmt(r.min_plane_distance)} |')
+                     f'{_fmt(r.translation_error)} | {_fmt(r.rotation_error_deg)} | '
+                     f'{_fmt(r.path_length)} | {_fmt(r.max_excursion)} | '
+                     f'{_fmt(r.min_distance)} |')
     return '\n'.join(lines)
 
 

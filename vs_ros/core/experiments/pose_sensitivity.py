@@ -22,7 +22,6 @@ import argparse
 import dataclasses
 import multiprocessing as mp
 from pathlib import Path
-from unittest import mock
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'scenarios' / 'thesis_cc_sphere.yaml'
 FEATURES = {'s_cc': 'marked_sphere_cowan', 's_n': 'marked_sphere_sn'}
@@ -43,7 +42,7 @@ DISTRIBUTIONS = (
 def _stage_cache():
     """Return a ``build_stages`` that builds once per feature and resets the robot per run."""
     from ..geometry.se3 import inv
-    from ..scenarios.runner import build_stages
+    from ..loop.scenario import build_stages
     from ..stages.simulation import pose_param
     cache: dict = {}
 
@@ -73,8 +72,7 @@ def run_distribution(job) -> tuple[str, str, int, int, str]:
     params = R.apply_overrides(exp.sections, v.overrides)
     # geometry mode never renders: one set of stages per process (the renderer's ray cache
     # costs more than a run), reset to each pose — the same runs as vs-ros reproduce
-    with mock.patch.object(R, 'build_stages', _stage_cache()):
-        o = R.run_batch(exp, v, params)
+    o = R.run_batch(exp, v, params, stages=_stage_cache())
     return label, name, o.metrics['successes'], o.metrics['n'], o.metrics['failures']
 
 

@@ -3,8 +3,8 @@ Basin-of-attraction sweep: many laws from the large-rotation start set (``vs-ros
 
 Every law of :data:`SWEEP_LAWS` runs the scenario from every start of
 :mod:`.starts` through the core closed loop
-(:func:`~vs_ros.core.scenarios.runner.run_closed_loop`: the same stages as the
-nodes), in ``image`` mode (rendered 640×480 frames, dot extraction and
+(:func:`~vs_ros.core.loop.scenario.run`: the same stages as the nodes, in the
+one engine), in ``image`` mode (rendered 640×480 frames, dot extraction and
 tracking) or ``geometry`` mode (features from the true pose, no field of
 view).  A run is a **success** when it converges (pose within 1 mm and 0.1°,
 ‖e‖ below the tolerance) and every frame keeps all points inside the image,
@@ -129,7 +129,7 @@ _STAGES: dict = {}
 
 
 def _stages_for(params, law: str):
-    from ..scenarios.runner import build_stages
+    from ..loop.scenario import build_stages
     key = (id(params), law)
     if key not in _STAGES:
         _STAGES.clear() if len(_STAGES) > 8 else None
@@ -141,15 +141,15 @@ def _stages_for(params, law: str):
 def run_start(params, law: str, start: Start, measurement: str = 'image',
               max_iterations: int = 300) -> SweepRow:
     """Run one law from one start; return its :class:`SweepRow`."""
-    from ..scenarios.runner import run_closed_loop
+    from ..loop.scenario import run
     from ..stages.simulation import pose_param
     p, stages = _stages_for(params, law)
     sim, extract, feats, servo = stages
     sim.robot.reset(inv(pose_param(start.pose)))
     extract.reset() if hasattr(extract, 'reset') else None
     servo.reset_memory()
-    res = run_closed_loop(p, max_iterations=max_iterations, record=True,
-                          measurement=measurement, stages=stages)
+    res = run(p, max_iterations=max_iterations, record=True, measurement=measurement,
+              stages=stages)
     nearest, farthest, margin = frame_metrics(sim, list(res.poses) + [sim.pose.copy()])
     success = bool(res.converged and margin >= 0 and nearest >= NEAREST_OK
                    and farthest < FARTHEST_OK)

@@ -14,9 +14,10 @@ with ``vs-ros run``) plus a ``reproduce:`` section that no node reads:
 * ``variants``: strings ``'label; key=value; key=value'``.  A key is a node
   parameter (applied to every section that declares it; values are YAML) or
   one of the run options ``engine`` (``pipeline`` — the four stages of
-  :func:`~vs_ros.core.scenarios.runner.build_stages`; ``paper`` — the J⊕
-  paper's experiment code in :mod:`vs_ros.core.experiments`; ``batch`` —
-  the pipeline from random initial poses), ``measurement``,
+  :func:`~vs_ros.core.loop.scenario.build_stages`; ``paper`` — the J⊕
+  paper's controllers and features in :mod:`vs_ros.core.experiments`; ``batch`` —
+  the pipeline from random initial poses; all three run in the one engine,
+  :mod:`vs_ros.core.loop.engine`, which defines an iteration), ``measurement``,
   ``max_iterations``, ``depth_scale`` (thesis ``|P̂_zi| = k|P*_zi|``),
   ``fov`` (geometry mode: features are lost when a point or mark leaves the
   image), and for ``paper``: ``paper.feature``, ``paper.start``, ``paper.law``,
@@ -53,10 +54,11 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .runner import build_stages, measure, ROTATION_TOL, TRANSLATION_TOL
 from .schema import load_parameter_file, NODE_SCHEMAS, NODES, scenario_parameters, SHARED
-from ..control.status import ServoStatus
-from ..geometry.se3 import exp_so3, inv, make_pose, pose_from_tu
+from ..geometry.se3 import exp_so3, make_pose, pose_from_tu
+from ..kinds import kind_of_type
+from ..loop.observers import AxisAngle, DepthScale, FieldOfView, TeachDesired
+from ..loop.scenario import run
 
 REPO = Path(__file__).resolve().parents[3]
 SCENARIO_DIR = REPO / 'config' / 'scenarios'
@@ -176,114 +178,37 @@ def apply_overrides(sections: dict, overrides: dict) -> dict:
 
 
 # ------------------------------------------------------------------------- pipeline
-def run_pipeline(params: dict, max_iterations: int = 1000, measurement: str = 'geometry',
-                 depth_scale: float | None = None, fov: bool = False, teach: bool = False,
-                 divergence_factor: float = 1e3) -> Outcome:
+def run_stages(params: dict, max_iterations: int = 1000, measurement: str = 'geometry',
+               depth_scale: float | None = None, fov: bool = False,
+               teach: bool = False, stages=None) -> Outcome:
     """
-    Run the loop of :func:`~vs_ros.core.scenarios.runner.run_closed_loop`, with path metrics.
+    One run of the scenario's stages in the engine (:func:`~vs_ros.core.loop.scenario.run`).
 
-    Same stages, same stop rules; in addition ``depth_scale`` sets the point
-    depth estimates to ``k|P*_zi|`` (thesis §3.2.4) and ``fov`` loses the
-    features when a point, mark or sphere centre leaves the image in geometry mode.
+    Its default stop rules, plus these observers: ``teach`` renders ``s*`` at
+    the desired pose, ``depth_scale`` sets the point depth estimates to
+    ``k|P*_zi|`` (thesis §3.2.4), ``fov`` loses the features when a point,
+    mark or sphere centre leaves the image in geometry mode.  ``stages``: a callable
+    ``params → stages`` (prebuilt, reset to the start; see :class:`~..loop.scenario.ScenarioLoop`).
     """
-    sim, extract, feats, servo = build_stages(params)
-    fam = feats.family
-    if teach:
-        servo.set_desired(_taught_desired(params, servo.desired))
-    if depth_scale:
-        fam.depth_source = 'constant'
-        fam.depth_constant = float(depth_scale) * np.abs(fam._P_star[:, 2])
-    dt = params['sim_robot']['dt']
-    full_rank = np.linalg.matrix_rank(servo.desired.L) == 6
-    d_star = _target_distance(sim, sim.oTc_desired)
-    status = ServoStatus.ITERATION_LIMIT
-    errors, ranks, twists = [], [], []
-    positions = [sim.pose[:3, 3].copy()]
-    min_d = d0 = _target_distance(sim, sim.pose)
-    exc = abs(d0 - d_star)
-    axis = [_axis_angle(sim, sim.pose)]
-    e0, it = None, 0
-    for k in range(max_iterations):
-        in_view = not fov or _in_view(sim)
-        sample = measure(sim, extract, feats, measurement) if in_view else None
-        out = servo.step(sample)
-        if out.status is ServoStatus.FEATURES_LOST:
-            status = out.status
-            break
-        errors.append(out.error_norm)
-        ranks.append(out.rank)
-        twists.append(out.twist.copy())
-        e0 = out.error_norm if e0 is None else e0
-        if out.error_norm > divergence_factor * max(e0, 1e-12):
-            status = ServoStatus.DIVERGED
-            break
-        sim.step(out.twist, dt)
-        it = k + 1
-        positions.append(sim.pose[:3, 3].copy())
-        d = _target_distance(sim, sim.pose)
-        min_d, exc = min(min_d, d), max(exc, abs(d - d_star))
-        axis.append(_axis_angle(sim, sim.pose))
-        if d <= 0.01:
-            status = ServoStatus.CAMERA_THROUGH_PLANE
-            break
-        t_err, r_err = sim.pose_error()
-        at_goal = (t_err < TRANSLATION_TOL and r_err < ROTATION_TOL) or not full_rank
-        if out.status is ServoStatus.CONVERGED and at_goal:
-            status = ServoStatus.CONVERGED
-            break
-    t_err, r_err = sim.pose_error()
-    pos = np.array(positions)
+    observers = ([TeachDesired()] if teach else []) + (
+        [DepthScale(depth_scale)] if depth_scale else []) + ([FieldOfView()] if fov else [])
+    points = kind_of_type(params['sim_robot']['target.type']).name == 'points'
+    if not points:
+        observers.append(AxisAngle())
+    r = run(params, measurement=measurement, observers=observers,
+            max_iterations=max_iterations, record=True,
+            stages=None if stages is None else stages(params))
+    twists = [t for t in r.twists if t is not None]
     jumps = np.abs(np.diff(np.array(twists), axis=0)).max() if len(twists) > 1 else 0.0
-    m = {'converged': status is ServoStatus.CONVERGED, 'status': status.value,
-         'iterations': it, 't_err': float(t_err), 'r_err': math.degrees(r_err),
-         'path': float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum()),
-         'chord': float(np.linalg.norm(pos[-1] - pos[0])), 'excursion': float(exc),
-         'min_depth': float(min_d),
-         'initial_rank': int(ranks[0]) if ranks else 0,
-         'min_rank': int(min(ranks)) if ranks else 0, 'max_jump': float(jumps)}
-    if sim.target.kind != 'points':
-        m['min_axis_deg'] = float(np.nanmin(axis))
-    return Outcome('', m, errors)
-
-
-def _taught_desired(params: dict, model):
-    """``s*`` rendered and extracted at the desired pose, through the estimated camera."""
-    from ..stages.control_features import FeatureSample
-    p = copy.deepcopy(params)
-    p['sim_robot']['initial_pose'] = list(p['sim_robot']['desired_pose'])
-    p['sim_robot']['robot.base_pose'] = [0.0, 0.0, 0.0]    # unicycle: desired = base at origin
-    sim, extract, feats, _ = build_stages(p)
-    sample = feats.compute(extract.process(sim.render()), sim.camera_estimate, sim.pose)
-    return FeatureSample(model.labels, sample.s, model.L, model.angular)
-
-
-def _target_distance(sim, oTc: np.ndarray) -> float:
-    """Smallest point depth (points) or distance to the sphere surface."""
-    cTo = inv(oTc)
-    if sim.target.kind == 'points':
-        return float(sim.target.camera_points(cTo)[:, 2].min())
-    return float(np.linalg.norm(cTo[:3, 3]) - sim.target.radius)
-
-
-def _axis_angle(sim, oTc: np.ndarray) -> float:
-    """Angle (°) between the sphere centre's direction and the optical axis."""
-    if sim.target.kind == 'points':
-        return math.nan
-    c = inv(oTc)[:3, 3]
-    return math.degrees(math.acos(np.clip(c[2] / np.linalg.norm(c), -1.0, 1.0)))
-
-
-def _in_view(sim) -> bool:
-    """Every point (or both marks and the sphere centre) inside the true image."""
-    cTo = inv(sim.pose)
-    if sim.target.kind == 'points':
-        P = sim.target.camera_points(cTo)
-    else:
-        P = np.vstack([cTo[:3, 3]] + ([sim.target.camera_points(cTo)]
-                                      if sim.target.kind == 'marked_sphere' else []))
-        if sim.target.kind == 'marked_sphere' and not sim.target.view(cTo).marks_visible():
-            return False
-    return bool(np.all(sim.camera.visible(P)))
+    m = {'converged': r.converged, 'status': r.status.value,
+         'iterations': r.iterations, 't_err': r.translation_error, 'r_err': r.rotation_error_deg,
+         'path': r.path_length, 'chord': r.chord, 'excursion': r.max_excursion,
+         'min_depth': r.min_distance,
+         'initial_rank': int(r.ranks[0]) if r.ranks else 0,
+         'min_rank': int(min(r.ranks)) if r.ranks else 0, 'max_jump': float(jumps)}
+    if not points:
+        m['min_axis_deg'] = r.extra['min_axis_deg']
+    return Outcome('', m, r.error_norms)
 
 
 # ---------------------------------------------------------------------------- batch
@@ -325,8 +250,12 @@ def _pose_param(cTo: np.ndarray) -> list:
     return [float(x) for x in cTo[:3, 3]] + [float(x) for x in log_so3(cTo[:3, :3])]
 
 
-def run_batch(exp: Experiment, v: Variant, base: dict) -> Outcome:
-    """Run the pipeline from the experiment's random initial poses (the same for every variant)."""
+def run_batch(exp: Experiment, v: Variant, base: dict, stages=None) -> Outcome:
+    """
+    Run the pipeline from the experiment's random initial poses (the same for every variant).
+
+    ``stages``: as for :func:`run_stages` (a batch may reuse one set of stages).
+    """
     from ..stages.simulation import SimulationStage
     n = int(v.options.get('poses', exp.settings.get('batch.poses', 100)))
     seed = int(v.options.get('seed', exp.settings.get('batch.seed', 0)))
@@ -336,7 +265,7 @@ def run_batch(exp: Experiment, v: Variant, base: dict) -> Outcome:
     for cTo in poses:
         p = copy.deepcopy(base)
         p['sim_robot']['initial_pose'] = _pose_param(cTo)
-        o = run_pipeline(p, **_pipeline_kwargs(exp, v))
+        o = run_stages(p, **_pipeline_kwargs(exp, v), stages=stages)
         per.append(o.metrics)
     ok = [m for m in per if m['converged']]
     m = {'successes': len(ok), 'n': len(per),
@@ -369,7 +298,7 @@ _PAPER_LAWS: dict = {}
 def run_paper(exp: Experiment, v: Variant) -> Outcome:
     """One law of the paper's four-point experiment (vs_ros.core.experiments)."""
     from ..control.monitor import MonitorConfig
-    from ..experiments.closed_loop import run_closed_loop as run_paper_loop
+    from ..experiments.closed_loop import run_controller
     from ..experiments.four_points import (desired_pose, FEATURES, initial_params,
                                            square_points)
     from ..experiments.paper_table import build_laws
@@ -388,12 +317,12 @@ def run_paper(exp: Experiment, v: Variant) -> Outcome:
         'max_iterations', exp.settings.get('max_iterations', 25000))),
         divergence_factor=1e3, min_depth=1e-3, max_depth=1e3)
     c0 = pose_from_params(initial_params(v.options['paper.start']), conv)
-    r = run_paper_loop(law, feature, square_points(), desired_pose(), c0, mon)
+    r = run_controller(law, feature, square_points(), desired_pose(), c0, mon)
     m = {'converged': r.converged, 'status': r.status.value, 'iterations': r.iterations,
-         't_err': r.final_translation_error, 'r_err': r.final_rotation_error_deg,
-         'path': r.path_length, 'excursion': r.max_depth_excursion,
-         'min_depth': r.min_plane_distance}
-    return Outcome(v.label, m, list(r.errors))
+         't_err': r.translation_error, 'r_err': r.rotation_error_deg,
+         'path': r.path_length, 'excursion': r.max_excursion,
+         'min_depth': r.min_distance}
+    return Outcome(v.label, m, list(r.error_norms))
 
 
 # ------------------------------------------------------------------------------ run
@@ -411,7 +340,7 @@ def run_experiment(exp: Experiment, quick: bool = False) -> list[Outcome]:
             if engine == 'batch':
                 o = run_batch(exp, v, params)
             else:
-                o = run_pipeline(params, **_pipeline_kwargs(exp, v))
+                o = run_stages(params, **_pipeline_kwargs(exp, v))
         o.label = v.label
         out.append(o)
     sizes = {o.metrics['n'] for o in out if o.per_pose}
