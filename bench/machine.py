@@ -43,8 +43,9 @@ def machine_info(extra: Sequence[str] = ()) -> str:
     except ImportError:
         pass
     parts.append(f'load average {load_average()}')
-    if os.environ.get('OPENBLAS_CORETYPE'):
-        parts.append(f'OPENBLAS_CORETYPE={os.environ["OPENBLAS_CORETYPE"]}')
+    for var in ('OPENBLAS_CORETYPE', 'OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS'):
+        if os.environ.get(var):
+            parts.append(f'{var}={os.environ[var]}')
     parts.extend(extra)
     return ' | '.join(parts)
 

@@ -15,6 +15,7 @@ Message ↔ numpy conversions (the only place that knows message layouts).
 
 from __future__ import annotations
 
+import array
 import sys
 
 from geometry_msgs.msg import Pose, PoseStamped, Twist, TwistStamped
@@ -104,12 +105,18 @@ def features_to_msg(labels, values, header=None, velocity=None, effort=None) -> 
     if header is not None:
         msg.header = header
     msg.name = list(labels)
-    msg.position = np.ascontiguousarray(values, dtype=float).ravel()
+    # an array.array is stored as is; one built from bytes is a copy, not a per-element loop
+    msg.position = _doubles(values)
     if velocity is not None:
-        msg.velocity = np.ascontiguousarray(velocity, dtype=float).ravel()
+        msg.velocity = _doubles(velocity)
     if effort is not None:
-        msg.effort = np.ascontiguousarray(effort, dtype=float).ravel()
+        msg.effort = _doubles(effort)
     return msg
+
+
+def _doubles(a) -> array.array:
+    """``array.array('d')`` of ``a`` flattened (what a ``float64[]`` field stores)."""
+    return array.array('d', np.ascontiguousarray(a, dtype=float).tobytes())
 
 
 def msg_to_features(msg: JointState):

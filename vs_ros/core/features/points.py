@@ -54,8 +54,12 @@ class PointsXY(Feature):
         self.n_points = int(n_points)
 
     def labels(self) -> tuple[str, ...]:
-        """``(x0, y0, x1, y1, …)``."""
-        return tuple(f'{c}{i}' for i in range(self.n_points) for c in ('x', 'y'))
+        """``(x0, y0, x1, y1, …)`` (built once: the nodes ask every frame)."""
+        lab = self.__dict__.get('_labels')
+        if lab is None or len(lab) != 2 * self.n_points:
+            lab = self._labels = tuple(f'{c}{i}' for i in range(self.n_points)
+                                       for c in ('x', 'y'))
+        return lab
 
     def from_geometry(self, P: np.ndarray) -> np.ndarray:
         """``s`` from points ``cP`` (N, 3) in the camera frame; needs ``Z > 0``."""
@@ -287,8 +291,12 @@ class _SphericalPoints(Feature):
         self.n_points = int(n_points)
 
     def labels(self) -> tuple[str, ...]:
-        """Component labels, point by point."""
-        return tuple(f'{c}{i}' for i in range(self.n_points) for c in self.stems)
+        """Component labels, point by point (built once: the nodes ask every frame)."""
+        lab = self.__dict__.get('_labels')
+        if lab is None or len(lab) != len(self.stems) * self.n_points:
+            lab = self._labels = tuple(f'{c}{i}' for i in range(self.n_points)
+                                       for c in self.stems)
+        return lab
 
     def _check_s(self, s: np.ndarray) -> np.ndarray:
         s = np.asarray(s, dtype=float)

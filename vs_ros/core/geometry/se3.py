@@ -133,10 +133,11 @@ def log_se3(T: np.ndarray) -> np.ndarray:
 
 def inv(T: np.ndarray) -> np.ndarray:
     """Inverse of a homogeneous pose."""
-    R = T[:3, :3]
-    out = np.eye(4)
-    out[:3, :3] = R.T
-    out[:3, 3] = -R.T @ T[:3, 3]
+    Rt = T[:3, :3].T
+    out = np.zeros((4, 4))
+    out[:3, :3] = Rt
+    out[:3, 3] = -Rt @ T[:3, 3]
+    out[3, 3] = 1.0
     return out
 
 

@@ -195,12 +195,12 @@ class PointControlFamily(ControlFamily):
                 raise FeatureError('desired depths are unknown before set_desired()')
             # thesis §3.2: |P̂zi| = k |P*zi| (k = depth.scale)
             k = self.depth_scale
-            P = fpoints.estimated_points(ps, k * np.linalg.norm(self._P_star, axis=1))
             if kind == 'Z':
                 return k * self._P_star[:, 2]
+            P = fpoints.estimated_points(ps, k * np.linalg.norm(self._P_star, axis=1))
         else:
             if kind == 'Z':
-                return np.full(len(ps), self.depth_constant)
+                return np.full(self.target.n_points, self.depth_constant)
             P = fpoints.estimated_points(ps, fpoints.distance_from_depth_guess(
                 ps, self.depth_constant))
         if kind == 'Z':
@@ -239,6 +239,12 @@ class PointControlFamily(ControlFamily):
         if not valid.all():
             lost = ', '.join(str(i) for i in np.flatnonzero(~valid))
             raise FeatureError(f'point(s) {lost} lost')
+        if self.name == 'point_xy':
+            # the fast path of the node: s = (x, y) straight from the pixels (no lift to the
+            # sphere and back; check_camera made it a perspective camera) and depths only
+            s = camera.pixel_to_metric(uv).reshape(-1)
+            P_true = None if cTo_true is None else self.target.camera_points(cTo_true)
+            return s, self._feature.interaction_matrix(s, self._estimates(None, P_true))
         xi = camera.xi or 0.0
         if self.name == 'point_catadioptric' and abs(xi - self._feature.xi) > 1e-12:
             self._feature = fpoints.PointsCatadioptric(self.target.n_points, xi)

@@ -62,13 +62,35 @@ class Measurement:
 
     def points(self, n: int, prefix: str = 'p') -> tuple[np.ndarray, np.ndarray]:
         """``(uv (n, 2), valid (n,))`` of dots ``{prefix}0 … {prefix}{n-1}``."""
-        wanted = [f'{prefix}{i}.{c}' for i in range(n) for c in ('u', 'v')]
-        index = {lbl: i for i, lbl in enumerate(self.labels)}
-        missing = [w for w in wanted if w not in index]
-        if missing:
-            raise ValueError(f'expected point measurements {wanted[:2]}… ({2 * n} entries); '
-                             f'missing {missing[:2]}… (got {len(self.labels)} entries)')
-        idx = [index[w] for w in wanted]
-        uv = self.values[idx].reshape(n, 2)
-        valid = np.isfinite(uv).all(axis=1) & (self.quality[idx].reshape(n, 2) > 0).all(axis=1)
+        key = (self.labels, n, prefix)
+        idx = _POINT_INDEX.get(key)
+        if idx is None:
+            idx = _point_index(self.labels, n, prefix)
+            if len(_POINT_INDEX) > 64:          # a stream has one or two layouts
+                _POINT_INDEX.clear()
+            _POINT_INDEX[key] = idx
+        if idx is _IDENTITY:                     # the extractor's own layout: no gather
+            uv = self.values.reshape(n, 2)
+            q = self.quality.reshape(n, 2)
+        else:
+            uv = self.values[idx].reshape(n, 2)
+            q = self.quality[idx].reshape(n, 2)
+        valid = np.isfinite(uv).all(axis=1) & (q > 0).all(axis=1)
         return uv, valid
+
+
+#: ``(labels, n, prefix)`` → the indices of ``{prefix}{i}.u/v`` (labels repeat every frame)
+_POINT_INDEX: dict = {}
+_IDENTITY = object()
+
+
+def _point_index(labels: tuple, n: int, prefix: str):
+    """Return the indices of the ``n`` points' entries in ``labels`` (or :data:`_IDENTITY`)."""
+    wanted = [f'{prefix}{i}.{c}' for i in range(n) for c in ('u', 'v')]
+    index = {lbl: i for i, lbl in enumerate(labels)}
+    missing = [w for w in wanted if w not in index]
+    if missing:
+        raise ValueError(f'expected point measurements {wanted[:2]}… ({2 * n} entries); '
+                         f'missing {missing[:2]}… (got {len(labels)} entries)')
+    idx = [index[w] for w in wanted]
+    return _IDENTITY if idx == list(range(len(labels))) else idx
