@@ -3,7 +3,7 @@ The nodes' per-frame step for every point family, against the fused step, and ho
 
 Run: ``python bench/bench_node_step.py [--quick]`` (about a minute; ``--quick`` ~20 s).
 
-For each point family of :data:`vs_ros.core.pipeline.families.POINT_FAMILIES`, on the
+For each point family of :data:`vs_ros.core.kinds.points.families.POINT_FAMILIES`, on the
 45° scenario's target (4 points; ``--growth`` adds 16, 64, 256 and 1000 points on a
 grid, for ``point_xy``, ``point_spherical`` and ``point_cloud``), at a pose near the
 start of the servo, µs per call:
@@ -14,7 +14,7 @@ start of the servo, µs per call:
   (features ``JointState`` → ``sample_from_msg`` → ``ServoStage.step``);
 * **staged core**: the same without the messages (``compute`` + ``step``);
 * **fused**: for ``point_xy`` the in-process
-  :class:`~vs_ros.core.pipeline.point_servo.PointServo` ``.step(uv, Z)``; for the other
+  :class:`~vs_ros.core.stages.point_servo.PointServo` ``.step(uv, Z)``; for the other
   families the staged core is the only path.
 
 The floor printed first (one small numpy call, a 6×6 product) is measured in the same
@@ -61,11 +61,11 @@ def _grid(n: int, side: float = 0.2) -> np.ndarray:
 
 def build(family: str, n_points: int = 4):
     """Return ``{candidate: fn}`` and a twist check for one family and number of points."""
-    from vs_ros.core.pipeline.control_features import ControlFeatureStage
-    from vs_ros.core.pipeline.measurement import Measurement
-    from vs_ros.core.pipeline.servo import ServoStage
-    from vs_ros.core.pipeline.simulation import camera_from_params, pose_param
-    from vs_ros.core.pipeline.targets import make_target
+    from vs_ros.core.stages.control_features import ControlFeatureStage
+    from vs_ros.core.stages.measurement import Measurement
+    from vs_ros.core.stages.servo import ServoStage
+    from vs_ros.core.stages.simulation import camera_from_params, pose_param
+    from vs_ros.core.kinds import make_target
     from vs_ros.core.scenarios.schema import load_scenario
     from vs_ros.nodes.controller import sample_from_msg
     from vs_ros.ros.conversions import features_to_msg, msg_to_features
@@ -117,7 +117,7 @@ def build(family: str, n_points: int = 4):
            'node: features half': features_node, 'node: controller half': controller_node}
     twists = {'node step': out['node step']().twist, 'staged core': staged().twist}
     if family == 'point_xy':
-        from vs_ros.core.pipeline.point_servo import PointServo
+        from vs_ros.core.stages.point_servo import PointServo
         ps = PointServo(cam, cam.project(target.camera_points(cTo_star)),
                         target.camera_points(cTo_star)[:, 2],
                         stage=ServoStage(law=cp['law'], lam=cp['lambda']))
@@ -132,7 +132,7 @@ def build(family: str, n_points: int = 4):
 
 def main(argv=None) -> int:
     """Print the machine, the floor, every family's node step and the growth table."""
-    from vs_ros.core.pipeline.families import POINT_FAMILIES
+    from vs_ros.core.kinds.points.families import POINT_FAMILIES
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     ap.add_argument('--rounds', type=int, default=5)
     ap.add_argument('--calls', type=int, default=300)

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from vs_ros.core.experiments.starts import random_starts
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.pipeline.simulation import SimulationStage
 from vs_ros.core.scenarios.schema import load_scenario
+from vs_ros.core.stages.simulation import SimulationStage
 from vs_ros.launcher import run_scenario
 import yaml
 

@@ -35,9 +35,9 @@ from sensor_msgs.msg import CameraInfo, Image
 from visualization_msgs.msg import MarkerArray
 
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
-from ..core.pipeline.simulation import SimulationStage
 from ..core.scenarios.schema import node_schema
 from ..core.sim.markers import DESIRED_FRUSTUM_RGBA, frustum_marker, target_markers
+from ..core.stages.simulation import SimulationStage
 from ..core.vision.overlay_feed import RateLimit
 from ..ros.camera_info import camera_info_from_model
 from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg, stamp_to_sec

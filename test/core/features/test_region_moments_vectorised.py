@@ -13,7 +13,7 @@ import region_moments_reference as ref  # noqa: E402, I100
 from vs_ros.core.features import image_moments, moments, planar_regions  # noqa: E402
 from vs_ros.core.features.base import FeatureError, SingularConfiguration  # noqa: E402
 from vs_ros.core.geometry import se3  # noqa: E402
-from vs_ros.core.pipeline.targets import PENTAGON  # noqa: E402
+from vs_ros.core.kinds.polygon import PENTAGON  # noqa: E402
 
 TOL = 1e-12
 

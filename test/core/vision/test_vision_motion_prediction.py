@@ -15,7 +15,7 @@ from vs_ros.core.cameras.base import Intrinsics
 from vs_ros.core.cameras.perspective import PerspectiveCamera
 from vs_ros.core.features.points import PointsXY
 from vs_ros.core.geometry.se3 import exp_se3, inv, pose_from_tu
-from vs_ros.core.pipeline.extraction import ExtractionStage
+from vs_ros.core.kinds.points.extraction import ExtractionStage
 from vs_ros.core.sim.render import Renderer
 from vs_ros.core.sim.scene import PointSet
 from vs_ros.core.vision.motion_prediction import (constellation_size, predict_pixels,

@@ -5,7 +5,7 @@ import pytest
 
 from vs_ros.core.cameras.factory import make_camera
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.pipeline.targets import make_target
+from vs_ros.core.kinds import make_target
 from vs_ros.core.scenarios.schema import node_schema
 from vs_ros.core.vision.overlay import DESIRED_COLOUR, draw_overlay
 from vs_ros.core.vision.target_outline import (circle_samples, OUTLINE_OF_KIND, sphere_rim,

@@ -8,7 +8,7 @@ an RGBA colour and the marker's points in its own frame — that
 :mod:`vs_ros.ros.markers` turns into a ``MarkerArray``.
 
 One builder per target kind in :data:`MARKERS_OF_KIND`, taking the target
-model (:class:`vs_ros.core.pipeline.targets.Target`, duck-typed); a new
+model (:class:`vs_ros.core.kinds.target.Target`, duck-typed); a new
 kind adds ``MARKERS_OF_KIND['tag'] = fn`` returning its specs.  The pose of
 a marker is the pose of the object it shows: a sphere's marker sits at its
 centre, a circle's at its centre with z along its normal; point sets, lines
