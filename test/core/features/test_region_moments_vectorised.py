@@ -67,15 +67,16 @@ def test_polygon_features_and_L_equal_the_loop_based_implementation(seed, n_vert
     assert _rows_close(s_ref[:, None], s_new[:, None])
     assert _rows_close(L_ref, L_new)
     # the whole path, moments included: the moments differ by rounding (one matrix product
-    # instead of one dot per moment), which the centred-moment rows (r2, r3) amplify as the
-    # reference itself does; so the bound is 1e-12 of the row plus 10x the reference's own
-    # change (largest of the row) when the vertices move by a few ulps
+    # per chunk of nodes instead of one dot per moment), which the centred-moment rows (r2,
+    # r3) amplify; so both are judged against exactly summed moments, within 1e-12 of the
+    # row plus 10x the change that a 1e-14 rounding of the moments makes
+    s_x, L_x, ds, dL = _exact_and_sensitivity(cP, n, f_ref, rng)
     s2 = f_new.from_moments(m_new)
     L2 = f_new.interaction_matrix(s2, (m_new, n))
-    ds, dL = _reference_spread(cP, n, f_ref, s_ref, L_ref, rng)
-    assert (np.abs(s2 - s_ref) <= TOL * np.abs(s_ref) + 10 * ds).all()
-    assert (np.abs(L2 - L_ref) <= TOL * np.abs(L_ref).max(axis=1, keepdims=True)
-            + 10 * dL.max(axis=1, keepdims=True)).all()
+    for s_, L_ in ((s_ref, L_ref), (s2, L2)):
+        assert (np.abs(s_ - s_x) <= TOL * np.abs(s_x) + 10 * ds).all()
+        assert (np.abs(L_ - L_x) <= TOL * np.abs(L_x).max(axis=1, keepdims=True)
+                + 10 * dL.max(axis=1, keepdims=True)).all()
 
 
 def _rows_close(a, b, tol=TOL) -> bool:
@@ -84,15 +85,37 @@ def _rows_close(a, b, tol=TOL) -> bool:
     return bool((np.abs(a - b) <= tol * np.abs(a).max(axis=1, keepdims=True)).all())
 
 
-def _reference_spread(cP, n, f_ref, s_ref, L_ref, rng):
-    """How much the reference's s and L move when the vertices move by ~4 ulps (3 draws)."""
-    ds, dL = np.zeros_like(s_ref), np.zeros_like(L_ref)
-    for _ in range(3):
-        m = ref.polygon_spherical_moments(cP * (1.0 + 4e-16 * rng.standard_normal(cP.shape)), 5)
-        s = f_ref.from_moments(m)
-        ds = np.maximum(ds, np.abs(s - s_ref))
-        dL = np.maximum(dL, np.abs(f_ref.interaction_matrix(s, (m, n)) - L_ref))
-    return ds, dL
+def _exact_and_sensitivity(cP, n, f_ref, rng):
+    """
+    Return ``(s, L)`` from exactly summed moments and how much rounding of the sums moves them.
+
+    Same quadrature nodes and weights as the reference; every moment is the
+    correctly rounded sum of its terms (``math.fsum``).  The sensitivity is the
+    change of ``s`` and ``L`` when every moment moves by a relative 1e-14 (about 45
+    ulps, the rounding of a few-hundred-term sum in any order), largest of 4 draws:
+    the centred-moment rows (r2, r3) amplify it, in the reference as here.
+    """
+    import math
+    o, e1, e2, uv = ref.polygon_in_plane(cP)
+    h = abs(float(np.cross(e1, e2) @ o))
+    pts, w = ref.polygon_quadrature(uv, 16)
+    P = o + pts[:, :1] * e1 + pts[:, 1:] * e2
+    r = np.linalg.norm(P, axis=1)
+    ps, wt = P / r[:, None], w * h / r ** 3
+    pw = [np.ones_like(ps)]
+    for _ in range(5):
+        pw.append(pw[-1] * ps)
+    m = {e: math.fsum(wt * pw[e[0]][:, 0] * pw[e[1]][:, 1] * pw[e[2]][:, 2])
+         for e in ref.moment_exponents(5)}
+    s = f_ref.from_moments(m)
+    L = f_ref.interaction_matrix(s, (m, n))
+    ds, dL = np.zeros_like(s), np.zeros_like(L)
+    for _ in range(4):
+        mp = {e: v * (1.0 + 1e-14 * rng.standard_normal()) for e, v in m.items()}
+        sp = f_ref.from_moments(mp)
+        ds = np.maximum(ds, np.abs(sp - s))
+        dL = np.maximum(dL, np.abs(f_ref.interaction_matrix(sp, (mp, n)) - L))
+    return s, L, ds, dL
 
 
 @settings(max_examples=30, deadline=None)

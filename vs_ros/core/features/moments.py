@@ -89,13 +89,24 @@ def power_sum_array(X: np.ndarray, w: np.ndarray, order: int) -> np.ndarray:
     """
     o1 = order + 1
     N = X.shape[0]
-    pw = np.empty((o1, N, 3))                      # pw[a, n, c] = X[n, c] ** a
-    pw[0] = 1.0
-    for a in range(1, o1):
-        np.multiply(pw[a - 1], X, out=pw[a])
-    A = pw[:, :, 0] * w
-    B = (pw[:, None, :, 1] * pw[None, :, :, 2]).reshape(o1 * o1, N)
-    return (A @ B.T).reshape(o1, o1, o1)
+    C = -(-N // _CHUNK)                            # chunks of _CHUNK samples (zero-padded)
+    pw = np.zeros((o1, C * _CHUNK, 3))             # pw[a, n, c] = X[n, c] ** a
+    pw[0, :N] = 1.0
+    pw[1, :N] = X
+    for a in range(2, o1):
+        np.multiply(pw[a - 1], pw[1], out=pw[a])
+    A = (pw[:, :N, 0] * w) if C * _CHUNK == N else np.concatenate(
+        [pw[:, :N, 0] * w, np.zeros((o1, C * _CHUNK - N))], axis=1)
+    B = pw[:, None, :, 1] * pw[None, :, :, 2]      # (o1, o1, C·chunk)
+    # one product per chunk, then the chunk sums added: the rounding of a sum of
+    # _CHUNK + C terms, not of N (a single N-term product is ~10x less accurate here)
+    part = np.matmul(A.reshape(o1, C, _CHUNK).transpose(1, 0, 2),
+                     B.reshape(o1 * o1, C, _CHUNK).transpose(1, 2, 0))    # (C, o1, o1²)
+    return part.sum(axis=0).reshape(o1, o1, o1)
+
+
+#: samples per partial sum of :func:`power_sum_array`
+_CHUNK = 32
 
 
 def spherical_moments(ps, weights=None, order: int = 2) -> Moments:

@@ -30,8 +30,6 @@ integrated in its plane, ``ds = |h| dA/‖P‖³`` (``h`` the plane's distance).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
@@ -50,23 +48,18 @@ def polygon_in_plane(cP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray
         raise FeatureError(f'a polygon needs >= 3 finite 3D vertices, got shape {cP.shape}')
     o = cP.mean(axis=0)
     d = cP - o
-    # Newell's normal Σ d_i × d_{i+1}: robust for non-convex polygons
-    dn = np.concatenate([d[1:], d[:1]])
-    nrm = (d[:, [1, 2, 0]] * dn[:, [2, 0, 1]] - d[:, [2, 0, 1]] * dn[:, [1, 2, 0]]).sum(axis=0)
-    dmax = float(np.abs(d).max())
-    nn = math.sqrt(float(nrm @ nrm))
-    if not nn > 1e-12 * max(1.0, dmax) ** 2:
+    # Newell's normal: robust for non-convex polygons
+    nrm = np.cross(d, np.roll(d, -1, axis=0)).sum(axis=0)
+    if not np.linalg.norm(nrm) > 1e-12 * max(1.0, np.abs(d).max()) ** 2:
         raise FeatureError('the polygon has zero area')
-    nrm /= nn
-    if np.abs(d @ nrm).max() > 1e-9 * max(1.0, dmax):
+    nrm /= np.linalg.norm(nrm)
+    if np.abs(d @ nrm).max() > 1e-9 * max(1.0, np.abs(d).max()):
         raise FeatureError('the polygon is not planar')
-    e1 = d[int(np.argmax(np.einsum('ij,ij->i', d, d)))]
+    e1 = d[int(np.argmax(np.linalg.norm(d, axis=1)))]
     e1 = e1 - (e1 @ nrm) * nrm
-    e1 /= math.sqrt(float(e1 @ e1))
-    n0, n1, n2 = nrm.tolist()
-    a0, a1, a2 = e1.tolist()
-    e2 = np.array([n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0])
-    return o, e1, e2, d @ np.stack([e1, e2], axis=1)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(nrm, e1)
+    return o, e1, e2, np.stack([d @ e1, d @ e2], axis=1)
 
 
 def polygon_plane(cP) -> np.ndarray:
@@ -89,10 +82,10 @@ def polygon_spherical_moments(cP, order: int = MOMENT_ORDER, n: int = 16) -> Mom
     if not h > 1e-9:
         raise SingularConfiguration("the camera is in the polygon's plane")
     pts, w = polygon_quadrature(uv, n)
-    P = o + pts @ np.stack([e1, e2])
-    r2 = np.einsum('ij,ij->i', P, P)
-    r = np.sqrt(r2)
-    D = power_sum_array(P / r[:, None], w * h / (r2 * r), order).ravel().tolist()
+    # the nodes and weights as computed before issue 18 (bit for bit): only the sums differ
+    P = o + pts[:, :1] * e1 + pts[:, 1:] * e2
+    r = np.linalg.norm(P, axis=1)
+    D = power_sum_array(P / r[:, None], w * h / r ** 3, order).ravel().tolist()
     o1 = order + 1
     return {e: D[(e[0] * o1 + e[1]) * o1 + e[2]] for e in _exponents(order)}
 
