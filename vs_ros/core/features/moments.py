@@ -90,11 +90,12 @@ def power_sum_array(X: np.ndarray, w: np.ndarray, order: int) -> np.ndarray:
     o1 = order + 1
     N = X.shape[0]
     C = -(-N // _CHUNK)                            # chunks of _CHUNK samples (zero-padded)
-    pw = np.zeros((o1, C * _CHUNK, 3))             # pw[a, n, c] = X[n, c] ** a
+    pw = np.zeros((max(o1, 2), C * _CHUNK, 3))     # pw[a, n, c] = X[n, c] ** a
     pw[0, :N] = 1.0
     pw[1, :N] = X
     for a in range(2, o1):
         np.multiply(pw[a - 1], pw[1], out=pw[a])
+    pw = pw[:o1]
     A = (pw[:, :N, 0] * w) if C * _CHUNK == N else np.concatenate(
         [pw[:, :N, 0] * w, np.zeros((o1, C * _CHUNK - N))], axis=1)
     B = pw[:, None, :, 1] * pw[None, :, :, 2]      # (o1, o1, C·chunk)
