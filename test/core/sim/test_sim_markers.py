@@ -5,10 +5,10 @@ import pytest
 
 from vs_ros.core.cameras.factory import make_camera
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.kinds import make_target, TARGET_TYPES
+from vs_ros.core.kinds import KINDS, make_target, TARGET_TYPES
 from vs_ros.core.scenarios.schema import node_schema
 from vs_ros.core.sim.markers import (frame_with_z, frustum_marker, frustum_points,
-                                     MARKERS_OF_KIND, target_markers, triangulate)
+                                     target_markers, triangulate)
 
 
 def _target(type_, **extra):
@@ -20,7 +20,7 @@ def test_every_target_type_has_markers(type_):
     extra = {'target.points': [0.0, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 0.1, 0.0]} \
         if type_ == 'points' else {}
     t = _target(type_, **extra)
-    assert t.kind in MARKERS_OF_KIND
+    assert KINDS[t.kind].markers is not None
     specs = target_markers(t)
     assert specs and len({(s.ns, s.id) for s in specs}) == len(specs)
 

@@ -5,11 +5,10 @@ import pytest
 
 from vs_ros.core.cameras.factory import make_camera
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.kinds import make_target
+from vs_ros.core.kinds import KINDS, make_target
 from vs_ros.core.scenarios.schema import node_schema
 from vs_ros.core.vision.overlay import DESIRED_COLOUR, draw_overlay
-from vs_ros.core.vision.target_outline import (circle_samples, OUTLINE_OF_KIND, sphere_rim,
-                                               target_shapes)
+from vs_ros.core.vision.target_outline import circle_samples, sphere_rim, target_shapes
 
 CTO = pose_from_tu(np.array([0.02, -0.01, 1.2]), np.array([0.1, -0.05, 0.3]))
 
@@ -28,7 +27,7 @@ def _camera(model='perspective'):
                                   'polygon'])
 def test_every_target_kind_has_an_outline_inside_the_image(kind):
     target = _target(kind)
-    assert target.kind in OUTLINE_OF_KIND
+    assert KINDS[target.kind].outline is not None
     sh = target_shapes(target, _camera(), CTO)
     assert not sh.empty
     for c in sh.curves:

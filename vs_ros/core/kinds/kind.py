@@ -52,6 +52,12 @@ class TargetKind:
     #: ``(target, camera, cTo) → bool``: the target's features are all inside the image
     #: (geometry-mode field of view); None: the kind has no such check
     in_view: Callable[[Target, Any, np.ndarray], bool] | None = None
+    #: ``(target, camera, cTo) → core.vision.overlay.Shapes``: the target's image at a pose,
+    #: drawn as the goal on the overlay (``kinds/<kind>/view.py``); None: no goal drawn
+    outline: Callable[[Target, Any, np.ndarray], Any] | None = None
+    #: ``target → list[core.sim.markers.MarkerSpec]``: the target's RViz markers
+    #: (``kinds/<kind>/view.py``); None: the simulator publishes none
+    markers: Callable[[Target], list] | None = None
 
     @property
     def families(self) -> tuple[str, ...]:

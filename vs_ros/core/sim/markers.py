@@ -18,7 +18,6 @@ and polygons are given in the target frame (identity pose).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -81,7 +80,8 @@ def frame_with_z(origin, z) -> np.ndarray:
     return T
 
 
-def _ring(radius: float, n: int = 72) -> np.ndarray:
+def ring_points(radius: float, n: int = 72) -> np.ndarray:
+    """Return a closed ring ``(n + 1, 3)`` of radius ``radius`` in the plane z = 0."""
     t = np.linspace(0.0, 2.0 * np.pi, n + 1)
     return np.column_stack([radius * np.cos(t), radius * np.sin(t), np.zeros(n + 1)])
 
@@ -126,84 +126,26 @@ def triangulate(V: np.ndarray) -> np.ndarray:
     return np.array(tris, dtype=int)
 
 
-def _points(target) -> list[MarkerSpec]:
-    scene = target.scene_object
-    P = target.points_o
-    d = 2.0 * float(getattr(scene, 'radius', 0.02))
-    colours = np.tile(TARGET_RGBA, (len(P), 1))
-    colours[0] = MARK_RGBA                   # point 0, the target's mark
-    return [MarkerSpec('SPHERE_LIST', 'target', 0, np.eye(4), (d, d, d), TARGET_RGBA, P,
-                       colours),
-            MarkerSpec('LINE_STRIP', 'target', 1, np.eye(4), (OUTLINE_WIDTH, 1.0, 1.0),
-                       (0.7, 0.7, 0.7, 0.6), np.vstack([P, P[:1]]))]
-
-
-def _sphere_spec(centre, R: float) -> MarkerSpec:
+def sphere_marker(centre, R: float) -> MarkerSpec:
+    """Return a SPHERE marker posed at ``centre``, scaled to the diameter ``2R``."""
     T = np.eye(4)
     T[:3, 3] = centre
     return MarkerSpec('SPHERE', 'target', 0, T, (2 * R, 2 * R, 2 * R), SPHERE_RGBA)
 
 
-def _sphere(target) -> list[MarkerSpec]:
-    s = target.scene_object
-    return [_sphere_spec(s.center_o, s.radius)]
-
-
-def _marked_sphere(target) -> list[MarkerSpec]:
-    s = target.scene_object
-    d = 2.0 * float(s.mark_radius)
-    return [_sphere_spec(s.sphere.center_o, s.radius),
-            MarkerSpec('SPHERE_LIST', 'target', 1, np.eye(4), (d, d, d), MARK_RGBA, s.marks_o)]
-
-
-def _circle(target) -> list[MarkerSpec]:
-    c = target.circle
-    T = frame_with_z(c.centre, c.normal)
-    w = float(getattr(target.scene_object, 'width', 0.0)) or OUTLINE_WIDTH
-    out = [MarkerSpec('LINE_STRIP', 'target', 0, T, (w, 1.0, 1.0), TARGET_RGBA,
-                      _ring(c.radius - (w / 2 if target.scene_object.width else 0.0)))]
-    if target.scene_object.filled:
-        ring = _ring(c.radius)
-        tri = np.stack([np.zeros((len(ring) - 1, 3)), ring[:-1], ring[1:]], axis=1)
-        out.append(MarkerSpec('TRIANGLE_LIST', 'target', 1, T, (1.0, 1.0, 1.0), TARGET_RGBA,
-                              tri.reshape(-1, 3)))
-    return out
-
-
-def _lines(target) -> list[MarkerSpec]:
-    ends = np.concatenate([line.endpoints_o for line in target.scene_object])
-    w = float(next(iter(target.scene_object)).width)
-    return [MarkerSpec('LINE_LIST', 'target', 0, np.eye(4), (w, 1.0, 1.0), TARGET_RGBA, ends)]
-
-
-def _polygon(target) -> list[MarkerSpec]:
-    V = np.asarray(target.polygon, dtype=float)
-    tris = V[triangulate(V)].reshape(-1, 3)
-    return [MarkerSpec('TRIANGLE_LIST', 'target', 0, np.eye(4), (1.0, 1.0, 1.0), TARGET_RGBA,
-                       tris),
-            MarkerSpec('LINE_STRIP', 'target', 1, np.eye(4), (OUTLINE_WIDTH, 1.0, 1.0),
-                       (0.5, 0.5, 0.5, 1.0), np.vstack([V, V[:1]]))]
-
-
-#: marker builders of each target kind: ``fn(target) -> list[MarkerSpec]``
-MARKERS_OF_KIND: dict[str, Callable] = {
-    'points': _points,
-    'sphere': _sphere,
-    'marked_sphere': _marked_sphere,
-    'circle': _circle,
-    'lines': _lines,
-    'polygon': _polygon,
-}
-
-
 def target_markers(target) -> list[MarkerSpec]:
-    """Return the markers of a target model (world = target frame); ValueError for no builder."""
-    try:
-        fn = MARKERS_OF_KIND[target.kind]
-    except KeyError:
-        raise ValueError(f'no RViz markers for a {target.kind!r} target '
-                         f'(known: {", ".join(MARKERS_OF_KIND)})') from None
-    return fn(target)
+    """
+    Return the RViz markers of a target model (world = target frame).
+
+    The kind's own ``markers`` (``kinds/<kind>/view.py``, bound in its
+    :class:`~vs_ros.core.kinds.kind.TargetKind`) builds them; ValueError
+    when the kind has none.
+    """
+    from ..kinds import KINDS
+    kind = KINDS.get(target.kind)
+    if kind is None or kind.markers is None:
+        raise ValueError(f'no RViz markers for a {target.kind!r} target')
+    return kind.markers(target)
 
 
 def frustum_points(camera, depth: float, per_side: int = 8) -> np.ndarray:

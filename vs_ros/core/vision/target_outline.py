@@ -19,8 +19,6 @@ The target is duck-typed (``kind``, ``camera_points``, ``line_points``,
 
 from __future__ import annotations
 
-from typing import Callable
-
 import numpy as np
 
 from .overlay import Shapes
@@ -74,12 +72,8 @@ def sphere_rim(cO, R: float) -> tuple[np.ndarray, np.ndarray, float] | None:
     return cO * f, cO / np.sqrt(d2), R * np.sqrt(f)
 
 
-def _points(target, camera, cTo) -> Shapes:
-    uv = project_where_seen(camera, target.camera_points(cTo))
-    return Shapes(uv, tuple(f'p{i}' for i in range(len(uv))))
-
-
-def _sphere_outline(camera, cO, R) -> Shapes:
+def sphere_outline(camera, cO, R: float) -> Shapes:
+    """Return the silhouette (image of the rim circle) and centre of a camera-frame sphere."""
     rim = sphere_rim(cO, R)
     if rim is None:
         return Shapes()
@@ -88,59 +82,22 @@ def _sphere_outline(camera, cO, R) -> Shapes:
     return Shapes(centre, ('sphere',), [uv], [True], ['sphere'])
 
 
-def _sphere(target, camera, cTo) -> Shapes:
-    return _sphere_outline(camera, *target.sphere_in_camera(cTo))
-
-
-def _marked_sphere(target, camera, cTo) -> Shapes:
-    marks = project_where_seen(camera, target.camera_points(cTo))
-    return (_sphere_outline(camera, *target.sphere_in_camera(cTo))
-            + Shapes(marks, tuple(f'mark{i}' for i in range(len(marks)))))
-
-
-def _circle(target, camera, cTo) -> Shapes:
-    c = target.circle_in_camera(cTo)
-    uv = project_where_seen(camera, circle_samples(c.centre, c.normal, c.radius))
-    centre = project_where_seen(camera, c.centre[None])
-    return Shapes(centre, ('circle',), [uv], [True], ['circle'])
-
-
-def _lines(target, camera, cTo) -> Shapes:
-    ends = target.line_points(cTo)
-    curves = [project_where_seen(camera, segment_samples(P[0], P[1])) for P in ends]
-    return Shapes(curves=curves, curve_closed=[False] * len(curves),
-                  curve_labels=[f'l{i}' for i in range(len(curves))])
-
-
-def _polygon(target, camera, cTo) -> Shapes:
-    V = target.polygon_in_camera(cTo)
-    edges = [segment_samples(V[i], V[(i + 1) % len(V)])[:-1] for i in range(len(V))]
-    uv = project_where_seen(camera, np.concatenate(edges))
-    return Shapes(curves=[uv], curve_closed=[True], curve_labels=['polygon'])
-
-
-#: the desired-image shapes of each target kind: ``fn(target, camera, cTo) -> Shapes``
-OUTLINE_OF_KIND: dict[str, Callable] = {
-    'points': _points,
-    'sphere': _sphere,
-    'marked_sphere': _marked_sphere,
-    'circle': _circle,
-    'lines': _lines,
-    'polygon': _polygon,
-}
-
-
 def target_shapes(target, camera, cTo: np.ndarray) -> Shapes:
-    """Return the image of ``target`` at pose ``cTo`` (object in camera frame) as shapes."""
+    """
+    Return the image of ``target`` at pose ``cTo`` (object in camera frame) as shapes.
+
+    The kind's own ``outline`` (``kinds/<kind>/view.py``, bound in its
+    :class:`~vs_ros.core.kinds.kind.TargetKind`) does the work; ValueError
+    when the pose is not finite or the kind has none.
+    """
+    from ..kinds import KINDS
     cTo = np.asarray(cTo, dtype=float)
     if cTo.shape != (4, 4) or not np.isfinite(cTo).all():
         raise ValueError(f'cTo must be a finite 4x4 pose, got shape {cTo.shape}')
-    try:
-        fn = OUTLINE_OF_KIND[target.kind]
-    except KeyError:
-        raise ValueError(f'no outline for a {target.kind!r} target '
-                         f'(known: {", ".join(OUTLINE_OF_KIND)})') from None
-    return fn(target, camera, cTo)
+    kind = KINDS.get(target.kind)
+    if kind is None or kind.outline is None:
+        raise ValueError(f'no outline for a {target.kind!r} target')
+    return kind.outline(target, camera, cTo)
 
 
 def distorted(shapes: Shapes, k, d) -> Shapes:

@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import view
 from .extraction import CircleExtractionStage, lost_region
 from .families import CIRCLE_FAMILIES, CircleControlFamily
 from ..kind import TargetKind
@@ -74,4 +75,5 @@ def target_distance(target: Target, cTo: np.ndarray) -> float:
 
 KIND = TargetKind('circle', ('circle',), build_target, (CircleControlFamily,), 'circle',
                   make_region_extraction, configure_extraction, lost_measurement,
-                  target_distance)
+                  target_distance,
+                  outline=view.outline, markers=view.markers)

@@ -14,6 +14,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import view
 from .extraction import LineExtractionStage, lines_measurement
 from .families import LINE_FAMILIES, LineControlFamily
 from ..kind import TargetKind
@@ -80,4 +81,5 @@ def target_distance(target: Target, cTo: np.ndarray) -> float:
 
 
 KIND = TargetKind('lines', ('lines',), build_target, (LineControlFamily,), 'lines',
-                  make_extraction, configure_extraction, lost_measurement, target_distance)
+                  make_extraction, configure_extraction, lost_measurement, target_distance,
+                  outline=view.outline, markers=view.markers)

@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import view
 from .extraction import MarkedSphereExtractionStage
 from .families import MARKED_FAMILIES, MarkedSphereControlFamily
 from ..kind import TargetKind
@@ -75,4 +76,5 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
 
 KIND = TargetKind('marked_sphere', ('cc_sphere', 'special_sphere'), build_target,
                   (MarkedSphereControlFamily,), 'marked_sphere', make_extraction,
-                  configure_extraction, lost_measurement, target_distance, in_view=in_view)
+                  configure_extraction, lost_measurement, target_distance, in_view=in_view,
+                  outline=view.outline, markers=view.markers)

@@ -13,6 +13,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import view
 from .extraction import ExtractionStage
 from .families import POINT_FAMILIES, PointControlFamily
 from ..kind import TargetKind
@@ -82,4 +83,5 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
 
 KIND = TargetKind('points', POINT_KINDS, build_target, (PointControlFamily,), 'dots',
                   make_extraction, configure_extraction, lost_measurement, target_distance,
-                  family_options, in_view)
+                  family_options, in_view,
+                  outline=view.outline, markers=view.markers)

@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import view
 from .extraction import lost_polygon, PolygonExtractionStage
 from .families import POLYGON_FAMILIES, PolygonControlFamily
 from .image_moment_families import PolygonImageMomentFamily
@@ -66,4 +67,5 @@ def target_distance(target: Target, cTo: np.ndarray) -> float:
 
 KIND = TargetKind('polygon', ('polygon',), build_target,
                   (PolygonControlFamily, PolygonImageMomentFamily), 'polygon', make_extraction,
-                  configure_extraction, lost_measurement, target_distance)
+                  configure_extraction, lost_measurement, target_distance,
+                  outline=view.outline, markers=view.markers)

@@ -11,6 +11,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import view
 from .extraction import lost_sphere, SphereExtractionStage
 from .families import SPHERE_FAMILIES, SPHERE_LABELS, SphereControlFamily
 from ..kind import TargetKind
@@ -57,4 +58,5 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
 
 KIND = TargetKind('sphere', ('sphere',), build_target, (SphereControlFamily,), 'sphere',
                   make_extraction, configure_extraction, lost_measurement, target_distance,
-                  in_view=in_view)
+                  in_view=in_view,
+                  outline=view.outline, markers=view.markers)
