@@ -225,13 +225,13 @@ def measure_work(scenario: Path, calls: int = 100) -> dict:
     from rclpy.serialization import deserialize_message, serialize_message
     from sensor_msgs.msg import CameraInfo, Image, JointState
 
-    from vs_ros.core.pipeline.control_features import ControlFeatureStage
-    from vs_ros.core.pipeline.extraction import make_extraction
-    from vs_ros.core.pipeline.measurement import Measurement
-    from vs_ros.core.pipeline.servo import ServoStage
-    from vs_ros.core.pipeline.simulation import pose_param, SimulationStage
-    from vs_ros.core.pipeline.targets import make_target
+    from vs_ros.core.kinds import make_target
     from vs_ros.core.scenarios.schema import load_scenario
+    from vs_ros.core.stages.control_features import ControlFeatureStage
+    from vs_ros.core.stages.extraction import make_extraction
+    from vs_ros.core.stages.measurement import Measurement
+    from vs_ros.core.stages.servo import ServoStage
+    from vs_ros.core.stages.simulation import pose_param, SimulationStage
     from vs_ros.core.vision.image_input import as_gray
     from vs_ros.nodes.controller import sample_from_msg
     from vs_ros.ros.camera_info import camera_info_from_model, model_from_camera_info

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.pipeline.targets import make_target
+from vs_ros.core.kinds import make_target
 from vs_ros.core.scenarios.schema import node_schema
 from vs_ros.core.sim.markers import MarkerSpec, target_markers
 

@@ -23,11 +23,11 @@ from vs_ros.core.experiments.sweep import FARTHEST_OK, frame_metrics, NEAREST_OK
 from vs_ros.core.features.finite_difference import numeric_interaction_matrix
 from vs_ros.core.features.points import PointsXY
 from vs_ros.core.geometry.se3 import exp_so3, inv, make_pose, pose_from_tu
-from vs_ros.core.pipeline.control_features import FeatureSample
-from vs_ros.core.pipeline.servo import ServoStage
-from vs_ros.core.pipeline.simulation import pose_param, SimulationStage
 from vs_ros.core.scenarios.runner import build_stages, run_closed_loop
 from vs_ros.core.scenarios.schema import load_scenario
+from vs_ros.core.stages.control_features import FeatureSample
+from vs_ros.core.stages.servo import ServoStage
+from vs_ros.core.stages.simulation import pose_param, SimulationStage
 
 SQUARE = np.array([[-0.5, -0.5, 0.0], [0.5, -0.5, 0.0], [0.5, 0.5, 0.0], [-0.5, 0.5, 0.0]])
 CTO_STAR = pose_from_tu([0.0, 0.0, 3.0], [0.0, 0.0, 0.0])

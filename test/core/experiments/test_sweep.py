@@ -10,8 +10,8 @@ from vs_ros.cli import main
 from vs_ros.core.experiments.starts import NEAR_180, random_starts, roll_starts
 from vs_ros.core.experiments.sweep import start_set, summarise, sweep
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.pipeline.simulation import SimulationStage
 from vs_ros.core.scenarios.schema import load_scenario
+from vs_ros.core.stages.simulation import SimulationStage
 
 ROOT = Path(__file__).resolve().parents[3]
 CONFIG = str(ROOT / 'config' / 'large_rotation.yaml')

@@ -43,8 +43,8 @@ DISTRIBUTIONS = (
 def _stage_cache():
     """Return a ``build_stages`` that builds once per feature and resets the robot per run."""
     from ..geometry.se3 import inv
-    from ..pipeline.simulation import pose_param
     from ..scenarios.runner import build_stages
+    from ..stages.simulation import pose_param
     cache: dict = {}
 
     def cached(params):

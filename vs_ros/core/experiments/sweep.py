@@ -74,7 +74,7 @@ class SweepRow:
 def start_set(params: Mapping[str, Mapping[str, Any]], which: str = 'both', n_random: int = 30,
               seed: int = 0, roll_step_deg: float = 10.0) -> list[Start]:
     """Return the roll and/or random starts for a scenario (:mod:`.starts`)."""
-    from ..pipeline.simulation import pose_param, SimulationStage
+    from ..stages.simulation import pose_param, SimulationStage
     if which not in STARTS:
         raise ValueError(f'starts must be one of {STARTS}, got {which!r}')
     sim = SimulationStage(params['sim_robot'])
@@ -141,8 +141,8 @@ def _stages_for(params, law: str):
 def run_start(params, law: str, start: Start, measurement: str = 'image',
               max_iterations: int = 300) -> SweepRow:
     """Run one law from one start; return its :class:`SweepRow`."""
-    from ..pipeline.simulation import pose_param
     from ..scenarios.runner import run_closed_loop
+    from ..stages.simulation import pose_param
     p, stages = _stages_for(params, law)
     sim, extract, feats, servo = stages
     sim.robot.reset(inv(pose_param(start.pose)))

@@ -14,7 +14,7 @@ One function per target kind in :data:`OUTLINE_OF_KIND`; a new kind adds
 its own (``OUTLINE_OF_KIND['tag'] = fn``) taking ``(target, camera, cTo)``.
 The target is duck-typed (``kind``, ``camera_points``, ``line_points``,
 ``circle_in_camera``, ``polygon_in_camera``, ``sphere_in_camera``, as
-:class:`vs_ros.core.pipeline.targets.Target` offers).
+:class:`vs_ros.core.kinds.target.Target` offers).
 """
 
 from __future__ import annotations
