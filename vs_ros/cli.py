@@ -68,8 +68,11 @@ def _cmd_plot(a) -> int:
     from .bag.plot import plot_bag
     out = Path(a.out) if a.out else Path(a.bag).with_name(Path(a.bag).name + '_plots')
     for f in plot_bag(a.bag, out, log=lambda text: print(f'vs-ros plot: {text}',
-                                                         file=sys.stderr)):
+                                                         file=sys.stderr),
+                      report=a.report, sweep=a.sweep):
         print(f)
+    if a.report:
+        print(a.report)
     return 0
 
 
@@ -182,6 +185,10 @@ def main(argv=None) -> int:
     pl = sub.add_parser('plot', help='thesis-style figures (PNG + CSV) from a bag')
     pl.add_argument('bag')
     pl.add_argument('--out', default=None, help='output folder (default <bag>_plots)')
+    pl.add_argument('--report', default=None, metavar='HTML',
+                    help='also write every figure on one page, with scenario, law, result')
+    pl.add_argument('--sweep', default=None, metavar='CSV',
+                    help='a vs-ros sweep CSV whose basin figure the report includes')
     pl.set_defaults(func=_cmd_plot)
     rd = sub.add_parser('render', help="render a scenario's initial camera image to PNG")
     rd.add_argument('config')

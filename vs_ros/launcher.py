@@ -215,7 +215,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
         from .bag.topics import TARGET_POINTS_KEY
         from .core.pipeline.targets import make_target
         target = make_target(params['controller'])
-        meta = {}
+        from .bag.scene import run_metadata
+        meta = run_metadata(config)       # scenario, machine: for vs-ros plot and its report
         if target.kind == 'points':      # the plots draw the target in the 3D path
             meta[TARGET_POINTS_KEY] = json.dumps(target.points_o.tolist())
         recorder = BagRecorder(node, record, metadata=meta)
@@ -270,6 +271,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     finally:
         procs.stop_all()
         if recorder is not None:
+            from .bag.topics import RESULT_KEY
+            recorder.set_custom_data(RESULT_KEY, outcome.summary())
             recorder.close()
         node.destroy_node()
         rclpy.try_shutdown()

@@ -240,4 +240,4 @@ def test_sigkill_of_vs_ros_run_record(tmp_path):
     pngs = plot_bag(bag, tmp_path / 'plots')
     assert {p.stem for p in pngs} >= {'feature_error', 'camera_velocity', 'camera_path'}
     path = read_csv(tmp_path / 'plots' / 'camera_path.csv')
-    np.testing.assert_array_equal(path['z'], data.pose.position[:, 2])
+    np.testing.assert_array_equal(path['pz'], data.pose.position[:len(path['pz']), 2])

@@ -199,8 +199,8 @@ def test_plot_csv_matches_bag(run, tmp_path):
     path = run[0]
     pngs = plot_bag(path, tmp_path)
     names = [p.stem for p in pngs]
-    assert names == ['feature_error', 'camera_velocity', 'image_trajectories', 'camera_path',
-                     'condition_number']
+    assert names == ['feature_error', 'camera_velocity', 'condition_number',
+                     'image_trajectories', 'camera_path']
     for p in pngs:
         assert p.stat().st_size > 5000 and p.read_bytes()[:4] == b'\x89PNG'
     stamps = np.array([R.stamp_ns(i) for i in range(N)], dtype=np.int64)
@@ -222,11 +222,18 @@ def test_plot_csv_matches_bag(run, tmp_path):
     np.testing.assert_allclose(des['u'], R.K[0, 0] * R.DESIRED[0::2] + R.K[0, 2])
     np.testing.assert_allclose(des['v'], R.K[1, 1] * R.DESIRED[1::2] + R.K[1, 2])
     cp = read_csv(tmp_path / 'camera_path.csv')
-    np.testing.assert_array_equal(cp['z'], [R.pose(i)[0][2] for i in range(N)])
+    np.testing.assert_array_equal(cp['pz'], [R.pose(i)[0][2] for i in range(N)])
+    # no scenario in this bag: realtime, the x axis is the header time
+    np.testing.assert_allclose(fe['x'], fe['t'])
+    frames = read_csv(tmp_path / 'camera_path_frames.csv')
+    assert frames['pose_index'][0] == 0 and frames['pose_index'][-1] == N - 1
+    np.testing.assert_array_equal(frames['z'][[0, -1]], [R.pose(0)[0][2], R.pose(N - 1)[0][2]])
     np.testing.assert_array_equal(read_csv(tmp_path / 'camera_path_target.csv')['x'],
                                   [p[0] for p in R.TARGET])
-    cn = read_csv(tmp_path / 'condition_number.csv')
+    cn = read_csv(tmp_path / 'condition_number_status.csv')
     np.testing.assert_array_equal(cn['condition_number'], [10.0 + 0.5 * i for i in range(N)])
+    cl = read_csv(tmp_path / 'condition_number.csv')
+    np.testing.assert_allclose(cl['cond_L'], [np.linalg.cond(R.interaction(i)) for i in range(N)])
 
 
 def test_replay_same_stamps_and_count(run, ros):

@@ -1,5 +1,6 @@
 """A recorded run (vs-ros run --record): the bag reads back, decodes, and plots."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -41,3 +42,35 @@ def test_recorded_run_reads_back_and_plots(tmp_path):
         assert f.stat().st_size > 0
     csvs = sorted((tmp_path / 'plots').glob('*.csv'))
     assert csvs and all(read_csv(c) for c in csvs)
+    # issue 19: the iteration axis of this lockstep run ends at the controller's count
+    plots = tmp_path / 'plots'
+    info = json.loads((plots / 'run.json').read_text())
+    assert info['axis'] == 'iteration' and info['x_end'] == out.iterations
+    assert info['scenario'] == 'four_points_45deg.yaml' and info['law'] == 'current'
+    assert info['result'] == out.summary()
+    fe = read_csv(plots / 'feature_error.csv')
+    assert fe['x'].max() == out.iterations and np.all(np.diff(fe['x']) >= 0)
+    norm = fe['norm'][np.isfinite(fe['norm'])]      # (features lost while starting: NaN)
+    assert norm[-1] < 1e-4 < norm[0]
+    assert read_csv(plots / 'camera_velocity.csv')['x'].max() <= out.iterations
+    # initial and final panels: the first and the last frame of the run, and they differ
+    panels = read_csv(plots / 'image_trajectories_panels.csv')
+    assert list(panels['source']) == [1, 1] and list(panels['x']) == [0, out.iterations]
+    assert panels['changed_fraction'][0] > 1e-4
+    for pid in ('p0', 'p1', 'p2', 'p3'):
+        moved = np.hypot(panels[f'{pid}.u'][1] - panels[f'{pid}.u'][0],
+                         panels[f'{pid}.v'][1] - panels[f'{pid}.v'][0])
+        assert moved > 20.0, pid          # the 45° rotation moves each point ~100 px
+    # the path's first and last frames are recorded poses
+    frames = read_csv(plots / 'camera_path_frames.csv')
+    T = data.pose.matrices()
+    for row in (0, -1):
+        i = int(frames['pose_index'][row])
+        np.testing.assert_allclose([frames[c][row] for c in 'xyz'], T[i, :3, 3])
+        np.testing.assert_allclose([[frames[f'r{a}{b}'][row] for b in range(3)]
+                                    for a in range(3)], T[i, :3, :3], atol=1e-12)
+    assert frames['pose_index'][0] == 0
+    report = tmp_path / 'report.html'
+    plot_bag(bag, tmp_path / 'plots2', report=report)
+    page = report.read_text()
+    assert out.summary() in page and 'four_points_45deg.yaml' in page

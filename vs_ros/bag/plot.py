@@ -3,31 +3,45 @@ Thesis-style figures of a servoing run from its bag (PNG + the plotted data as C
 
 :func:`plot_bag` writes, for each figure whose topics are in the bag,
 ``<name>.png`` and ``<name>.csv`` (the exact numbers drawn, one column per
-curve, ``stamp_ns`` absolute and ``t`` in seconds from the first stamp of
-the run):
+curve; ``stamp_ns`` absolute, ``t`` seconds from the first stamp, ``x`` the
+shared abscissa), and ``run.json`` (axis, reported count, scenario, law,
+result, machine):
 
-* ``feature_error`` — e = s − s* per component vs time, and ‖e‖ vs
-  iteration (features message index).  s* is the **last**
-  ``features/desired`` message, matched by label; without one, the last
-  ``features`` message is used as s* (the title then says so).
+* **The x axis** (:class:`RunAxis`) is the *iteration* for lockstep runs —
+  the number of motions the controller had commanded (non-zero twists) before
+  the image a message derives from, so the axis is the controller's own
+  count — and *simulated time* (header stamps) for realtime runs.  Every
+  panel of a run shares it and ends at the count the controller reports
+  (``iterations`` in ``status``: the motions until it first converged).
+  Without the scenario in the bag the mode is taken as realtime.
+* ``feature_error`` — e = s − s* per component, labelled (angular components,
+  flagged by the desired features, in degrees on their own panel, wrapped to
+  ±180°), and ‖e‖ on a log axis.  s* is the **last** ``features/desired``
+  message, matched by label; without one, the last ``features`` message.
 * ``camera_velocity`` — v (m/s) and ω (rad/s) of ``cmd_twist``.
-* ``image_trajectories`` — measured points over the first image and over the
-  last image (the image at the end of the run); desired positions (CSV
-  ``image_trajectories_desired.csv``) when ``features/desired`` holds
-  perspective ``x<i>, y<i>`` components and ``camera_info`` is recorded:
-  u = fx·x + s·y + u0, v = fy·y + v0, drawn for measurement id ``p<i>``.
-* ``camera_path`` — 3D camera positions from ``camera/pose``, start and end
-  marked, with the target points of the bag metadata
-  (:data:`~vs_ros.bag.topics.TARGET_POINTS_KEY`) when present (CSV
-  ``camera_path_target.csv``).
-* ``condition_number`` — cond(L) (log scale) and ‖e‖ from ``status``.
+* ``condition_number`` — cond(L̂): the controller's (``status``) and that of
+  the interaction matrix carried by each ``features`` message.
+* ``image_trajectories`` — the initial and the final image (the first and last
+  recorded frames; without frames, the target rendered at the first and last
+  recorded pose when the bag carries the scenario), the measured trails, one
+  colour per point, and the desired positions (perspective ``x<i>, y<i>``
+  desired features, or the target drawn at the desired pose for every target
+  kind).  ``image_trajectories_panels.csv`` describes the two panels.
+* ``camera_path`` — the camera centre's path with camera frames (x red, y
+  green, z blue) at the start, the end and every k-th pose, the target drawn
+  as what it is (:mod:`.plot_scene`), equal axis scales;
+  ``camera_path_frames.csv`` lists the drawn frames.
 
-Times use header stamps (receive times for an unstamped ``Twist``).
+For laws that switch (banks, hybrid and partitioned laws) the active law
+(``active_law`` in ``status``) is shaded on every time-series panel.
+:func:`vs_ros.bag.report.write_report` puts everything on one HTML page.
 """
 
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass
+import json
 from pathlib import Path
 import re
 import warnings
@@ -35,10 +49,11 @@ import warnings
 import matplotlib
 
 matplotlib.use('Agg')
+from matplotlib.patches import Patch  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 
+from . import topics as T  # noqa: E402
 from .reader import BagData, BagError, read_bag  # noqa: E402
 
 STYLE = {'font.family': 'serif', 'font.size': 10, 'axes.grid': True, 'grid.alpha': 0.3,
@@ -47,7 +62,15 @@ STYLE = {'font.family': 'serif', 'font.size': 10, 'axes.grid': True, 'grid.alpha
          'figure.figsize': (6.0, 4.2), 'mathtext.fontset': 'cm'}
 
 _XY = re.compile(r'^([xy])(\d+)$')
+_GREEK = ('alpha', 'beta', 'gamma', 'delta', 'epsilon', 'theta', 'lambda', 'mu', 'nu', 'xi',
+          'rho', 'sigma', 'tau', 'phi', 'chi', 'psi', 'omega')
+#: laws that switch between sub-laws (their active one is shaded)
+SWITCHING_LAWS = ('jplus_bank', 'hybrid', 'partitioned', 'switching', 'bank')
+FIGURES = ('feature_error', 'camera_velocity', 'condition_number', 'image_trajectories',
+           'camera_path')
 
+
+# -- CSV -----------------------------------------------------------------------
 
 def write_csv(path: Path, columns: dict[str, np.ndarray]) -> Path:
     """Write equal-length columns (header row, ``repr`` precision) to ``path``."""
@@ -78,11 +101,153 @@ def read_csv(path) -> dict[str, np.ndarray]:
     return out
 
 
+# -- labels ------------------------------------------------------------------------
+
+def math_label(label: str) -> str:
+    r"""
+    Mathtext for a feature label: ``x0`` → $x_{0}$, ``g_x`` → $g_{x}$, ``alpha2`` → $\alpha_{2}$.
+
+    A trailing index (digits) or a ``_suffix`` becomes the subscript; Greek
+    names become letters; anything else is set upright in maths.
+    """
+    if not re.fullmatch(r'[A-Za-z][A-Za-z0-9_]*', label):
+        return label
+    if '_' in label:
+        base, sub = label.split('_', 1)
+    else:
+        m = re.fullmatch(r'([A-Za-z]+)(\d+)', label)
+        base, sub = (m.group(1), m.group(2)) if m else (label, None)
+    name = f'\\{base}' if base in _GREEK else (base if len(base) == 1 else
+                                               f'\\mathrm{{{base}}}')
+    sub = sub.replace('_', ',') if sub else sub
+    return f'${name}_{{{sub}}}$' if sub else f'${name}$'
+
+
+# -- the shared axis -------------------------------------------------------------------
+
+@dataclass
+class RunAxis:
+    """The abscissa every panel of a run shares (see the module doc)."""
+
+    kind: str                  # 'iteration' | 'time'
+    motions_ns: np.ndarray     # sorted stamps of the non-zero commands
+    t0: int
+    end: float                 # last x drawn: the reported count (or its time)
+    reported: int | None       # the controller's count, when the status has one
+    offset: int = 0            # motions the controller made before the first recorded one
+
+    @property
+    def label(self) -> str:
+        """Axis label."""
+        return ('iteration (controller count of commanded motions)' if self.kind == 'iteration'
+                else 'simulated time (s)')
+
+    def x(self, stamp_ns) -> np.ndarray:
+        """Abscissa of messages with header stamps ``stamp_ns``."""
+        s = np.asarray(stamp_ns, dtype=np.int64)
+        if self.kind == 'iteration':
+            return np.searchsorted(self.motions_ns, s, side='left').astype(float) + self.offset
+        return (s - self.t0) * 1e-9
+
+    def keep(self, stamp_ns) -> np.ndarray:
+        """Mask of the messages drawn: up to the end of the axis."""
+        return self.x(stamp_ns) <= self.end + 1e-9
+
+    def setup(self, ax) -> None:
+        """Label and limit an axes to the run."""
+        ax.set_xlim(0.0, self.end if self.end > 0 else 1.0)
+        ax.set_xlabel(self.label)
+
+
 def _t0(data: BagData) -> int:
     series = (data.images, data.measurements, data.features, data.cmd, data.pose, data.status)
     firsts = [int(s.stamp_ns[0]) for s in series if s is not None and len(s)]
     return min(firsts) if firsts else 0
 
+
+def reported_count(data: BagData) -> int | None:
+    """Return the controller's last reported ``iterations`` (None if no status has it)."""
+    if data.status is None or not len(data.status):
+        return None
+    it = data.status.numeric('iterations')
+    ok = np.isfinite(it)
+    return int(it[ok][-1]) if ok.any() else None
+
+
+def run_axis(data: BagData, mode: str | None) -> RunAxis:
+    """Build the shared axis: iteration for ``mode='lockstep'``, simulated time otherwise."""
+    motions = np.zeros(0, dtype=np.int64)
+    if data.cmd is not None and len(data.cmd):
+        moving = np.any(data.cmd.twist != 0.0, axis=1)
+        motions = np.sort(data.cmd.stamp_ns[moving])
+    reported = reported_count(data)
+    offset = 0
+    if data.status is not None and len(data.status):
+        # the status says how many motions the controller had commanded at its stamp: the
+        # recorder may have missed the first commands (discovery), not the controller
+        c = data.status.numeric('commands')
+        ok = np.flatnonzero(np.isfinite(c))
+        if ok.size:
+            i = ok[0]
+            offset = max(0, int(c[i]) - int(np.searchsorted(motions, data.status.stamp_ns[i],
+                                                            side='right')))
+    t0 = _t0(data)
+    kind = 'iteration' if mode == 'lockstep' else 'time'
+    n = reported if reported is not None else len(motions) + offset
+    if kind == 'iteration':
+        end = float(n)
+    elif 0 < n - offset <= len(motions):
+        # the image after the n-th motion: the first stamp after it, else the motion's own
+        m = motions[n - offset - 1]
+        later = [s.stamp_ns[s.stamp_ns > m] for s in
+                 (data.features, data.pose) if s is not None and len(s)]
+        nxt = min((int(a[0]) for a in later if len(a)), default=int(m))
+        end = (nxt - t0) * 1e-9
+    else:
+        lasts = [int(s.stamp_ns[-1]) for s in (data.features, data.cmd, data.pose)
+                 if s is not None and len(s)]
+        end = (max(lasts) - t0) * 1e-9 if lasts else 1.0
+    return RunAxis(kind, motions, t0, end, reported, offset)
+
+
+# -- active law ------------------------------------------------------------------------
+
+def active_law_spans(data: BagData, axis: RunAxis) -> list[tuple[float, float, str]]:
+    """``(x_start, x_end, law)`` spans of the status ``active_law`` (empty without it)."""
+    s = data.status
+    if s is None or not len(s):
+        return []
+    names = s.text('active_law')
+    if not any(names):
+        return []
+    x = axis.x(s.stamp_ns)
+    spans: list[list] = []
+    for xi, name in zip(x, names):
+        if name is None or xi > axis.end:
+            continue
+        if spans and spans[-1][2] == name:
+            continue
+        if spans:
+            spans[-1][1] = xi
+        spans.append([xi, axis.end, name])
+    if spans:
+        spans[0][0] = 0.0
+    return [tuple(sp) for sp in spans]
+
+
+def _shade(axes, spans) -> None:
+    laws = list(dict.fromkeys(sp[2] for sp in spans))
+    if len(laws) < 2:
+        return
+    colours = {law: f'C{(i + 4) % 10}' for i, law in enumerate(laws)}
+    for ax in axes:
+        for x0, x1, law in spans:
+            ax.axvspan(x0, x1, color=colours[law], alpha=0.12, lw=0)
+    axes[0].legend(handles=[Patch(color=colours[law], alpha=0.3, label=f'active: {law}')
+                            for law in laws], loc='upper right', frameon=True, framealpha=0.7)
+
+
+# -- figures -----------------------------------------------------------------------------
 
 def _save(fig, out: Path, name: str, columns: dict) -> Path:
     png = out / f'{name}.png'
@@ -101,59 +266,126 @@ def desired_values(data: BagData) -> tuple[tuple[str, ...], np.ndarray, bool]:
     raise BagError('no features or features/desired in the bag')
 
 
-def _feature_error(data: BagData, out: Path, t0: int) -> Path | None:
+def _angular_mask(data: BagData, labels) -> np.ndarray:
+    for series in (data.desired, data.features):
+        if series is not None and series.angular is not None:
+            index = dict(zip(series.labels, series.angular))
+            return np.array([bool(index.get(lb, False)) for lb in labels])
+    return np.zeros(len(labels), dtype=bool)
+
+
+def feature_errors(data: BagData) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, bool]:
+    """``(labels, e (N, k), angular mask, from_desired)``, angular components wrapped."""
     f = data.features
-    if f is None or not len(f):
-        return None
     labels, s_star, from_desired = desired_values(data)
     index = {lb: i for i, lb in enumerate(labels)}
     missing = [lb for lb in f.labels if lb not in index]
     if missing:
         raise BagError(f'desired features lack components {missing} of features')
     e = f.s - s_star[[index[lb] for lb in f.labels]]
+    ang = _angular_mask(data, f.labels)
+    if ang.any():
+        e[:, ang] = (e[:, ang] + np.pi) % (2 * np.pi) - np.pi
+    return f.labels, e, ang, from_desired
+
+
+def _feature_error(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
+    f = data.features
+    if f is None or not len(f):
+        return None
+    labels, e, ang, from_desired = feature_errors(data)
+    keep = axis.keep(f.stamp_ns)
+    e, st = e[keep], f.stamp_ns[keep]
+    x = axis.x(st)
     norm = np.linalg.norm(e, axis=1)
-    t = (f.stamp_ns - t0) * 1e-9
-    it = np.arange(len(f))
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.0, 5.6))
-    for j, lb in enumerate(f.labels):
-        a1.plot(t, e[:, j], label=f'${lb[0]}_{{{lb[1:]}}}$' if lb[1:].isdigit() else lb)
-    a1.set_xlabel('time (s)')
-    a1.set_ylabel(r'$\mathbf{e} = \mathbf{s} - \mathbf{s}^*$')
-    a1.set_title('feature error' + ('' if from_desired else
-                                    r' ($\mathbf{s}^*$ = last features message)'))
-    if len(f.labels) <= 12:
-        a1.legend(ncol=min(4, len(f.labels)))
-    a2.semilogy(it, np.maximum(norm, 1e-16), color='k')
-    a2.set_xlabel('iteration')
-    a2.set_ylabel(r'$\|\mathbf{e}\|$')
+    panels = [('lin', ~ang)] + ([('deg', ang)] if ang.any() else [])
+    fig, axes = plt.subplots(len(panels) + 1, 1, sharex=True,
+                             figsize=(6.4, 2.3 * (len(panels) + 1) + 0.6))
+    for ax, (unit, mask) in zip(axes, panels):
+        for j in np.flatnonzero(mask):
+            y = np.rad2deg(e[:, j]) if unit == 'deg' else e[:, j]
+            ax.plot(x, y, label=math_label(labels[j]), color=f'C{j % 10}')
+        ax.set_ylabel(r'$e_i$ (deg)' if unit == 'deg' else r'$e_i = s_i - s_i^*$')
+        if mask.sum() <= 12:
+            ax.legend(ncol=min(4, int(mask.sum())), loc='upper right')
+    axes[0].set_title(r'feature error $\mathbf{e} = \mathbf{s} - \mathbf{s}^*$'
+                      + ('' if from_desired else r' ($\mathbf{s}^*$ = last features message)'))
+    axes[-1].semilogy(x, np.maximum(norm, 1e-16), color='k')
+    axes[-1].set_ylabel(r'$\|\mathbf{e}\|$')
+    axis.setup(axes[-1])
+    _shade(list(axes), spans)
     fig.tight_layout()
-    cols = {'stamp_ns': f.stamp_ns, 't': t, 'iteration': it}
-    cols.update({f'e_{lb}': e[:, j] for j, lb in enumerate(f.labels)})
+    cols = {'stamp_ns': st, 't': (st - axis.t0) * 1e-9, 'x': x}
+    cols.update({f'e_{lb}': e[:, j] for j, lb in enumerate(labels)})
+    cols.update({f'e_{labels[j]}_deg': np.rad2deg(e[:, j]) for j in np.flatnonzero(ang)})
     cols['norm'] = norm
     return _save(fig, out, 'feature_error', cols)
 
 
-def _velocity(data: BagData, out: Path, t0: int) -> Path | None:
+def _velocity(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
     c = data.cmd
     if c is None or not len(c):
         return None
-    t = (c.stamp_ns - t0) * 1e-9
-    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.0, 5.0))
-    names = ('vx', 'vy', 'vz', 'wx', 'wy', 'wz')
+    keep = axis.keep(c.stamp_ns)
+    tw, st = c.twist[keep], c.stamp_ns[keep]
+    x = axis.x(st)
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 5.0))
     for j, lb in enumerate(('$v_x$', '$v_y$', '$v_z$')):
-        a1.plot(t, c.twist[:, j], label=lb)
+        a1.plot(x, tw[:, j], label=lb)
     for j, lb in enumerate((r'$\omega_x$', r'$\omega_y$', r'$\omega_z$')):
-        a2.plot(t, c.twist[:, 3 + j], label=lb)
-    a1.set_ylabel('v (m/s)')
-    a2.set_ylabel(r'$\omega$ (rad/s)')
-    a2.set_xlabel('time (s)')
-    a1.set_title('camera velocity (optical frame)')
-    a1.legend(ncol=3)
-    a2.legend(ncol=3)
+        a2.plot(x, tw[:, 3 + j], label=lb)
+    a1.set_ylabel(r'$\mathbf{v}$ (m/s)')
+    a2.set_ylabel(r'$\boldsymbol{\omega}$ (rad/s)')
+    a1.set_title(r'camera velocity $(\mathbf{v}, \boldsymbol{\omega})$ (optical frame)')
+    a1.legend(ncol=3, loc='lower right')
+    a2.legend(ncol=3, loc='lower right')
+    axis.setup(a2)
+    _shade([a1, a2], spans)
     fig.tight_layout()
-    cols = {'stamp_ns': c.stamp_ns, 't': t}
-    cols.update({n: c.twist[:, j] for j, n in enumerate(names)})
+    cols = {'stamp_ns': st, 't': (st - axis.t0) * 1e-9, 'x': x}
+    cols.update({n: tw[:, j] for j, n in enumerate(('vx', 'vy', 'vz', 'wx', 'wy', 'wz'))})
     return _save(fig, out, 'camera_velocity', cols)
+
+
+def _condition(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
+    s, f = data.status, data.features
+    have_status = s is not None and len(s)
+    have_L = f is not None and f.L is not None
+    if not (have_status or have_L):
+        return None
+    fig, ax = plt.subplots(1, 1, figsize=(6.4, 3.2))
+    cols = {}
+    if have_L:
+        keep = axis.keep(f.stamp_ns)
+        L, st = f.L[keep], f.stamp_ns[keep]
+        cond = np.full(len(L), np.nan)
+        for i, M in enumerate(L):
+            if np.isfinite(M).all():
+                cond[i] = np.linalg.cond(M)
+        x = axis.x(st)
+        ok = np.isfinite(cond)
+        ax.semilogy(x[ok], cond[ok], color='C1',
+                    label=r'cond$(\mathbf{L}_\mathbf{s})$ of each features message')
+        cols.update({'stamp_ns': st, 't': (st - axis.t0) * 1e-9, 'x': x, 'cond_L': cond})
+    if have_status:
+        keep = axis.keep(s.stamp_ns)
+        sc, sx = s.numeric('condition_number')[keep], axis.x(s.stamp_ns[keep])
+        ok = np.isfinite(sc) & (sc > 0)
+        ax.semilogy(sx[ok], sc[ok], 'o', ms=3, color='C0',
+                    label=r'cond$(\widehat{\mathbf{L}})$ used by the controller (status)')
+        write_csv(out / 'condition_number_status.csv',
+                  {'stamp_ns': s.stamp_ns[keep], 'x': sx, 'condition_number': sc,
+                   'error_norm': s.numeric('error_norm')[keep]})
+        if not cols:
+            cols = {'stamp_ns': s.stamp_ns[keep], 't': (s.stamp_ns[keep] - axis.t0) * 1e-9,
+                    'x': sx, 'cond_L': sc}
+    ax.set_ylabel('condition number')
+    ax.set_title(r'conditioning of the interaction matrix $\widehat{\mathbf{L}}$')
+    ax.legend(loc='upper right')
+    axis.setup(ax)
+    _shade([ax], spans)
+    fig.tight_layout()
+    return _save(fig, out, 'condition_number', cols)
 
 
 def desired_pixels(data: BagData) -> dict[str, tuple[float, float]]:
@@ -175,144 +407,77 @@ def desired_pixels(data: BagData) -> dict[str, tuple[float, float]]:
     return out
 
 
-def _trajectories(data: BagData, out: Path, t0: int) -> tuple[Path | None, list[Path]]:
-    m = data.measurements
-    if m is None or not len(m) or not m.ids:
-        return None, []
-    desired = desired_pixels(data)
-    img = data.images
-    size = None
-    if data.camera_info is not None:
-        size = (data.camera_info.width, data.camera_info.height)
-    elif img is not None and img.width:
-        size = (img.width, img.height)
-    fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.2))
-    backs = ((img.first, 'initial image'), (img.last, 'final image')) if img is not None \
-        else ((None, 'initial image'), (None, 'final image'))
-    for ax, (frame, title) in zip(axes, backs):
-        if frame is not None:
-            ax.imshow(frame, cmap='gray', origin='upper', interpolation='nearest')
-        for j, pid in enumerate(m.ids):
-            u, v = m.uv[:, j, 0], m.uv[:, j, 1]
-            line, = ax.plot(u, v, lw=1.0, label=pid)
-            ok = np.flatnonzero(m.valid[:, j])
-            if ok.size:
-                ax.plot(u[ok[0]], v[ok[0]], 'o', ms=4, color=line.get_color())
-                ax.plot(u[ok[-1]], v[ok[-1]], 'x', ms=5, color=line.get_color())
-            if pid in desired:
-                ax.plot(*desired[pid], 's', ms=7, mfc='none', color=line.get_color())
-        if size is not None:
-            ax.set_xlim(0, size[0])
-            ax.set_ylim(size[1], 0)
-        else:
-            ax.invert_yaxis()
-        ax.set_aspect('equal')
-        ax.set_xlabel('u (px)')
-        ax.set_ylabel('v (px)')
-        ax.set_title(title + (' (○ start, × end, □ desired)' if desired else
-                              ' (○ start, × end)'))
-        ax.grid(False)
-    if len(m.ids) <= 12:
-        axes[1].legend(loc='upper right', frameon=True, framealpha=0.6)
-    fig.tight_layout()
-    cols = {'stamp_ns': m.stamp_ns, 't': (m.stamp_ns - t0) * 1e-9}
-    for j, pid in enumerate(m.ids):
-        cols[f'{pid}.u'] = m.uv[:, j, 0]
-        cols[f'{pid}.v'] = m.uv[:, j, 1]
-    extra = []
-    if desired:
-        ids = list(desired)
-        extra.append(write_csv(out / 'image_trajectories_desired.csv', {
-            'index': np.array([int(i[1:]) for i in ids], dtype=np.int64),
-            'u': np.array([desired[i][0] for i in ids]),
-            'v': np.array([desired[i][1] for i in ids])}))
-    return _save(fig, out, 'image_trajectories', cols), extra
+# -- the run -------------------------------------------------------------------------
 
-
-def _camera_path(data: BagData, out: Path, t0: int) -> Path | None:
-    p = data.pose
-    if p is None or not len(p):
+def _scene(data: BagData, log):
+    from .scene import RunScene
+    try:
+        return RunScene.from_custom(data.custom)
+    except Exception as exc:  # noqa: BLE001 - the plots work without the scenario
+        log(f'scenario in the bag not usable ({type(exc).__name__}: {exc}); plotting from '
+            'the topics alone')
         return None
-    target = data.target_points
-    fig = plt.figure(figsize=(6.0, 5.0))
-    ax = fig.add_subplot(projection='3d')
-    x, y, z = p.position.T
-    ax.plot(x, y, z, color='C0', label='camera path')
-    ax.scatter([x[0]], [y[0]], [z[0]], marker='o', color='C2', label='start')
-    ax.scatter([x[-1]], [y[-1]], [z[-1]], marker='x', color='C3', label='end')
-    if target is not None:
-        ax.scatter(*target.T, marker='s', color='k', label='target points')
-    ax.set_xlabel('x (m)')
-    ax.set_ylabel('y (m)')
-    ax.set_zlabel('z (m)')
-    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
-        axis.set_major_locator(MaxNLocator(4))
-    ax.set_title(f'camera trajectory in frame {p.frame_id!r}' if p.frame_id
-                 else 'camera trajectory')
-    ax.legend(loc='upper left')
-    cols = {'stamp_ns': p.stamp_ns, 't': (p.stamp_ns - t0) * 1e-9, 'x': x, 'y': y, 'z': z,
-            'qx': p.quaternion[:, 0], 'qy': p.quaternion[:, 1], 'qz': p.quaternion[:, 2],
-            'qw': p.quaternion[:, 3]}
-    if target is not None:
-        write_csv(out / 'camera_path_target.csv', {'x': target[:, 0], 'y': target[:, 1],
-                                                   'z': target[:, 2]})
-    return _save(fig, out, 'camera_path', cols)
 
 
-def _condition(data: BagData, out: Path, t0: int) -> Path | None:
-    s = data.status
-    if s is None or not len(s):
-        return None
-    cond, err, rank = (s.numeric(k) for k in ('condition_number', 'error_norm', 'rank'))
-    t = (s.stamp_ns - t0) * 1e-9
-    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.0, 5.0))
-    ok = np.isfinite(cond) & (cond > 0)
-    a1.semilogy(t[ok], cond[ok], color='C1')
-    a1.set_ylabel(r'cond($\mathbf{L}$)')
-    a1.set_title('interaction matrix conditioning')
-    ok = np.isfinite(err) & (err > 0)
-    a2.semilogy(t[ok], err[ok], color='k')
-    a2.set_ylabel(r'$\|\mathbf{e}\|$ (status)')
-    a2.set_xlabel('time (s)')
-    fig.tight_layout()
-    cols = {'stamp_ns': s.stamp_ns, 't': t, 'condition_number': cond, 'error_norm': err,
-            'rank': rank}
-    return _save(fig, out, 'condition_number', cols)
+def run_info(data: BagData, axis: RunAxis, scene) -> dict:
+    """Return what ``run.json`` and the report say about the run."""
+    laws = data.status.text('law') if data.status is not None and len(data.status) else []
+    law = next((x for x in reversed(laws) if x), None) or (scene.law if scene else None)
+    return {'bag': str(data.path), 'axis': axis.kind, 'axis_label': axis.label,
+            'x_end': axis.end, 'iterations_reported': axis.reported,
+            'motions_recorded': int(len(axis.motions_ns)), 'motions_before_recording':
+            axis.offset,
+            'mode': scene.mode if scene else None, 'law': law,
+            'scenario': data.custom.get(T.SCENARIO_NAME_KEY),
+            'result': data.custom.get(T.RESULT_KEY), 'machine': data.custom.get(T.MACHINE_KEY),
+            'salvaged': data.recovery}
 
 
-def plot_bag(path, out_dir, namespace: str | None = None, log=None) -> list[Path]:
+def plot_bag(path, out_dir, namespace: str | None = None, log=None, report=None,
+             sweep=None) -> list[Path]:
     """
     Write the figures (see module doc) of the bag at ``path`` into ``out_dir``.
 
-    Returns the PNG paths in a fixed order (feature_error, camera_velocity,
-    image_trajectories, camera_path, condition_number), omitting figures
+    Returns the PNG paths in the order of :data:`FIGURES`, omitting figures
     whose topics are absent.  Raises :class:`BagError` when the bag has none
     of the plotted topics.  ``log(text)`` is told what was salvaged from an
-    unfinished recording (default: a warning).
+    unfinished recording and other notes (default: a warning).  ``report``:
+    also write one HTML page with every figure (:mod:`.report`); ``sweep``:
+    a ``vs-ros sweep`` CSV whose basin figure the report includes.
     """
+    from .plot_scene import camera_path, image_trajectories
+    if log is None:
+        def log(text):
+            warnings.warn(text, stacklevel=3)
     data = read_bag(path, namespace=namespace)
     if data.recovery is not None:
-        if log is None:
-            warnings.warn(data.recovery, stacklevel=2)
-        else:
-            log(data.recovery)
+        log(data.recovery)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    t0 = _t0(data)
+    scene = _scene(data, log)
+    axis = run_axis(data, scene.mode if scene is not None else
+                    data.custom.get('vs_ros.mode'))
+    spans = active_law_spans(data, axis)
+    info = run_info(data, axis, scene)
+    if (not spans and info['law'] and any(k in info['law'] for k in SWITCHING_LAWS)):
+        info['note'] = 'the controller does not report its active law: not shaded'
     pngs: list[Path] = []
     with plt.rc_context(STYLE):
-        for make in (_feature_error, _velocity):
-            png = make(data, out, t0)
+        for make in (_feature_error, _velocity, _condition):
+            png = make(data, out, axis, spans)
             if png is not None:
                 pngs.append(png)
-        png, _extra = _trajectories(data, out, t0)
-        if png is not None:
-            pngs.append(png)
-        for make in (_camera_path, _condition):
-            png = make(data, out, t0)
+        for make in (image_trajectories, camera_path):
+            png = make(data, out, axis, scene, log)
             if png is not None:
                 pngs.append(png)
     if not pngs:
         raise BagError(f'{path}: none of the plotted topics (features, cmd_twist, measurements, '
                        f'camera/pose, status) is in the bag; it has {sorted(data.topics)}')
+    info['figures'] = [p.name for p in pngs]
+    info['active_law_spans'] = [list(sp) for sp in spans]
+    (out / 'run.json').write_text(json.dumps(info, indent=1))
+    if report is not None:
+        from .report import write_report
+        write_report(Path(report), out, info, pngs, sweep=sweep)
     return pngs

@@ -86,6 +86,9 @@ class FeatureSeries(_Series):
     labels: tuple[str, ...]
     s: np.ndarray
     L: np.ndarray | None  # NaN rows for messages without a matrix; None if none had one
+    #: (k,) bool, components that are angles (``velocity`` = 1 in the last message that
+    #: carries one value per label: the desired features say so); None if unknown
+    angular: np.ndarray | None = None
 
 
 @dataclass
@@ -378,8 +381,15 @@ def _finish_features(c: _Collector) -> FeatureSeries:
             e = c.rows[i][2]
             if e is not None and len(e) == 6 * k:
                 L[j] = np.asarray(e, dtype=float).reshape(k, 6)
+    angular = None
+    for i in reversed(keep):
+        vel = c.rows[i][3]
+        if vel is not None and len(vel) == k:
+            angular = np.asarray(vel) == 1.0
+            break
     return FeatureSeries(c.topic, np.array([c.t[i] for i in keep], dtype=np.int64),
-                         np.array([c.stamp[i] for i in keep], dtype=np.int64), labels, s, L)
+                         np.array([c.stamp[i] for i in keep], dtype=np.int64), labels, s, L,
+                         angular)
 
 
 def _finish_measurements(c: _Collector) -> MeasurementSeries:
@@ -468,7 +478,8 @@ def read_bag(path, namespace: str | None = None, images: bool = True) -> BagData
 def _collect(rel: str, col: _Collector, msg) -> None:
     if rel in (T.FEATURES, T.DESIRED):
         col.rows.append((tuple(msg.name), np.asarray(msg.position, dtype=float),
-                         np.asarray(msg.effort, dtype=float) if len(msg.effort) else None))
+                         np.asarray(msg.effort, dtype=float) if len(msg.effort) else None,
+                         np.asarray(msg.velocity, dtype=float) if len(msg.velocity) else None))
     elif rel == T.MEASUREMENTS:
         col.rows.append((tuple(msg.name), np.asarray(msg.position, dtype=float),
                          np.asarray(msg.velocity, dtype=float)))
@@ -537,3 +548,29 @@ def iter_images(path, namespace: str | None = None, topic: str = T.IMAGE
         for conn, _t, raw in reader.messages(connections=conns):
             msg = reader.deserialize(raw, conn.msgtype)
             yield _stamp(msg), image_array(msg)
+
+
+def image_at(path, stamp_ns: int, namespace: str | None = None, topic: str = T.IMAGE
+             ) -> tuple[int, np.ndarray] | None:
+    """
+    Return ``(stamp_ns, array)`` of the last frame stamped at or before ``stamp_ns``.
+
+    Only that frame is decoded (stamps are read from the raw bytes); the
+    first frame when all are later; None without frames.
+    """
+    best = first = None
+    with open_reader(path) as reader:
+        name = find_topic({c.topic for c in reader.connections}, topic, namespace)
+        if name is None:
+            return None
+        conns = [c for c in reader.connections if c.topic == name]
+        for conn, _t, raw in reader.messages(connections=conns):
+            st = header_stamp_ns(raw)
+            if first is None or st < first[0]:
+                first = (st, conn, bytes(raw))
+            if st <= stamp_ns and (best is None or st >= best[0]):
+                best = (st, conn, bytes(raw))
+        pick = best or first
+        if pick is None:
+            return None
+        return pick[0], image_array(reader.deserialize(pick[2], pick[1].msgtype))

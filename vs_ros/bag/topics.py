@@ -70,3 +70,11 @@ def message_class(msgtype: str):
         return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
     except (ImportError, AttributeError) as exc:
         raise ValueError(f'message type {msgtype} is not importable: {exc}') from None
+
+
+#: ``custom_data`` keys written by ``vs-ros run --record``: the scenario file's name and YAML
+#: text, the run's one-line result, and the machine it ran on (``vs-ros plot`` shows them)
+SCENARIO_NAME_KEY = 'vs_ros.scenario_name'
+SCENARIO_KEY = 'vs_ros.scenario_yaml'
+RESULT_KEY = 'vs_ros.result'
+MACHINE_KEY = 'vs_ros.machine'
