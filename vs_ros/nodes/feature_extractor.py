@@ -1,5 +1,5 @@
 """
-``feature_extractor`` node: image → tracked measurements (:mod:`core.pipeline.extraction`).
+``feature_extractor`` node: image → tracked measurements (:mod:`core.stages.extraction`).
 
 Subscribes ``camera/image_raw`` and ``camera/camera_info`` (sensor-data QoS);
 publishes ``measurements`` (JointState: ``p{i}.u``/``p{i}.v`` in pixels, NaN
@@ -31,18 +31,18 @@ from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC
                       WarnOnce)
 from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                         undistort_pixels)
-from ..core.pipeline.extraction import (configure_extraction, extractor_kind, lost_measurement,
-                                        make_extraction)
-from ..core.pipeline.measurement import Measurement
-from ..core.pipeline.simulation import pose_param
-from ..core.pipeline.targets import make_target
+from ..core.kinds import make_target
 from ..core.scenarios.schema import node_schema
+from ..core.stages.extraction import (configure_extraction, extractor_kind, lost_measurement,
+                                      make_extraction)
+from ..core.stages.measurement import Measurement
+from ..core.stages.simulation import pose_param
 from ..core.vision.image_input import as_gray
 from ..core.vision.target_outline import distorted, target_shapes
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
 from ..ros.compressed import compressed_to_gray, StampSync
 from ..ros.conversions import features_to_msg, image_to_numpy, msg_to_twist, stamp_to_sec
-from ..ros.overlay import OverlayPublisher
+from ..ros.overlay import colour_view, OverlayPublisher
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATEST_SENSOR, RELIABLE, RELIABLE_OUT, SENSOR
 
@@ -118,7 +118,7 @@ class FeatureExtractorNode(Node):
             self.overlay.configure(self.params['overlay.rate_hz'],
                                    self.params['overlay.trail_length'])
         if self.stage is not None:
-            configure_extraction(self.stage, self.params)
+            configure_extraction(self.stage, self.target, self.params)
 
     def _on_camera_info(self, msg: CameraInfo) -> None:
         key = (msg.width, msg.height, msg.distortion_model, tuple(msg.d), tuple(msg.k))
@@ -150,7 +150,7 @@ class FeatureExtractorNode(Node):
         return shapes if self._distortion is None else distorted(shapes, *self._distortion)
 
     def _lost(self) -> Measurement:
-        return lost_measurement(self.kind, self.target)
+        return lost_measurement(self.target)
 
     def _on_info_msg(self, msg: CameraInfo) -> None:
         self._info_seen = True
@@ -185,7 +185,7 @@ class FeatureExtractorNode(Node):
         return Measurement(meas.labels, values, meas.quality)
 
     def _on_image(self, msg) -> None:
-        meas = raw = gray = None
+        meas = raw = gray = view = None
         if self.stage is None:
             self._warn_once('noinfo', 'image before camera_info: publishing lost measurements')
         else:
@@ -193,7 +193,9 @@ class FeatureExtractorNode(Node):
                 if isinstance(msg, CompressedImage):
                     gray = compressed_to_gray(msg)
                 else:
-                    gray = as_gray(image_to_numpy(msg), msg.encoding)
+                    arr = image_to_numpy(msg)
+                    gray = as_gray(arr, msg.encoding)
+                    view = colour_view(arr, msg.encoding)
                 self._command_for(stamp_to_sec(msg.header.stamp))
                 raw = self.stage.process(gray)
                 meas = self._undistort(raw)
@@ -208,7 +210,7 @@ class FeatureExtractorNode(Node):
             self._meas_info.header = msg.header
             self.pub_info.publish(self._meas_info)
         if gray is not None and self.overlay.active:
-            self.overlay.frame(msg.header, gray, raw)
+            self.overlay.frame(msg.header, gray if view is None else view, raw)
 
 
 def main(args=None) -> int:

@@ -5,7 +5,7 @@ import pytest
 
 from vs_ros.core.cameras.factory import make_camera
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.pipeline.targets import make_target, TARGET_TYPES
+from vs_ros.core.kinds import make_target, TARGET_TYPES
 from vs_ros.core.scenarios.schema import node_schema
 from vs_ros.core.sim.markers import (frame_with_z, frustum_marker, frustum_points,
                                      MARKERS_OF_KIND, target_markers, triangulate)
