@@ -93,12 +93,15 @@ def test_storage_file_paths(tmp_path):
 def test_plot_without_desired_or_images(tmp_path):
     path = write_bag(tmp_path / 'b')
     pngs = plot_bag(path, tmp_path / 'fig')
-    assert [p.stem for p in pngs] == ['feature_error', 'camera_velocity', 'image_trajectories']
+    # (cond(L) from the matrices the features messages carry)
+    assert [p.stem for p in pngs] == ['feature_error', 'camera_velocity', 'condition_number',
+                                      'image_trajectories']
     fe = read_csv(tmp_path / 'fig' / 'feature_error.csv')
     s = np.array([R.features(i) for i in range(N)])
     np.testing.assert_allclose(fe['e_x1'], s[:, 2] - s[-1, 2], atol=1e-15)  # s* = last
     assert fe['norm'][-1] == 0.0
-    np.testing.assert_array_equal(fe['iteration'], np.arange(N))
+    # no scenario, no controller count: the x axis is the header time
+    np.testing.assert_allclose(fe['x'], (fe['stamp_ns'] - R.stamp_ns(0)) * 1e-9)
     vel = read_csv(tmp_path / 'fig' / 'camera_velocity.csv')
     np.testing.assert_array_equal(vel['stamp_ns'], [R.stamp_ns(i) + 1000 for i in range(N)])
     assert not (tmp_path / 'fig' / 'image_trajectories_desired.csv').exists()

@@ -7,7 +7,7 @@ target in the 3D path, object frame) and through
 the target projected at the desired pose).  A new kind (e.g. tags) adds
 ``TARGET_3D['tag'] = fn(ax, target) -> (N, 3) points`` here and its outline
 there; nothing else changes.  The targets are duck-typed like
-:class:`vs_ros.core.pipeline.targets.Target`: ``kind``, ``camera_points``,
+:class:`vs_ros.core.kinds.Target`: ``kind``, ``camera_points``,
 ``line_points``, ``circle_in_camera``, ``polygon_in_camera``,
 ``sphere_in_camera``, evaluated at the identity pose (object frame).
 """

@@ -54,8 +54,8 @@ class RunScene:
         params = scenario_of(custom)
         if params is None:
             return None
-        from ..core.pipeline.simulation import camera_from_params, pose_param
-        from ..core.pipeline.targets import make_target
+        from ..core.stages.simulation import camera_from_params, pose_param
+        from ..core.kinds import make_target
         sim = params['sim_robot']
         ctl = params['controller']
         return cls(params, make_target(ctl), camera_from_params(sim),
@@ -69,7 +69,7 @@ class RunScene:
 
     def render(self, oTc: np.ndarray) -> np.ndarray:
         """Render the simulated camera's image with the camera at ``oTc``."""
-        from ..core.pipeline.simulation import SimulationStage
+        from ..core.stages.simulation import SimulationStage
         sim = SimulationStage(self.params['sim_robot'])
         if not hasattr(sim.robot, 'reset'):
             raise ValueError('rendering at a recorded pose needs a free-flying camera')
