@@ -67,7 +67,7 @@ reproduce:
         quote: 'successes on 100 random initial poses: s_cc 51, s_n 100'
         expect: ['s_n (100 random poses) | successes > s_cc (100 random poses) | successes',
                  's_n (100 random poses) | successes >= 95']
-        note: 'Investigated the sampling: with object rotations ≤ 60° (marks well inside the visible cap) both succeed 100/100; with rotations ≤ 150° (many starts at the visibility limit, as in the thesis) s_cc loses the marks on some poses (its ζ rows couple translation, (3.11)), s_n never does.  The counts depend on the unspecified distribution; the ordering reproduces, the 51 % does not.'
+        note: 'Investigated the sampling: with object rotations ≤ 60° (marks well inside the visible cap) both succeed 100/100; with rotations ≤ 150° (many starts at the visibility limit, as in the thesis) s_cc loses the marks on some poses (its ζ rows couple translation, (3.11)), s_n never does.  The counts depend on the unspecified distribution (s_cc 85–95 of 100, s_n 100, under nine choices of seed, rotation limit, distance and cone: docs/LARGE_ROTATION.md); the ordering reproduces, the 51 % does not.'
       CCpath:
         source: '[T] §3.4.4, Table 3.3'
         quote: 'on the 51 successes of s_cc the camera travels 88 % farther on average with s_cc (1.05 m) than with s_n (0.56 m)'

@@ -27,6 +27,7 @@ def test_sweep_cli_writes_table_csv_and_plot(tmp_path, capsys):
     assert [r['law'] for r in rows] == ['current'] * 2 + ['partitioned'] * 2
     assert all(r['success'] == 'True' for r in rows if r['law'] == 'partitioned')
     assert (tmp_path / 'basin.png').stat().st_size > 10000
+    assert '| `partitioned` | 2/2 |' in (tmp_path / 'table.md').read_text()
 
 
 def test_sweep_in_two_processes_equals_one(tmp_path):

@@ -283,18 +283,21 @@ def main(config: str, laws: Sequence[str] | None = None, starts: str = 'both',
          measurement: str = 'image', out: str | None = None, n_random: int = 30,
          seed: int = 0, max_iterations: int = 300, workers: int = 0,
          roll_step_deg: float = 10.0) -> int:
-    """``vs-ros sweep``: run, print the table, write ``sweep.csv`` and ``basin.png`` to ``out``."""
+    """``vs-ros sweep``: print the table; write ``sweep.csv``, ``basin.png``, ``table.md`` to out."""
     from ..scenarios.schema import load_scenario
     params = load_scenario(config)
     laws = list(laws or DEFAULT_LAWS)
     st = start_set(params, starts, n_random, seed, roll_step_deg)
     rows = sweep(params, laws, st, measurement, max_iterations, workers)
     summary = summarise(rows)
-    print(f'{config}: {len(st)} starts ({starts}), {measurement} mode, '
-          f'at most {max_iterations} iterations')
-    print(table_markdown(summary))
+    head = (f'{config}: {len(st)} starts ({starts}), {measurement} mode, '
+            f'at most {max_iterations} iterations')
+    table = table_markdown(summary)
+    print(head)
+    print(table)
     if out:
         o = Path(out)
         print(write_csv(rows, o / 'sweep.csv'))
+        (o / 'table.md').write_text(f'{head}\n\n{table}\n', encoding='utf-8')
         print(plot_basin(rows, o / 'basin.png', f'{Path(config).stem}, {measurement} mode'))
     return 0
