@@ -45,6 +45,9 @@ from machine import floor_line, interleaved, machine_info, numpy_floor  # noqa: 
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 GROWTH_FAMILIES = ('point_xy', 'point_spherical', 'point_cloud')
 GROWTH_POINTS = (4, 16, 64, 256, 1000)
+#: the point-pair families take two points
+PAIR_FAMILIES = ('point_pair_segment', 'point_pair_normalised',
+                 'point_pair_distance_orientation')
 
 
 def _grid(n: int, side: float = 0.2) -> np.ndarray:
@@ -73,6 +76,9 @@ def build(family: str, n_points: int = 4):
     p = load_scenario(CONFIG)
     sp, fp, cp = p['sim_robot'], dict(p['spherical_features']), p['controller']
     P = _grid(n_points)
+    if family in PAIR_FAMILIES:            # two points (the scenario's first two corners)
+        P = np.array([[-0.1, 0.05, 0.0], [0.12, -0.04, 0.0]])
+        n_points = 2
     if P is not None:
         fp['target.type'] = 'points'
         fp['target.points'] = P.reshape(-1).tolist()

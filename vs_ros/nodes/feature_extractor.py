@@ -206,7 +206,10 @@ class FeatureExtractorNode(Node):
         out = features_to_msg(meas.labels, meas.values, velocity=meas.quality)
         out.header = msg.header
         self.pub.publish(out)
-        if self._meas_info is not None:
+        # best-effort and volatile: nobody misses a message that nobody is subscribed to, so
+        # the CameraInfo is built into a message only for a subscriber (a recorder, a real
+        # camera's consumers); it is one more message per frame otherwise (issue 18)
+        if self._meas_info is not None and self.pub_info.get_subscription_count():
             self._meas_info.header = msg.header
             self.pub_info.publish(self._meas_info)
         if gray is not None and self.overlay.active:
