@@ -89,16 +89,17 @@ def power_sum_array(X: np.ndarray, w: np.ndarray, order: int) -> np.ndarray:
     """
     o1 = order + 1
     N = X.shape[0]
-    C = -(-N // _CHUNK)                            # chunks of _CHUNK samples (zero-padded)
-    pw = np.zeros((max(o1, 2), C * _CHUNK, 3))     # pw[a, n, c] = X[n, c] ** a
-    pw[0, :N] = 1.0
-    pw[1, :N] = X
-    for a in range(2, o1):
-        np.multiply(pw[a - 1], pw[1], out=pw[a])
-    pw = pw[:o1]
-    A = (pw[:, :N, 0] * w) if C * _CHUNK == N else np.concatenate(
-        [pw[:, :N, 0] * w, np.zeros((o1, C * _CHUNK - N))], axis=1)
-    B = pw[:, None, :, 1] * pw[None, :, :, 2]      # (o1, o1, C·chunk)
+    pw = np.empty((o1, N, 3))                      # pw[a, n, c] = X[n, c] ** a
+    pw[0] = 1.0
+    for a in range(1, o1):
+        np.multiply(pw[a - 1], X, out=pw[a])
+    A = pw[:, :, 0] * w
+    B = (pw[:, None, :, 1] * pw[None, :, :, 2]).reshape(o1 * o1, N)
+    pad = -N % _CHUNK
+    if pad:                                        # zero samples up to whole chunks
+        A = np.concatenate([A, np.zeros((o1, pad))], axis=1)
+        B = np.concatenate([B, np.zeros((o1 * o1, pad))], axis=1)
+    C = (N + pad) // _CHUNK
     # one product per chunk, then the chunk sums added: the rounding of a sum of
     # _CHUNK + C terms, not of N (a single N-term product is ~10x less accurate here)
     part = np.matmul(A.reshape(o1, C, _CHUNK).transpose(1, 0, 2),
