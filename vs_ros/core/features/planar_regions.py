@@ -48,17 +48,24 @@ def polygon_in_plane(cP) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray
         raise FeatureError(f'a polygon needs >= 3 finite 3D vertices, got shape {cP.shape}')
     o = cP.mean(axis=0)
     d = cP - o
-    # Newell's normal: robust for non-convex polygons
-    nrm = np.cross(d, np.roll(d, -1, axis=0)).sum(axis=0)
-    if not np.linalg.norm(nrm) > 1e-12 * max(1.0, np.abs(d).max()) ** 2:
+    # Newell's normal Σ d_i × d_{i+1} (robust for non-convex polygons), as np.cross computes
+    # it row by row (C order, so that the sum rounds as before)
+    dn = np.concatenate([d[1:], d[:1]])
+    cr = np.empty_like(d)
+    np.subtract(d[:, [1, 2, 0]] * dn[:, [2, 0, 1]], d[:, [2, 0, 1]] * dn[:, [1, 2, 0]], out=cr)
+    nrm = cr.sum(axis=0)
+    dmax = float(np.abs(d).max())
+    nn = np.linalg.norm(nrm)
+    if not nn > 1e-12 * max(1.0, dmax) ** 2:
         raise FeatureError('the polygon has zero area')
-    nrm /= np.linalg.norm(nrm)
-    if np.abs(d @ nrm).max() > 1e-9 * max(1.0, np.abs(d).max()):
+    nrm /= nn
+    if np.abs(d @ nrm).max() > 1e-9 * max(1.0, dmax):
         raise FeatureError('the polygon is not planar')
     e1 = d[int(np.argmax(np.linalg.norm(d, axis=1)))]
     e1 = e1 - (e1 @ nrm) * nrm
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(nrm, e1)
+    (n0, n1, n2), (a0, a1, a2) = nrm.tolist(), e1.tolist()
+    e2 = np.array([n1 * a2 - n2 * a1, n2 * a0 - n0 * a2, n0 * a1 - n1 * a0])    # nrm × e1
     return o, e1, e2, np.stack([d @ e1, d @ e2], axis=1)
 
 
