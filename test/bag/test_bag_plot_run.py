@@ -153,3 +153,29 @@ def test_math_labels():
     assert math_label('rho') == r'$\rho$'
     assert math_label('tux') == r'$\mathrm{tux}$'
     assert math_label('p0.u') == 'p0.u'
+
+
+def test_every_target_kind_has_a_3d_drawing():
+    """A kind added to core.kinds without a drawing in plot_scene.TARGET_3D fails here."""
+    from vs_ros.bag.plot_scene import TARGET_3D
+    from vs_ros.core.kinds import KINDS
+    assert set(KINDS) <= set(TARGET_3D), set(KINDS) - set(TARGET_3D)
+
+
+def test_tag_drawing_from_corners():
+    import matplotlib.pyplot as plt
+
+    from vs_ros.bag.plot_scene import TARGET_3D
+
+    class Board:
+        kind = 'tags'
+
+        def camera_points(self, cTo):
+            sq = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]) * 0.05
+            return np.vstack([sq + [-0.15, 0, 0], sq + [0.15, 0, 0]]) @ cTo[:3, :3].T
+    fig = plt.figure()
+    ax = fig.add_subplot(projection='3d')
+    P = TARGET_3D['tags'](ax, Board())
+    fig.canvas.draw()
+    assert P.shape == (8, 3) and len(ax.collections[0].get_paths()) == 2
+    plt.close(fig)

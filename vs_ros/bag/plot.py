@@ -243,8 +243,10 @@ def _shade(axes, spans) -> None:
     for ax in axes:
         for x0, x1, law in spans:
             ax.axvspan(x0, x1, color=colours[law], alpha=0.12, lw=0)
-    axes[0].legend(handles=[Patch(color=colours[law], alpha=0.3, label=f'active: {law}')
-                            for law in laws], loc='upper right', frameon=True, framealpha=0.7)
+    handles, _ = axes[0].get_legend_handles_labels()
+    axes[0].legend(handles=handles + [Patch(color=colours[law], alpha=0.3, label=f'active: {law}')
+                                      for law in laws], loc='upper right', frameon=True,
+                   framealpha=0.7, ncol=2 if handles else 1)
 
 
 # -- figures -----------------------------------------------------------------------------
@@ -330,10 +332,12 @@ def _velocity(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
     tw, st = c.twist[keep], c.stamp_ns[keep]
     x = axis.x(st)
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 5.0))
+    # a lockstep command holds for its whole iteration: steps
+    style = {'drawstyle': 'steps-post'} if axis.kind == 'iteration' else {}
     for j, lb in enumerate(('$v_x$', '$v_y$', '$v_z$')):
-        a1.plot(x, tw[:, j], label=lb)
+        a1.plot(x, tw[:, j], label=lb, **style)
     for j, lb in enumerate((r'$\omega_x$', r'$\omega_y$', r'$\omega_z$')):
-        a2.plot(x, tw[:, 3 + j], label=lb)
+        a2.plot(x, tw[:, 3 + j], label=lb, **style)
     a1.set_ylabel(r'$\mathbf{v}$ (m/s)')
     a2.set_ylabel(r'$\boldsymbol{\omega}$ (rad/s)')
     a1.set_title(r'camera velocity $(\mathbf{v}, \boldsymbol{\omega})$ (optical frame)')

@@ -6,7 +6,8 @@ target in the 3D path, object frame) and through
 :func:`vs_ros.core.vision.target_outline.target_shapes` (the desired image:
 the target projected at the desired pose).  A new kind (e.g. tags) adds
 ``TARGET_3D['tag'] = fn(ax, target) -> (N, 3) points`` here and its outline
-there; nothing else changes.  The targets are duck-typed like
+there; nothing else changes (``tags``, helper ``tags``'s kind, is drawn from
+its corners once that kind exists).  The targets are duck-typed like
 :class:`vs_ros.core.kinds.Target`: ``kind``, ``camera_points``,
 ``line_points``, ``circle_in_camera``, ``polygon_in_camera``,
 ``sphere_in_camera``, evaluated at the identity pose (object frame).
@@ -93,11 +94,22 @@ def _draw_polygon(ax, target) -> np.ndarray:
     return V
 
 
+def _draw_tags(ax, target) -> np.ndarray:
+    """Fiducial tags: every 4 corners (TL, TR, BR, BL) are one tag, drawn as a dark square."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    P = target.camera_points(I4)
+    quads = [P[i:i + 4] for i in range(0, len(P) - 3, 4)]
+    ax.add_collection3d(Poly3DCollection(quads, facecolor='0.15', edgecolor='k', alpha=0.7))
+    ax.scatter(*P[0::4].T, marker='o', s=10, color='C3', depthshade=False,
+               label='tag corner 0 (top left)')
+    return P
+
+
 #: kind → ``fn(ax, target) -> (N, 3)`` points that bound the drawing (object frame)
 TARGET_3D: dict[str, Callable] = {'points': _draw_points, 'sphere': _draw_sphere,
                                   'marked_sphere': _draw_marked_sphere,
                                   'circle': _draw_circle, 'lines': _draw_lines,
-                                  'polygon': _draw_polygon}
+                                  'polygon': _draw_polygon, 'tags': _draw_tags}
 
 
 def draw_target_3d(ax, data: BagData, scene, log) -> np.ndarray:
