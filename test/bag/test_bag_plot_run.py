@@ -156,10 +156,31 @@ def test_math_labels():
 
 
 def test_every_target_kind_has_a_3d_drawing():
-    """A kind added to core.kinds without a drawing in plot_scene.TARGET_3D fails here."""
+    """Each core kind is drawn by plot_scene.TARGET_3D or, failing that, by its RViz markers."""
     from vs_ros.bag.plot_scene import TARGET_3D
     from vs_ros.core.kinds import KINDS
-    assert set(KINDS) <= set(TARGET_3D), set(KINDS) - set(TARGET_3D)
+    bare = [k for k in KINDS if k not in TARGET_3D and KINDS[k].markers is None]
+    assert not bare
+
+
+@pytest.mark.parametrize('kind', ['lines', 'polygon', 'marked_sphere'])
+def test_marker_fallback_draws_the_same_target(kind):
+    """The generic drawing from a kind's markers spans the same target as the specific one."""
+    import matplotlib.pyplot as plt
+
+    from vs_ros.bag.plot_scene import draw_markers, TARGET_3D
+    from vs_ros.bag.scene import scenario_of
+    from vs_ros.core.kinds import make_target
+    from vs_ros.core.sim.markers import target_markers
+    text = (REPO / 'config' / f'{KINDS[kind]}.yaml').read_text()
+    target = make_target(scenario_of({'vs_ros.scenario_yaml': text})['controller'])
+    fig = plt.figure()
+    ax = fig.add_subplot(projection='3d')
+    a = TARGET_3D[kind](ax, target)
+    b = draw_markers(ax, target_markers(target))
+    plt.close(fig)
+    np.testing.assert_allclose(a.min(axis=0), b.min(axis=0), atol=0.02)
+    np.testing.assert_allclose(a.max(axis=0), b.max(axis=0), atol=0.02)
 
 
 def test_tag_drawing_from_corners():

@@ -6,8 +6,8 @@ target in the 3D path, object frame) and through
 :func:`vs_ros.core.vision.target_outline.target_shapes` (the desired image:
 the target projected at the desired pose).  A new kind (e.g. tags) adds
 ``TARGET_3D['tag'] = fn(ax, target) -> (N, 3) points`` here and its outline
-there; nothing else changes (``tags``, helper ``tags``'s kind, is drawn from
-its corners once that kind exists).  The targets are duck-typed like
+there; nothing else changes.  A kind without an entry is drawn from its RViz
+markers (``core/kinds/<kind>/view.py``, :func:`draw_markers`).  The targets are duck-typed like
 :class:`vs_ros.core.kinds.Target`: ``kind``, ``camera_points``,
 ``line_points``, ``circle_in_camera``, ``polygon_in_camera``,
 ``sphere_in_camera``, evaluated at the identity pose (object frame).
@@ -112,13 +112,53 @@ TARGET_3D: dict[str, Callable] = {'points': _draw_points, 'sphere': _draw_sphere
                                   'polygon': _draw_polygon, 'tags': _draw_tags}
 
 
+def draw_markers(ax, specs) -> np.ndarray:
+    """
+    Draw RViz marker specs (:class:`vs_ros.core.sim.markers.MarkerSpec`) in 3D.
+
+    The fallback for a kind without its own entry in :data:`TARGET_3D`: every
+    kind's ``view.markers`` (``core/kinds/<kind>/view.py``) says what it looks
+    like.  Returns the points drawn (world = target frame).
+    """
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    drawn = []
+    for m in specs:
+        P = m.points @ m.pose[:3, :3].T + m.pose[:3, 3] if len(m.points) else m.points
+        colour = tuple(m.rgba[:3])
+        if m.type == 'SPHERE_LIST':
+            ax.scatter(*P.T, s=14, color=colour, depthshade=False)
+        elif m.type == 'LINE_STRIP':
+            ax.plot(*P.T, color=colour, lw=1.2)
+        elif m.type == 'LINE_LIST':
+            for a, b in zip(P[0::2], P[1::2]):
+                ax.plot(*np.array([a, b]).T, color=colour, lw=1.5)
+        elif m.type == 'TRIANGLE_LIST':
+            ax.add_collection3d(Poly3DCollection(P.reshape(-1, 3, 3), facecolor=colour,
+                                                 alpha=0.5))
+        elif m.type in ('SPHERE', 'CUBE'):
+            half = np.asarray(m.scale, float) / 2
+            if m.type == 'SPHERE':
+                P = _sphere_wire(ax, m.pose[:3, 3], float(half[0]))
+            else:
+                c = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+                P = (c * half) @ m.pose[:3, :3].T + m.pose[:3, 3]
+                ax.scatter(*P.T, s=4, color=colour, depthshade=False)
+        if len(P):
+            drawn.append(np.asarray(P, float).reshape(-1, 3))
+    return np.vstack(drawn) if drawn else np.zeros((0, 3))
+
+
 def draw_target_3d(ax, data: BagData, scene, log) -> np.ndarray:
     """Draw the run's target; return the points bounding it ((0, 3) when unknown)."""
     if scene is not None:
         fn = TARGET_3D.get(scene.target.kind)
         if fn is not None:
             return np.asarray(fn(ax, scene.target), float).reshape(-1, 3)
-        log(f'no 3D drawing for target kind {scene.target.kind!r} (plot_scene.TARGET_3D)')
+        try:
+            from ..core.sim.markers import target_markers
+            return draw_markers(ax, target_markers(scene.target))
+        except (ImportError, ValueError) as exc:
+            log(f'no 3D drawing for target kind {scene.target.kind!r}: {exc}')
     pts = data.target_points
     if pts is not None:
         ax.scatter(*pts.T, marker='o', s=18, color='k', depthshade=False,
