@@ -22,6 +22,8 @@ def network_is_private() -> bool:
 
 def pytest_collection_modifyitems(config, items):
     """Skip DDS tests outside a loopback-only namespace, so DDS never leaves the machine."""
+    if config.pluginmanager.hasplugin('xdist'):
+        _group_shared_fixtures(items)
     if network_is_private() or os.environ.get('VS_ROS_ALLOW_DDS') == '1':
         return
     skip = pytest.mark.skip(reason='DDS test: run inside the private network namespace '
@@ -29,6 +31,25 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if 'dds' in item.keywords:
             item.add_marker(skip)
+
+
+def _group_shared_fixtures(items):
+    """
+    Keep the tests that share a module-scoped fixture on one pytest-xdist worker.
+
+    Such a fixture is often a rig of running node processes: under
+    ``--dist loadgroup`` its tests then start it once, on one worker, instead of
+    once per worker that happens to get one of them.  Other tests spread freely.
+    """
+    for item in items:
+        info = getattr(item, '_fixtureinfo', None)
+        for name, defs in (info.name2fixturedefs.items() if info else ()):
+            d = defs[-1]
+            if d.baseid and d.scope != 'function':     # a project fixture, not a plugin's
+                key = item.nodeid.split('::')[0] if d.scope in ('module', 'class') \
+                    else f'{d.baseid}::{name}'
+                item.add_marker(pytest.mark.xdist_group(key))
+                break
 
 
 def pytest_configure(config):

@@ -114,26 +114,29 @@ def _cmd_params(a) -> int:
 def _cmd_teach(a) -> int:
     """Call the controller's ``~/teach`` (and ``~/save_desired``) Trigger service."""
     import rclpy
+    from rclpy.executors import SingleThreadedExecutor
     from std_srvs.srv import Trigger
+
+    from .ros.service_call import call_service, ServiceCallError
     rclpy.init(args=[])
     node = rclpy.create_node('vs_ros_teach')
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
         ok = True
         for srv in [f'{a.node}/teach'] + ([f'{a.node}/save_desired'] if a.save else []):
             client = node.create_client(Trigger, srv)
-            if not client.wait_for_service(timeout_sec=a.timeout):
-                print(f'vs-ros teach: service {srv} not available', file=sys.stderr)
-                return 1
-            fut = client.call_async(Trigger.Request())
-            rclpy.spin_until_future_complete(node, fut, timeout_sec=a.timeout)
-            res = fut.result()
-            if res is None:
-                print(f'vs-ros teach: no answer from {srv}', file=sys.stderr)
+            try:
+                res = call_service(client, Trigger.Request(), timeout=a.timeout,
+                                   executor=executor)
+            except ServiceCallError as exc:
+                print(f'vs-ros teach: {exc}', file=sys.stderr)
                 return 1
             print(f'{srv}: {"ok" if res.success else "FAILED"}: {res.message}')
             ok = ok and res.success
         return 0 if ok else 1
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 

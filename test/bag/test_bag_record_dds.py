@@ -33,15 +33,14 @@ N = 30
 NS = '/vs'
 TIMEOUT = 20.0
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / 'test' / 'nodes'))
+
+import dds_probe  # noqa: E402, I100
 
 
 def wait_until(pred, timeout=TIMEOUT, what='condition'):
-    """Poll ``pred`` until true; fail with ``what`` after ``timeout`` s."""
-    deadline = time.monotonic() + timeout
-    while not pred():
-        if time.monotonic() > deadline:
-            raise AssertionError(f'timed out waiting for {what}')
-        time.sleep(0.005)
+    """Poll ``pred`` until true; fail with ``what`` after ``timeout`` s (the shared helper)."""
+    return dds_probe.wait_until(pred, timeout, what)
 
 
 class Spinner:

@@ -1,4 +1,19 @@
-"""A test-side rclpy node that records what the vs_ros nodes publish (spun in a thread)."""
+"""
+The DDS tests' one synchronisation helper: a probe node spun in a thread, and waits on events.
+
+Every DDS test waits for an event, never for a fixed time: discovery here takes
+~0.3 s, sometimes ~2.5 s, and longer on a loaded machine.
+
+* :meth:`Probe.wait_for` -- a condition on what the probe received (re-checked
+  on every message);
+* :meth:`Probe.wait_matched` -- a publisher matched by ``n`` readers (before
+  publishing to a node) or a subscription matched to ``n`` writers;
+* :meth:`Probe.wait_heard` -- the probe's subscriptions matched to the nodes'
+  publishers (before starting what publishes only a few messages);
+* :meth:`Probe.call` -- a service call that survives the ``wait_for_service``
+  race (:mod:`vs_ros.ros.service_call`);
+* :func:`wait_until` -- any other condition (a node's log, a file, a counter).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +22,27 @@ import time
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+
+from vs_ros.ros.service_call import call_service, ServiceCallError
+
+#: how often :func:`wait_until` re-checks a condition that no message signals (s)
+POLL = 0.01
+
+
+def wait_until(pred, timeout: float, what: str | None = None) -> bool:
+    """
+    Poll ``pred()`` until it is true; return True, or at ``timeout`` s False.
+
+    With ``what``, a timeout raises ``AssertionError('timed out … waiting for <what>')``.
+    """
+    deadline = time.monotonic() + timeout
+    while not pred():
+        if time.monotonic() > deadline:
+            if what is not None:
+                raise AssertionError(f'timed out after {timeout:g} s waiting for {what}')
+            return False
+        time.sleep(POLL)
+    return True
 
 
 class Probe:
@@ -19,6 +55,7 @@ class Probe:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.received: dict[str, list] = {}
+        self.subscriptions: dict[str, object] = {}
         self._lock = threading.RLock()
         self._cv = threading.Condition(self._lock)
         self._thread = threading.Thread(target=self._spin, daemon=True)
@@ -37,7 +74,9 @@ class Probe:
             with self._cv:
                 self.received[topic].append((time.monotonic(), msg))
                 self._cv.notify_all()
-        return self.node.create_subscription(msg_type, topic, cb, qos)
+        sub = self.node.create_subscription(msg_type, topic, cb, qos)
+        self.subscriptions[topic] = sub
+        return sub
 
     def messages(self, topic: str) -> list:
         """Copy of what arrived on ``topic``."""
@@ -54,6 +93,34 @@ class Probe:
                     return False
                 self._cv.wait(min(left, 0.1))
         return True
+
+    def wait_matched(self, endpoint, n: int = 1, timeout: float = 60.0) -> bool:
+        """
+        Wait until a publisher has ``n`` matched readers, or a subscription ``n`` writers.
+
+        Publish to a node only once its reader is matched: a message sent before
+        is lost (volatile QoS), and discovery can take seconds.
+        """
+        count = (endpoint.get_subscription_count if hasattr(endpoint, 'get_subscription_count')
+                 else endpoint.get_publisher_count)
+        return self.wait_for(lambda p: count() >= n, timeout)
+
+    def wait_heard(self, *topics: str, timeout: float = 60.0) -> bool:
+        """Wait until the probe's subscription to each of ``topics`` has matched a publisher."""
+        subs = [self.subscriptions[t] for t in topics]
+        return self.wait_for(lambda p: all(s.get_publisher_count() > 0 for s in subs), timeout)
+
+    def call(self, client, request, timeout: float = 30.0, info=None):
+        """
+        Call a service (re-sending the request until it is answered) and return the response.
+
+        Fails with an ``AssertionError`` naming the service (and ``info()``, e.g.
+        the node's log) when no response arrives within ``timeout`` s.
+        """
+        try:
+            return call_service(client, request, timeout)
+        except ServiceCallError as exc:
+            raise AssertionError(f'{exc}' + (f'\n{info()}' if info else '')) from None
 
     def close(self):
         """Stop spinning and shut the context down."""

@@ -60,7 +60,7 @@ def test_zero_twist_within_the_timeout_after_the_image_stream_stops(tmp_path):
             procs.start(n, cfg, tmp_path)
         # the loop can converge within a second of the first frame: hear the controller
         # before the simulator starts it (discovery sometimes takes ~2.5 s here)
-        assert probe.wait_for(lambda p: p.node.count_publishers('cmd_twist') > 0, 60.0)
+        assert probe.wait_heard('cmd_twist')
         procs.start('sim_robot', cfg, tmp_path)
         assert probe.wait_for(moving, 90.0), 'the loop never commanded a motion'
         procs.stop('sim_robot')              # the image stream stops

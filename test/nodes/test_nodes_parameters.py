@@ -18,11 +18,8 @@ CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 pytestmark = pytest.mark.dds
 
 
-def _call(probe, client, request, timeout=20.0):
-    assert client.wait_for_service(timeout_sec=timeout), f'{client.srv_name} not available'
-    fut = client.call_async(request)
-    assert probe.wait_for(lambda p: fut.done(), timeout), 'service call timed out'
-    return fut.result()
+def _call(probe, client, request, timeout=60.0):
+    return probe.call(client, request, timeout)
 
 
 def test_controller_rejects_bad_values_with_a_reason_and_keeps_the_old_value(tmp_path):

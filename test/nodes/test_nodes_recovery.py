@@ -44,8 +44,7 @@ def _setup(tmp_path, config=CONFIG):
     for n in ('controller', 'spherical_features', 'feature_extractor'):
         procs.start(n, config, tmp_path)
     # hear the controller before the simulator starts the loop (discovery can take ~2.5 s)
-    assert probe.wait_for(lambda p: p.node.count_publishers('cmd_twist') > 0
-                          and p.node.count_publishers('status') > 0, 60.0)
+    assert probe.wait_heard('cmd_twist', 'status')
     procs.start('sim_robot', config, tmp_path)
     return probe, procs
 
@@ -77,12 +76,10 @@ def test_switch_the_law_mid_run_and_still_converge(tmp_path):
     try:
         assert probe.wait_for(lambda p: len(p.messages('status')) > 5, 90.0)
         cli = probe.node.create_client(SetParameters, '/controller/set_parameters')
-        assert cli.wait_for_service(timeout_sec=20.0)
-        fut = cli.call_async(SetParameters.Request(parameters=[Parameter(
+        res = probe.call(cli, SetParameters.Request(parameters=[Parameter(
             name='law', value=ParameterValue(type=ParameterType.PARAMETER_STRING,
-                                             string_value='desired'))]))
-        assert probe.wait_for(lambda p: fut.done(), 20.0)
-        assert fut.result().results[0].successful
+                                             string_value='desired'))]), 60.0)
+        assert res.results[0].successful
         n_before = len(probe.messages('status'))
         assert probe.wait_for(
             lambda p: any(_status(m)['law'] == 'desired'

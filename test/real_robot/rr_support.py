@@ -6,7 +6,6 @@ import os
 from pathlib import Path
 import subprocess
 import sys
-import threading
 
 import yaml
 
@@ -72,23 +71,13 @@ class Nodes:
         self.procs.clear()
 
 
-def wait_future(fut, timeout: float):
-    """Block on an rclpy future completed by the probe's spinning thread."""
-    done = threading.Event()
-    fut.add_done_callback(lambda _: done.set())
-    if not done.wait(timeout):
-        raise AssertionError('no service answer in time')
-    return fut.result()
-
-
-def set_param(probe: Probe, node: str, name: str, value, timeout: float = 20.0) -> bool:
+def set_param(probe: Probe, node: str, name: str, value, timeout: float = 60.0) -> bool:
     """Set one parameter of a running node; True when accepted."""
     from rcl_interfaces.srv import SetParameters
     from rclpy.parameter import Parameter
     client = probe.node.create_client(SetParameters, f'/{node}/set_parameters')
-    assert client.wait_for_service(timeout_sec=timeout), f'{node} has no parameter service'
     req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
-    res = wait_future(client.call_async(req), timeout)
+    res = probe.call(client, req, timeout)
     return bool(res.results and res.results[0].successful)
 
 

@@ -10,7 +10,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 from rr_support import (diag_values, is_zero, Nodes, Probe, scenario,  # noqa: E402, I100
-                        set_param, wait_future)
+                        set_param)
 
 from vs_ros.core.geometry.se3 import inv, log_se3, pose_error  # noqa: E402, I202
 from vs_ros.core.pipeline.simulation import pose_param  # noqa: E402
@@ -86,7 +86,8 @@ def _perturb(probe, twist, steps):
     from vs_ros.ros.qos import RELIABLE
     from vs_ros.ros.conversions import twist_to_msg
     pub = probe.node.create_publisher(TwistStamped, 'cmd_twist', RELIABLE)
-    assert probe.wait_for(lambda p: pub.get_subscription_count() > 0, 10.0)
+    # two readers: the probe's own cmd_twist subscription and the simulator's
+    assert probe.wait_matched(pub, 2, 60.0), 'the simulator never subscribed to cmd_twist'
     for _ in range(steps):
         n = len(probe.messages('camera/pose'))
         assert probe.wait_for(lambda p: len(p.messages('camera/pose')) > n, 10.0)
@@ -213,8 +214,7 @@ def _start_on_request(probe, nodes, cfg):
             subs[t].get_publisher_count() > 0 for t in ('/jplus_learner/status', '/cmd_twist'))
     assert probe.wait_for(heard, 60.0), nodes.logs()
     client = probe.node.create_client(Trigger, '/jplus_learner/start')
-    assert client.wait_for_service(timeout_sec=20.0), nodes.logs()
-    assert wait_future(client.call_async(Trigger.Request()), 20.0).success
+    assert probe.call(client, Trigger.Request(), 60.0, info=nodes.logs).success
 
 
 def test_on_robot_learning_aborts_safely_when_features_are_lost(rig, tmp_path):
@@ -291,7 +291,8 @@ def test_compressed_image_input_gives_the_raw_image_features(rig, tmp_path):
                 if np.isfinite(m.position).all():    # (lost before any CameraInfo was seen)
                     return m
         raise AssertionError(nodes.logs())
-    assert probe.wait_for(lambda p: pub_img.get_subscription_count() > 0, 20.0)
+    assert probe.wait_matched(pub_img, 1, 60.0) and probe.wait_matched(pub_info, 1, 60.0), \
+        nodes.logs()
     m = frame(info)
     values = np.array(m.position)
     assert m.header.frame_id == 'driver_cam_link' and np.isfinite(values).all()

@@ -8,13 +8,12 @@ import os
 from pathlib import Path
 import signal
 import sys
-import time
 
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'nodes'))
 
-from dds_probe import Probe  # noqa: E402, I100
+from dds_probe import Probe, wait_until  # noqa: E402, I100, F401
 
 from vs_ros.launcher import NodeProcesses  # noqa: E402
 
@@ -55,28 +54,10 @@ class RelProbe(Probe):
         """Create a publisher on the probe node."""
         return self.node.create_publisher(msg_type, topic, qos)
 
-    def call(self, client, request, timeout: float = 20.0):
-        """Call a service and wait for the answer (None on timeout)."""
-        if not client.wait_for_service(timeout_sec=timeout):
-            return None
-        fut = client.call_async(request)
-        if not self.wait_for(lambda p: fut.done(), timeout):
-            return None
-        return fut.result()
-
     def clear(self, topic: str) -> None:
         """Forget what arrived on ``topic``."""
         with self._lock:
             self.received[topic] = []
-
-    def wait_matched(self, pub, n: int = 1, timeout: float = 30.0) -> bool:
-        """Wait until ``pub`` has ``n`` subscribers (discovery done)."""
-        deadline = time.monotonic() + timeout
-        while pub.get_subscription_count() < n:
-            if time.monotonic() > deadline:
-                return False
-            time.sleep(0.01)
-        return True
 
 
 class Nodes(NodeProcesses):
@@ -149,16 +130,6 @@ def make_stamp(t: float):
     from builtin_interfaces.msg import Time
     sec = int(math.floor(t))
     return Time(sec=sec, nanosec=int(round((t - sec) * 1e9)) % 1000000000)
-
-
-def wait_until(pred, timeout: float, period: float = 0.01) -> bool:
-    """Poll ``pred`` until true or ``timeout`` s."""
-    deadline = time.monotonic() + timeout
-    while not pred():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(period)
-    return True
 
 
 def _sec(stamp) -> float:

@@ -31,6 +31,14 @@ def rig(tmp_path_factory):
     from vs_ros.ros.qos import RELIABLE
     r = CameraRig(tmp_path_factory.mktemp('loss'), feature_timeout=0.5)
     r.probe.subscribe(DiagnosticArray, 'status', RELIABLE)
+    # subscribed after the controller started: hear its status before any test relies on it
+    assert r.probe.wait_heard('status'), r.nodes.log('controller')[-2000:]
+    for _ in range(20):
+        r.frame()
+        if r.probe.wait_for(lambda p: p.messages('status'), 2.0):
+            break
+    else:
+        raise AssertionError('no controller status heard: ' + r.nodes.log('controller')[-2000:])
     yield r
     r.close()
 

@@ -64,6 +64,9 @@ class CameraRig:
         self.t0 = time.time()
         for pub in (self.pub_info, self.pub_image, self.pub_pose):
             assert self.probe.wait_matched(pub, 1, 60.0), 'nodes never subscribed'
+        # measurements: the probe's own subscription and spherical_features'
+        assert self.probe.wait_matched(self.pub_meas, 2, 60.0), 'spherical_features never ' \
+            'subscribed'
 
     def stamp(self):
         """Return a new stamp, 1 ms after the previous one."""

@@ -108,8 +108,8 @@ class ParamRig:
     def values(self, node, names):
         """Return the current values of ``names`` on ``node``."""
         from rcl_interfaces.srv import GetParameters
-        res = self.probe.call(self.get[node], GetParameters.Request(names=list(names)), 60.0)
-        assert res is not None, (node, self.nodes.log(node)[-2000:])
+        res = self.probe.call(self.get[node], GetParameters.Request(names=list(names)), 60.0,
+                              info=lambda: self.nodes.log(node)[-2000:])
         return dict(zip(names, (python_value(v) for v in res.values)))
 
     def set_many(self, node, pairs):
@@ -118,9 +118,8 @@ class ParamRig:
         from rcl_interfaces.srv import SetParameters
         req = SetParameters.Request(parameters=[Parameter(name=n, value=pvalue(v))
                                                 for n, v in pairs])
-        res = self.probe.call(self.set[node], req, 60.0)
-        assert res is not None, (node, 'set_parameters did not answer',
-                                 self.nodes.log(node)[-3000:])
+        res = self.probe.call(self.set[node], req, 60.0,
+                              info=lambda: self.nodes.log(node)[-3000:])
         return res.results
 
     def close(self):
