@@ -195,15 +195,12 @@ def test_overlay_off_by_default_costs_nothing_and_switches_on_live(tmp_path):
         assert _overlays(probe, ns) == []
 
         cli = node.create_client(SetParameters, f'{ns}/feature_extractor/set_parameters')
-        assert cli.wait_for_service(timeout_sec=TIMEOUT)
 
         def set_rate(r):
             req = SetParameters.Request(parameters=[Parameter(
                 name='overlay.rate_hz', value=ParameterValue(
                     type=ParameterType.PARAMETER_DOUBLE, double_value=r))])
-            fut = cli.call_async(req)
-            assert probe.wait_for(lambda p: fut.done(), TIMEOUT)
-            assert fut.result().results[0].successful
+            assert probe.call(cli, req, 2 * TIMEOUT).results[0].successful
         set_rate(5.0)
         assert probe.wait_for(lambda p: p.node.count_subscribers(f'{ns}/status') == 1, TIMEOUT)
         t = 20.0
@@ -239,6 +236,7 @@ def test_sim_publishes_target_markers_frustum_and_a_path_of_every_frame(tmp_path
         procs.start('sim_robot', CONFIG, tmp_path,
                     ['-r', f'__ns:={ns}', '-p', 'rviz.rate_hz:=2000.0',
                      '-p', 'rviz.path_length:=5'])
+        assert probe.wait_matched(cmd, 1, TIMEOUT), 'the simulator never subscribed'
         poses = f'{ns}/camera/pose'
         # the controller's part: answer each frame with a motion, 25 frames
         for k in range(25):
