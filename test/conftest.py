@@ -20,10 +20,13 @@ def network_is_private() -> bool:
         return False
 
 
+@pytest.hookimpl(tryfirst=True)     # before xdist reads the xdist_group marks
 def pytest_collection_modifyitems(config, items):
     """Skip DDS tests outside a loopback-only namespace, so DDS never leaves the machine."""
     if config.pluginmanager.hasplugin('xdist'):
         _group_shared_fixtures(items)
+    if hasattr(config, 'workerinput'):          # a pytest-xdist worker: long tests first
+        items.sort(key=_start_early)
     if network_is_private() or os.environ.get('VS_ROS_ALLOW_DDS') == '1':
         return
     skip = pytest.mark.skip(reason='DDS test: run inside the private network namespace '
@@ -31,6 +34,16 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if 'dds' in item.keywords:
             item.add_marker(skip)
+
+
+def _start_early(item) -> int:
+    """
+    Sort key of the parallel runs: linters, then DDS tests, then the rest (stable).
+
+    The linters and the DDS tests are the longest items: started first they
+    run beside the many short core tests instead of forming the run's tail.
+    """
+    return 0 if 'linter' in item.keywords else 1 if 'dds' in item.keywords else 2
 
 
 def _group_shared_fixtures(items):

@@ -95,6 +95,8 @@ def _perturb(probe, twist, steps):
         msg.header = probe.messages('camera/pose')[-1][1].header
         msg.header.frame_id = 'camera_optical_frame'
         pub.publish(msg)
+    from rclpy.duration import Duration
+    assert pub.wait_for_all_acked(Duration(seconds=30))   # delivered before it is destroyed
     probe.node.destroy_publisher(pub)
 
 
@@ -121,14 +123,24 @@ def test_teach_perturb_and_servo_back_to_the_taught_image(rig, tmp_path):
     _perturb(probe, [0.03, -0.02, 0.08, 0.02, 0.015, -0.1], 3)
     assert probe.wait_for(lambda p: pose_error(_last_pose(p), T_taught)[0] > 0.1, 10.0)
     t_err0, r_err0 = pose_error(_last_pose(probe), T_taught)
+    # statuses answer frames by stamp: only those of frames after the perturbation count (a
+    # "converged" of the taught, not yet perturbed image can still be on its way)
+    t_moved = _stamp(probe.messages('camera/pose')[-1][1])
     assert set_param(probe, 'controller', 'dry_run', False)
 
+    def after_move(p):
+        return [m for _, m in p.messages('status') if _stamp(m) > t_moved]
+
     def converged(p):
-        st = p.messages('status')
-        return bool(st) and diag_values(st[-1][1]).get('status') == 'converged'
+        st = after_move(p)
+        return bool(st) and diag_values(st[-1]).get('status') == 'converged'
     assert probe.wait_for(converged, 90.0), nodes.logs()
-    t_err, r_err = pose_error(_last_pose(probe), T_taught)
-    vals = diag_values(probe.messages('status')[-1][1])
+    # the pose of the frame that status answers (the probe may hear the pose after the status)
+    t_conv = _stamp(after_move(probe)[-1])
+    assert probe.wait_for(lambda p: _stamp(p.messages('camera/pose')[-1][1]) >= t_conv, 30.0)
+    pose_at = {_stamp(m): _pose(m) for _, m in probe.messages('camera/pose')}
+    t_err, r_err = pose_error(pose_at.get(t_conv, _last_pose(probe)), T_taught)
+    vals = diag_values(after_move(probe)[-1])
     assert vals['desired_source'] == 'taught'
     print(f'teach: perturbed {t_err0 * 1e3:.1f} mm / {np.rad2deg(r_err0):.2f} deg, back to '
           f'{t_err * 1e3:.3f} mm / {np.rad2deg(r_err):.4f} deg of the taught pose')
