@@ -73,6 +73,7 @@ def test_with_an_executor_the_call_spins_it_until_the_answer():
     spun = []
 
     class Executor:
+
         def spin_once(self, timeout_sec):
             spun.append(timeout_sec)
             if len(c.requests) > c.lost and not c.pending[-1].done():
