@@ -31,7 +31,8 @@ def generate_launch_description():
                               description='scenario parameter file'),
         DeclareLaunchArgument('single_process', default_value='false',
                               description='run the four nodes in one process'),
-        Node(package='vs_ros', executable='compose', name='vs_ros', output='screen',
+        # no name=: it would rename all four nodes, so none would read its own section
+        Node(package='vs_ros', executable='compose', output='screen',
              parameters=[config], condition=IfCondition(single)),
     ]
     for n in NODES:

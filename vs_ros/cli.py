@@ -26,9 +26,14 @@ import sys
 
 def _cmd_run(a) -> int:
     from .launcher import run_scenario
-    out = run_scenario(a.config, timeout=a.timeout,
-                       log_dir=Path(a.log_dir) if a.log_dir else None, quiet=a.quiet,
-                       record=a.record, single_process=a.single_process)
+    try:
+        out = run_scenario(a.config, timeout=a.timeout,
+                           log_dir=Path(a.log_dir) if a.log_dir else None, quiet=a.quiet,
+                           record=a.record, single_process=a.single_process,
+                           namespace=a.namespace)
+    except KeyboardInterrupt:        # the nodes are stopped by then
+        print('vs-ros run: interrupted; nodes stopped', file=sys.stderr)
+        return 130
     print(out.summary())
     return 0 if out.converged else 1
 
@@ -150,6 +155,8 @@ def main(argv=None) -> int:
     r.add_argument('--quiet', action='store_true')
     r.add_argument('--single-process', action='store_true',
                    help='the four nodes in one process and one executor')
+    r.add_argument('--namespace', default=None, metavar='NS',
+                   help='ROS namespace of the nodes (default: a new one per run, printed)')
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser('sim', help='run a scenario in the core (no DDS)')
     s.add_argument('config')

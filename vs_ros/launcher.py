@@ -11,28 +11,72 @@ outcome.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 import os
 from pathlib import Path
+import re
+import secrets
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
 
 from .core.geometry.se3 import inv, pose_error
 from .core.pipeline.simulation import pose_param
+from .core.scenarios.controlled_dof import controlled_dof, ControlledDof
 from .core.scenarios.runner import ROTATION_TOL, TRANSLATION_TOL
-from .core.scenarios.schema import load_scenario, NODES
+from .core.scenarios.schema import load_scenario, NODES, read_yaml, section_node
 
 NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES + ('compose',)}
 
 
-def node_command(node: str, params_file: str | Path, extra: list[str] | None = None) -> list:
-    """Command line that runs one node with a parameter file."""
+def node_command(node: str, params_file: str | Path, extra: list[str] | None = None,
+                 namespace: str | None = None) -> list:
+    """Command line that runs one node with a parameter file (in ``namespace``)."""
+    ns = ['-r', f'__ns:={namespace}'] if namespace else []
     return [sys.executable, '-m', NODE_MODULES[node], '--ros-args', '--params-file',
-            str(params_file)] + list(extra or [])
+            str(params_file)] + ns + list(extra or [])
+
+
+_NAMESPACE_RE = re.compile(r'^(/[A-Za-z_][A-Za-z0-9_]*)+$')
+
+
+def unique_namespace() -> str:
+    """Return a ROS namespace no other run on this host uses: ``/vs_ros_<pid>_<hex>``."""
+    return f'/vs_ros_{os.getpid()}_{secrets.token_hex(3)}'
+
+
+def check_namespace(namespace: str) -> str:
+    """Return ``namespace`` absolute (``/a/b``); ValueError when it is not a ROS namespace."""
+    ns = '/' + namespace.strip().strip('/')
+    if not _NAMESPACE_RE.match(ns):
+        raise ValueError(f'invalid ROS namespace {namespace!r} (letters, digits, _ and /; '
+                         'a name does not start with a digit)')
+    return ns
+
+
+def namespaced_parameter_file(config: str | Path, namespace: str, out_dir: Path) -> Path:
+    """
+    Write ``config`` with its node sections under ``namespace``; return the new file.
+
+    rcl matches a section ``sim_robot:`` against the node's fully qualified
+    name, so it does not apply to ``/run1/sim_robot``; the copy names the
+    sections ``/run1/sim_robot`` (``/**`` stays as it is).
+    """
+    import yaml
+    doc = read_yaml(config)
+    out = {}
+    for section, body in doc.items():
+        node = section_node(section)
+        out['/**' if node == '**' else f'{namespace}/{node}'] = body
+    path = out_dir / Path(config).name
+    path.write_text(yaml.safe_dump(out, sort_keys=False), encoding='utf-8')
+    return path
 
 
 #: set to ``0`` (or ``off``/``no``/``false``) to keep Fast DDS's defaults for the nodes
@@ -80,8 +124,9 @@ def child_environment(env=None) -> dict:
 class NodeProcesses:
     """The node processes of one run; stops them by process group."""
 
-    def __init__(self):
+    def __init__(self, namespace: str | None = None):
         self.procs: dict[str, subprocess.Popen] = {}
+        self.namespace = namespace
 
     def start(self, node: str, params_file, log_dir: Path | None = None, extra=None):
         """Start ``node`` in its own session; stdout/stderr to a log file when given."""
@@ -89,7 +134,8 @@ class NodeProcesses:
         if log_dir is not None:
             log_dir.mkdir(parents=True, exist_ok=True)
             out = open(log_dir / f'{node}.log', 'w')
-        self.procs[node] = subprocess.Popen(node_command(node, params_file, extra),
+        self.procs[node] = subprocess.Popen(node_command(node, params_file, extra,
+                                                         self.namespace),
                                             stdout=out, stderr=subprocess.STDOUT,
                                             env=child_environment(),
                                             start_new_session=True)
@@ -128,16 +174,31 @@ class RunOutcome:
     translation_error: float
     rotation_error: float
     reason: str
+    #: what the features control (None: not known); the errors above are then the full ones
+    dof: ControlledDof | None = None
+    controlled_error: tuple[float, float] | None = None
+    namespace: str = ''
 
     def summary(self) -> str:
-        """One line: converged yes/no, iterations, final pose error."""
+        """One line: converged yes/no, iterations, final pose error (in the controlled DOF)."""
+        if self.dof is None or self.dof.full or self.controlled_error is None:
+            err = (f'final pose error: {self.translation_error * 1e3:.3f} mm, '
+                   f'{np.rad2deg(self.rotation_error):.4f} deg')
+        else:
+            tc, rc = self.controlled_error
+            err = (f'pose error in the controlled DOF: {tc * 1e3:.3f} mm, '
+                   f'{np.rad2deg(rc):.4f} deg ({self.dof.describe()}; full pose error '
+                   f'{self.translation_error * 1e3:.1f} mm, '
+                   f'{np.rad2deg(self.rotation_error):.2f} deg, not controlled)')
         return (f'converged: {"yes" if self.converged else "no"}, iterations: {self.iterations}, '
-                f'final pose error: {self.translation_error * 1e3:.3f} mm, '
-                f'{np.rad2deg(self.rotation_error):.4f} deg ({self.reason})')
+                f'{err} ({self.reason})')
 
 
 #: topics published by the nodes other than the simulator (what a recorder must see first)
 _NODE_TOPICS = ('measurements', 'features', 'features/desired', 'cmd_twist', 'status')
+
+#: frames/s is averaged over this many seconds of the newest frames
+RATE_WINDOW = 2.0
 
 
 def _wait_for_publishers(executor, node, topics, timeout: float) -> bool:
@@ -150,36 +211,94 @@ def _wait_for_publishers(executor, node, topics, timeout: float) -> bool:
     return False
 
 
+class NodeMessages:
+    """
+    The nodes' warnings and errors from ``/rosout``, for the CLI output.
+
+    Only the loggers of this run's namespace; each distinct message (numbers
+    masked) once.
+    """
+
+    WARN, ERROR = 30, 40
+
+    def __init__(self, namespace: str, quiet: bool):
+        self.prefix = namespace.strip('/').replace('/', '.') + '.'
+        self.quiet = quiet
+        self._seen: set[str] = set()
+        self.errors: list[str] = []
+
+    def on_log(self, msg) -> None:
+        """rcl_interfaces/Log callback: print new warnings (unless quiet) and errors."""
+        if not msg.name.startswith(self.prefix) or msg.level < self.WARN:
+            return
+        key = re.sub(r'\d+(\.\d+)?', '#', f'{msg.name}:{msg.msg}')[:120]
+        if key in self._seen:
+            return
+        self._seen.add(key)
+        name = msg.name[len(self.prefix):]
+        first = msg.msg.strip().splitlines()[0] if msg.msg.strip() else ''
+        line = f'{"ERROR" if msg.level >= self.ERROR else "WARN"} [{name}] {first}'
+        if msg.level >= self.ERROR:
+            self.errors.append(line)
+        if msg.level >= self.ERROR or not self.quiet:
+            print(f'[vs-ros] {line}', file=sys.stderr, flush=True)
+
+
 def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | None = None,
                  quiet: bool = False, record: str | None = None,
-                 single_process: bool = False) -> RunOutcome:
-    """Run the four nodes on ``config`` until the camera reaches the desired pose."""
+                 single_process: bool = False, namespace: str | None = None) -> RunOutcome:
+    """
+    Run the four nodes on ``config`` until the camera reaches the desired pose.
+
+    Every node runs under ``namespace`` (default: a new one per run, printed),
+    so two runs on one host never steer each other's robot.  Ctrl-C stops the
+    nodes and raises ``KeyboardInterrupt`` once they are gone.
+    """
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped
+    from rcl_interfaces.msg import Log
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.signals import SignalHandlerOptions
 
     from .ros.conversions import msg_to_pose
     from .ros.qos import RELIABLE
 
     params = load_scenario(config)  # validate before starting anything
+    ns = check_namespace(namespace) if namespace else unique_namespace()
     oTc_star = inv(pose_param(params['controller']['desired_pose']))
-    procs = NodeProcesses()
-    rclpy.init(args=[])
-    node = rclpy.create_node('vs_ros_monitor')
-    state = {'pose': None, 'status': None, 'err': float('nan'), 'frames': 0, 'commands': 0,
-             'iterations': None, 'rank': 0}
+    dof = _controlled_dof(params)
+    tmp = Path(tempfile.mkdtemp(prefix='vs_ros_run_'))
+    params_file = namespaced_parameter_file(config, ns, tmp)
+    procs = NodeProcesses(ns)
+    # no rclpy signal handler: Ctrl-C is a KeyboardInterrupt here, the nodes are stopped
+    # in order and the context shut down after them (no ExternalShutdownException)
+    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node('vs_ros_monitor', namespace=ns)
+    print(f'[vs-ros] namespace {ns}: nodes {", ".join(f"{ns}/{n}" for n in NODES)}',
+          flush=True)
+    state = {'pose': None, 'status': None, 'err': float('nan'), 'frames': 0, 'commands': None,
+             'iterations': None, 'reason': ''}
+    frame_times: deque = deque()
+    messages = NodeMessages(ns, quiet)
 
     def on_pose(msg):
         state['pose'] = msg_to_pose(msg)
         state['frames'] += 1
+        now = time.monotonic()
+        frame_times.append(now)
+        while frame_times and frame_times[0] < now - RATE_WINDOW:
+            frame_times.popleft()
 
     def on_status(msg):
         if msg.status:
             vals = {kv.key: kv.value for kv in msg.status[0].values}
             state['status'] = vals.get('status')
             state['err'] = float(vals.get('error_norm', 'nan'))
-            state['rank'] = int(vals.get('rank', '0') or 0)
+            state['reason'] = msg.status[0].message
+            if 'commands' in vals:
+                state['commands'] = int(vals['commands'] or 0)
             # the controller's own count of the motions until it first converged: exact
             # even when this monitor falls behind, and not inflated by the steps the loop
             # runs between convergence and this monitor noticing it
@@ -188,15 +307,9 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
 
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
     node.create_subscription(DiagnosticArray, 'status', on_status, RELIABLE)
-
-    def on_cmd(msg):
-        t = msg.twist if hasattr(msg, 'twist') else msg
-        if any((t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z)):
-            state['commands'] += 1  # the iterations: control steps that commanded a motion
-
-    from geometry_msgs.msg import Twist, TwistStamped
-    stamped = params['controller']['cmd_type'] == 'twist_stamped'
-    node.create_subscription(TwistStamped if stamped else Twist, 'cmd_twist', on_cmd, RELIABLE)
+    rosout_qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    node.create_subscription(Log, '/rosout', messages.on_log, rosout_qos)
     recorder = None
     if record:
         import json
@@ -211,7 +324,14 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
         recorder = BagRecorder(node, record, metadata=meta)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    outcome = RunOutcome(False, 0, float('nan'), float('nan'), 'timeout')
+    outcome = RunOutcome(False, 0, float('nan'), float('nan'), 'timeout', dof, None, ns)
+
+    def result(converged: bool, reason: str, t_err, r_err) -> RunOutcome:
+        ctrl = (dof.error(state['pose'], oTc_star) if state['pose'] is not None
+                else None)
+        return RunOutcome(converged, state['iterations'] or state['commands'] or 0, t_err,
+                          r_err, reason, dof, ctrl, ns)
+
     try:
         order = (('compose',) if single_process else
                  ('controller', 'spherical_features', 'feature_extractor', 'sim_robot'))
@@ -221,7 +341,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
                 # the recorder discover the other nodes' publishers first (it then only
                 # has to discover the simulator's, as the extractor does)
                 _wait_for_publishers(executor, node, _NODE_TOPICS, 20.0)
-            procs.start(n, config, log_dir)
+            procs.start(n, params_file, log_dir)
         t0 = time.monotonic()
         last_print = 0.0
         while time.monotonic() - t0 < timeout:
@@ -229,32 +349,63 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             dead = procs.dead()
             if dead:
                 outcome.reason = f'node(s) exited: {", ".join(dead)}'
+                if messages.errors:
+                    outcome.reason += f'; last error: {messages.errors[-1]}'
                 break
             if state['pose'] is None:
                 continue
             t_err, r_err = pose_error(state['pose'], oTc_star)
-            outcome = RunOutcome(False, state['iterations'] or state['commands'], t_err, r_err,
-                                 'running')
+            outcome = result(False, 'running', t_err, r_err)
             now = time.monotonic()
             if not quiet and now - last_print > 1.0:
                 last_print = now
-                rate = state['frames'] / max(now - t0, 1e-9)
-                print(f'[vs-ros] t={now - t0:5.1f}s commands={state["commands"]:5d} '
-                      f'|e|={state["err"]:.3e} pose error {t_err * 1e3:8.3f} mm '
-                      f'{np.rad2deg(r_err):7.3f} deg  {rate:6.1f} frames/s', flush=True)
+                print(_progress_line(now - t0, state, t_err, r_err, frame_times, now),
+                      flush=True)
             # features that fix the whole pose (rank 6) must bring the camera to the desired
-            # pose; fewer (a sphere's 3) only fix what they see
-            at_goal = (t_err < TRANSLATION_TOL and r_err < ROTATION_TOL) or 0 < state['rank'] < 6
+            # pose; fewer (a sphere's 3) only what they see: the controlled part of the error
+            ct, cr = (t_err, r_err) if dof.full else dof.error(state['pose'], oTc_star)
+            at_goal = ct < TRANSLATION_TOL and cr < ROTATION_TOL
             if state['status'] == 'converged' and at_goal:
-                outcome = RunOutcome(True, state['iterations'] or state['commands'], t_err,
-                                     r_err, 'converged')
+                outcome = result(True, 'converged', t_err, r_err)
                 break
         else:
             outcome.reason = f'no convergence within {timeout:g} s'
+            if state['status'] not in (None, 'running', 'converged') and state['reason']:
+                outcome.reason += f'; controller: {state["status"]}: {state["reason"]}'
+            elif messages.errors:
+                outcome.reason += f'; last error: {messages.errors[-1]}'
     finally:
-        procs.stop_all()
-        if recorder is not None:
-            recorder.close()
-        node.destroy_node()
-        rclpy.try_shutdown()
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C: still clean up
+        try:
+            procs.stop_all()
+            if recorder is not None:
+                recorder.close()
+            node.destroy_node()
+            rclpy.try_shutdown()
+            shutil.rmtree(tmp, ignore_errors=True)
+        finally:
+            signal.signal(signal.SIGINT, old)
     return outcome
+
+
+def _controlled_dof(params) -> ControlledDof:
+    """Return what the scenario's features control at the desired pose."""
+    from .core.scenarios.runner import desired_interaction
+    try:
+        return controlled_dof(desired_interaction(params), params['controller']['dof'])
+    except Exception:  # noqa: BLE001 - reporting only: assume every DOF
+        return controlled_dof(np.eye(6))
+
+
+def _progress_line(t: float, state: dict, t_err: float, r_err: float, frame_times, now) -> str:
+    """One progress line: the controller's commands, status and error, frames/s (window)."""
+    n = len(frame_times)
+    span = (frame_times[-1] - frame_times[0]) if n > 1 else 0.0
+    rate = (n - 1) / span if span > 0 else 0.0
+    if frame_times and now - frame_times[-1] > RATE_WINDOW:
+        rate = 0.0
+    status = state['status'] or 'waiting for the controller'
+    err = f'|e|={state["err"]:.3e}' if np.isfinite(state['err']) else '|e|=–'
+    cmds = '–' if state['commands'] is None else str(state['commands'])
+    return (f'[vs-ros] t={t:5.1f}s {status} commands={cmds:>5} {err} pose error '
+            f'{t_err * 1e3:8.3f} mm {np.rad2deg(r_err):7.3f} deg  {rate:6.1f} frames/s')

@@ -12,6 +12,12 @@ for every lost/invalid sample; a watchdog publishes zero twists while the
 last valid features are older than ``feature_timeout``; messages older than
 the newest accepted one are dropped (never override newer data).
 
+One robot obeys one controller: while ``features`` has more than one
+publisher (``allow_multiple_publishers`` false) every answer is a zero twist
+with status ``conflict`` (level ERROR) naming the publishers.  Before the
+first motion the controller warns when it runs without speed limits and no
+simulator is in the graph.
+
 Real robot (docs/REAL_ROBOT.md): ``~/teach`` (std_srvs/Trigger) makes the
 current features ``s*`` (taught > ``desired.file`` > the model topic, see
 ``desired.source``); ``~/save_desired`` writes ``s*`` to ``desired.save_path``
@@ -39,6 +45,7 @@ from ..core.pipeline.servo import ServoOutput, ServoStage
 from ..core.pipeline.teach import DesiredSelector, save_desired
 from ..core.scenarios.runner import learn_jplus_bank, load_or_learn_jplus
 from ..core.scenarios.schema import node_schema
+from ..ros.authority import SinglePublisher
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATCHED, RELIABLE, RELIABLE_OUT
@@ -103,6 +110,10 @@ class ControllerNode(Node):
         self.create_service(Trigger, '~/save_desired', self._srv_save_desired)
         self.create_subscription(JointState, TOPIC_FEATURES, self._on_features, RELIABLE)
         self.create_subscription(JointState, TOPIC_DESIRED, self._on_desired, LATCHED)
+        self.feature_sources = SinglePublisher(self, TOPIC_FEATURES)
+        self._conflict: str | None = None
+        self._conflict_logged = 0.0
+        self._limits_checked = False
         self._last_valid = None          # monotonic time of the last valid features
         self._last_stamp = -np.inf       # newest accepted feature stamp (s)
         self._stale_reported = False
@@ -225,6 +236,32 @@ class ControllerNode(Node):
             return
         self.get_logger().info(f'desired features set ({len(sample.labels)} components)')
 
+    def _check_sources(self) -> str | None:
+        """Return the error while ``features`` has several publishers (logged on change)."""
+        err = self.feature_sources.conflict(self.params['allow_multiple_publishers'])
+        now = time.monotonic()
+        if err and (err != self._conflict or now - self._conflict_logged > 5.0):
+            self.get_logger().error(err)
+            self._conflict_logged = now
+        elif not err and self._conflict:
+            self.get_logger().info('one publisher on features again')
+        self._conflict = err
+        return err
+
+    def _check_limits(self) -> None:
+        """Warn once, before the first motion, when unlimited speeds may reach a real robot."""
+        self._limits_checked = True
+        p = self.params
+        if p['max_linear'] > 0 and p['max_angular'] > 0:
+            return
+        names = {n for n, _ in self.get_node_names_and_namespaces()}
+        if 'sim_robot' in names:
+            return
+        self.get_logger().warning(
+            'no speed limit (max_linear / max_angular = 0) and no simulator (sim_robot) in '
+            'the graph: a real robot would get unbounded twists; see '
+            'config/real_robot_template.yaml')
+
     def _on_features(self, msg: JointState) -> None:
         stamp = stamp_to_sec(msg.header.stamp)
         if stamp <= self._last_stamp:   # older, or a duplicate of the newest: never re-command
@@ -232,6 +269,13 @@ class ControllerNode(Node):
                             'accepted ones')
             return
         self._last_stamp = stamp
+        conflict = self._check_sources()
+        if conflict is not None:        # whose features? refuse to move
+            self._publish(ServoOutput(np.zeros(6), ServoStatus.CONFLICT, float('nan'),
+                                      float('nan'), 0, conflict), msg.header)
+            return
+        if not self._limits_checked:
+            self._check_limits()
         try:
             sample = sample_from_msg(msg)
         except ValueError as exc:
@@ -249,10 +293,10 @@ class ControllerNode(Node):
 
     def _watchdog(self) -> None:
         timeout = self.params['feature_timeout']
-        if self._last_valid is not None and time.monotonic() - self._last_valid <= timeout:
+        if self._last_valid is None:
+            return  # no valid features yet: nothing was ever commanded (a lost sample got 0)
+        if time.monotonic() - self._last_valid <= timeout:
             return
-        if self._last_valid is None and self.last_output is None:
-            return  # nothing ever commanded: stay silent until features arrive
         header = None
         out = ServoOutput(np.zeros(6), ServoStatus.FEATURES_LOST, float('nan'), float('nan'), 0,
                           f'no valid features for more than {timeout:g} s')
@@ -295,7 +339,8 @@ class ControllerNode(Node):
         st.name = 'vs_ros/controller'
         st.hardware_id = 'visual_servo'
         ok = out.status in (ServoStatus.RUNNING, ServoStatus.CONVERGED)
-        st.level = DiagnosticStatus.OK if ok else DiagnosticStatus.WARN
+        st.level = (DiagnosticStatus.OK if ok else DiagnosticStatus.ERROR
+                    if out.status is ServoStatus.CONFLICT else DiagnosticStatus.WARN)
         st.message = out.reason or out.status.value
         st.values = [KeyValue(key='status', value=out.status.value),
                      KeyValue(key='converged', value=str(out.status is ServoStatus.CONVERGED)),

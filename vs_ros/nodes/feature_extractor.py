@@ -10,6 +10,7 @@ cause and answered with a lost measurement, so the controller stops.
 
 from __future__ import annotations
 
+import time
 
 import numpy as np
 from rclpy.node import Node
@@ -33,6 +34,10 @@ from ..ros.params import DeclaredParameters
 from ..ros.qos import LATEST_SENSOR, RELIABLE_OUT, SENSOR
 
 
+#: images without any CameraInfo for this long (s) are worth a warning
+NO_INFO_WARNING = 2.0
+
+
 class FeatureExtractorNode(Node):
     """Thin ROS shell around :class:`ExtractionStage`."""
 
@@ -51,6 +56,9 @@ class FeatureExtractorNode(Node):
         # CameraInfo of the measurements (d = 0) on measurements/camera_info
         self.sync = StampSync(self.params['image.sync_tolerance'])
         self._info_seen = False
+        self._last_stamp = None           # (sec, nanosec) of the last image answered
+        self._pending = None              # the newest image that came before any CameraInfo
+        self._first_unpaired = None       # monotonic time of the first image without one
         self._distortion = None           # (K, d) of a distorted pinhole
         self._meas_info = None
         self.pub_info = self.create_publisher(CameraInfo, TOPIC_MEASUREMENTS + '/camera_info',
@@ -90,16 +98,29 @@ class FeatureExtractorNode(Node):
 
     def _on_info_msg(self, msg: CameraInfo) -> None:
         self._info_seen = True
-        for image, info in self.sync.add_info(msg):
+        pairs = self.sync.add_info(msg)
+        pending, self._pending = self._pending, None
+        if pending is not None and self.sync.tolerance < 0:
+            pairs.append((pending, msg))   # no stamp pairing: the first info serves it
+        for image, info in pairs:
             self._on_camera_info(info)
             self._on_image(image)
 
     def _receive(self, msg) -> None:
         """Image or CompressedImage: processed once the CameraInfo of its stamp is known."""
+        pairs = self.sync.add_image(msg)
         if not self._info_seen:
-            self._on_image(msg)          # answered with lost measurements
+            # a camera driver publishes the image just before its CameraInfo: keep it (the
+            # sync keeps stamped ones) and answer it when the info comes; say so only when
+            # no CameraInfo arrives at all
+            self._pending = msg
+            now = time.monotonic()
+            self._first_unpaired = self._first_unpaired or now
+            if now - self._first_unpaired > NO_INFO_WARNING:
+                self._warn_once('noinfo', f'images but no camera_info for '
+                                f'{NO_INFO_WARNING:g} s: no measurements published')
             return
-        for image, info in self.sync.add_image(msg):
+        for image, info in pairs:
             self._on_camera_info(info)
             self._on_image(image)
 
@@ -121,9 +142,13 @@ class FeatureExtractorNode(Node):
         return Measurement(meas.labels, values, meas.quality)
 
     def _on_image(self, msg) -> None:
+        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if key == self._last_stamp:
+            return      # the same frame re-sent (a lockstep simulator): already answered
+        self._last_stamp = key
         meas = None
         if self.stage is None:
-            self._warn_once('noinfo', 'image before camera_info: publishing lost measurements')
+            self._warn_once('noinfo', 'no valid camera_info: publishing lost measurements')
         else:
             try:
                 if isinstance(msg, CompressedImage):

@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import os
 import re
+import signal
 import sys
 from typing import Callable
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from ..core.params import ParameterError
+from ..core.scenarios.schema import read_yaml
 
 #: topic names (relative, so a namespace or a remap moves them)
 TOPIC_IMAGE = 'camera/image_raw'
@@ -68,20 +71,70 @@ def make_executor():
     return SingleThreadedExecutor()
 
 
-def spin(executor, context=None) -> None:
+class StopSignals:
     """
-    Execute callbacks until the context shuts down.
+    SIGINT / SIGTERM ask the spin loop to stop; nothing is raised inside a callback.
 
-    The events executor is driven by ``spin_once`` in a loop: its own
-    ``spin()`` in the rclpy 7.1.6 wheels blocks without dispatching anything
-    (not even timers; ``spin_once`` dispatches them), a defect of that build.
+    rclpy's own handler shuts the context down from the signal, so a callback
+    running at that moment fails (``[FATAL] Exception in 'subscriptions'
+    callback`` under the events executor) and Python's default SIGINT raises
+    ``KeyboardInterrupt`` wherever the interpreter happens to be.  Here the
+    handler only sets a flag; the loop in :func:`spin` sees it between two
+    ``spin_once`` calls and the nodes are destroyed before rclpy shuts down.
     """
-    if isinstance(executor, SingleThreadedExecutor):
-        executor.spin()
-        return
+
+    def __init__(self):
+        self.requested = False
+        self._old = {}
+
+    def __enter__(self):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[sig] = signal.signal(sig, self._on_signal)
+            except ValueError:      # not the main thread: leave the handlers alone
+                pass
+        return self
+
+    def _on_signal(self, signum, frame) -> None:
+        self.requested = True
+
+    def __exit__(self, *exc):
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+        return False
+
+
+def spin(executor, context=None, stop: StopSignals | None = None) -> None:
+    """
+    Execute callbacks until the context shuts down or ``stop`` is requested.
+
+    Both executors are driven by ``spin_once`` in a loop: the events
+    executor's own ``spin()`` in the rclpy 7.1.6 wheels blocks without
+    dispatching anything (not even timers; ``spin_once`` dispatches them), a
+    defect of that build, and the loop is where a stop request is seen.
+    """
     context = context or rclpy.get_default_context()
-    while context.ok():
-        executor.spin_once(timeout_sec=0.5)
+    while context.ok() and not (stop is not None and stop.requested):
+        executor.spin_once(timeout_sec=0.25)
+
+
+def check_params_files(args) -> None:
+    """
+    Read every ``--params-file`` of ``args`` first: a clear error instead of an rcl traceback.
+
+    A missing file, malformed YAML (file and line), a duplicate key or an
+    empty file raise :class:`ParameterError`.
+    """
+    args = list(args or [])
+    for i, a in enumerate(args):
+        if a == '--params-file':
+            if i + 1 >= len(args):
+                raise ParameterError('--params-file needs a file name')
+            path = args[i + 1]
+            if not os.path.isfile(path):
+                raise ParameterError(f'parameter file not found: {path}')
+            if not isinstance(read_yaml(path), dict):
+                raise ParameterError(f'{path}: top level must be a mapping of node names')
 
 
 def main_for(*factories: Callable[[], Node], args=None) -> int:
@@ -89,32 +142,46 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
     Init rclpy, build the node(s), spin them in one executor, shut down cleanly.
 
     One factory for a node's own process; several for ``compose`` (all nodes
-    in one process).  Returns 2 on a parameter error, 0 otherwise.
+    in one process).  Returns 2 on a parameter error (printed on one line), 0
+    otherwise, also after SIGINT / SIGTERM (a clean stop).
     """
-    rclpy.init(args=args if args is not None else sys.argv)
-    nodes: list[Node] = []
+    args = args if args is not None else sys.argv
     try:
-        executor = make_executor()
-        kind = 'single' if isinstance(executor, SingleThreadedExecutor) else 'events'
-        for factory in factories:
-            nodes.append(factory())
-            executor.add_node(nodes[-1])
-            nodes[-1].get_logger().info(f'executor: {kind}')
-        spin(executor)
+        check_params_files(args)
     except ParameterError as exc:
         print(f'[vs_ros] parameter error: {exc}', file=sys.stderr)
         return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        for node in nodes:
-            stop = getattr(node, 'on_shutdown', None)
-            if stop is not None:
-                try:
-                    stop()
-                except Exception:  # noqa: BLE001 - shutting down anyway
-                    pass
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.try_shutdown()
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # noqa: BLE001 - rcl argument errors: one line, not a traceback
+        print(f'[vs_ros] cannot start: {str(exc).strip().splitlines()[0]}', file=sys.stderr)
+        return 2
+    nodes: list[Node] = []
+    with StopSignals() as stop:
+        try:
+            executor = make_executor()
+            kind = 'single' if isinstance(executor, SingleThreadedExecutor) else 'events'
+            for factory in factories:
+                if stop.requested:
+                    break
+                nodes.append(factory())
+                executor.add_node(nodes[-1])
+                nodes[-1].get_logger().info(f'executor: {kind}')
+            spin(executor, stop=stop)
+        except ParameterError as exc:
+            print(f'[vs_ros] parameter error: {exc}', file=sys.stderr)
+            return 2
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        finally:
+            for node in nodes:
+                stop_node = getattr(node, 'on_shutdown', None)
+                if stop_node is not None:
+                    try:
+                        stop_node()
+                    except Exception:  # noqa: BLE001 - shutting down anyway
+                        pass
+                node.destroy_node()
+            if rclpy.ok():
+                rclpy.try_shutdown()
     return 0

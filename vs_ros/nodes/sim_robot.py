@@ -9,16 +9,30 @@ camera optical frame, or plain Twist).
 
 Modes: ``lockstep`` integrates each command answering the current frame over
 ``dt`` simulated seconds and renders the next frame at once (deterministic,
-as fast as the loop; a frame is re-sent at ``rate_hz`` when no answer comes);
+as fast as the loop).  When no answer comes within ``0.9/rate_hz`` the image
+is re-sent as it was, same stamp, at intervals that double: a lost image is
+replaced, an answer that is merely late still matches the frame it answers
+(the extractor ignores a copy it already answered), so no step is lost
+whatever a stage's processing time.  After :data:`RESTAMP_AFTER` s without an
+answer the same frame goes out with a new stamp (an answer lost further down,
+e.g. before discovery finished, is then computed again); an answer to any
+stamp of the current frame is obeyed, once;
 ``realtime`` renders at ``rate_hz`` and integrates the latest command over the
 elapsed wall time × ``time_scale``.  A command older than ``cmd_timeout``
 counts as zero velocity: the robot stops when its command stream stops.
+
+One robot obeys one controller: while ``cmd_twist`` has more than one
+publisher (and ``allow_multiple_publishers`` is false) every command is
+ignored (realtime: zero velocity; lockstep: the frame waits), an error naming
+the publishers is logged and published on ``~/status``
+(``diagnostic_msgs/DiagnosticArray``, level ERROR; OK once resolved).
 """
 
 from __future__ import annotations
 
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 import numpy as np
 from rclpy.node import Node
@@ -27,10 +41,15 @@ from sensor_msgs.msg import CameraInfo, Image
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
 from ..core.pipeline.simulation import SimulationStage
 from ..core.scenarios.schema import node_schema
+from ..ros.authority import SinglePublisher
 from ..ros.camera_info import camera_info_from_model
 from ..ros.conversions import msg_to_twist, numpy_to_image, pose_to_msg
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATEST, RELIABLE_OUT, SENSOR
+
+
+#: an unanswered lockstep frame is re-stamped (all stages compute it again) after this (s)
+RESTAMP_AFTER = 1.0
 
 
 class SimRobotNode(Node):
@@ -53,10 +72,19 @@ class SimRobotNode(Node):
                                  LATEST)
         self._lockstep = p['mode'] == 'lockstep'
         self._frame_stamp = None      # builtin_interfaces/Time of the current frame
-        self._frame_wall = 0.0
+        self._frame_wall = 0.0        # when its image was last sent
+        self._stamp_wall = 0.0        # when it got its newest stamp
+        self._frame_stamps: set = set()   # (sec, nanosec) of every stamp of the current frame
+        self._frame_msgs = None       # the current frame's (image, camera_info, pose)
+        self._resend_after = 0.0      # seconds since the last send before the next re-send
         self._cmd = np.zeros(6)
         self._cmd_wall = -np.inf
         self._last_tick = time.monotonic()
+        self.commanders = SinglePublisher(self, TOPIC_CMD)
+        self.pub_status = self.create_publisher(DiagnosticArray, '~/status', RELIABLE_OUT)
+        self.conflict: str | None = None      # the error while cmd_twist has several publishers
+        self._conflict_logged = 0.0
+        self._refused = False     # lockstep: the current frame's answer was not obeyed
         self.frames = 0
         self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
         self.get_logger().info(f'sim_robot ready: {self.stage.camera!r}, mode={p["mode"]}')
@@ -88,14 +116,56 @@ class SimRobotNode(Node):
         msg.header.stamp = stamp
         self.camera_info.header.stamp = stamp
         pose.header.stamp = stamp
-        self._frame_stamp = stamp
-        self._frame_wall = time.monotonic()
-        self.pub_image.publish(msg)
-        self.pub_info.publish(self.camera_info)
-        self.pub_pose.publish(pose)
+        self._frame_msgs = (msg, self.camera_info, pose)
+        self._frame_stamps = set()
+        self._stamp_frame(stamp)
         self.frames += 1
 
+    def _stamp_frame(self, stamp) -> None:
+        """Give the current frame ``stamp`` (one more accepted answer) and send it."""
+        image, info, pose = self._frame_msgs
+        image.header.stamp = info.header.stamp = pose.header.stamp = stamp
+        self._frame_stamp = stamp
+        self._frame_stamps.add((stamp.sec, stamp.nanosec))
+        self._stamp_wall = time.monotonic()
+        self._resend_after = 0.9 / self.params['rate_hz']
+        self._send_frame()
+        self.pub_pose.publish(pose)
+
+    def _send_frame(self) -> None:
+        """Publish the current image and camera_info (again on a re-send: same stamp)."""
+        image, info, _ = self._frame_msgs
+        self._frame_wall = time.monotonic()
+        self.pub_image.publish(image)
+        self.pub_info.publish(info)
+
+    def _check_commanders(self) -> bool:
+        """Return True when the command may be obeyed (one publisher, or several allowed)."""
+        err = self.commanders.conflict(self.params['allow_multiple_publishers'])
+        now = time.monotonic()
+        if err != self.conflict or (err and now - self._conflict_logged > 5.0):
+            if err:
+                self.get_logger().error(err)
+                self._conflict_logged = now
+            elif self.conflict:
+                self.get_logger().info('one publisher on cmd_twist again: obeying it')
+            self._publish_status(err)
+        self.conflict = err
+        return err is None
+
+    def _publish_status(self, err: str | None) -> None:
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        st = DiagnosticStatus(name='vs_ros/sim_robot', hardware_id='sim_robot')
+        st.level = DiagnosticStatus.ERROR if err else DiagnosticStatus.OK
+        st.message = err or 'one publisher on cmd_twist'
+        arr.status = [st]
+        self.pub_status.publish(arr)
+
     def _on_cmd(self, msg) -> None:
+        if not self._check_commanders():
+            self._refused = True    # several controllers: obey none
+            return
         try:
             twist = msg_to_twist(msg)
             if not np.isfinite(twist).all():
@@ -104,7 +174,8 @@ class SimRobotNode(Node):
             self.get_logger().warning(f'ignoring command: {exc}', throttle_duration_sec=5.0)
             return
         if self._lockstep:
-            stale = self._frame_stamp is None or msg.header.stamp != self._frame_stamp
+            key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+            stale = self._frame_stamp is None or key not in self._frame_stamps
             if isinstance(msg, TwistStamped) and stale:
                 return  # answers an older frame (or a watchdog zero): not this step
             self.stage.step(twist, self.params['dt'])
@@ -116,12 +187,24 @@ class SimRobotNode(Node):
     def _on_timer(self) -> None:
         now = time.monotonic()
         if self._lockstep:
-            if self._frame_stamp is None or now - self._frame_wall >= 0.9 / self.params['rate_hz']:
-                self.publish_frame()    # first frame, or the answer was lost: re-send
+            if self._frame_stamp is None:
+                self.publish_frame()    # the first frame
+            elif self._refused:         # several controllers: wait until one is left
+                if self._check_commanders():
+                    self._refused = False   # a new stamp restarts the loop
+                    self._stamp_frame(self.get_clock().now().to_msg())
+            elif now - self._stamp_wall >= RESTAMP_AFTER:
+                # no answer for long: maybe lost after the extractor; compute it again
+                self._stamp_frame(self.get_clock().now().to_msg())
+            elif now - self._frame_wall >= self._resend_after:
+                # no answer yet: the same frame again (lost, or a stage is slow), backing off
+                self._send_frame()
+                self._resend_after *= 2.0
             return
         dt = (now - self._last_tick) * self.params['time_scale']
         self._last_tick = now
-        twist = self._cmd if now - self._cmd_wall <= self.params['cmd_timeout'] else np.zeros(6)
+        fresh = now - self._cmd_wall <= self.params['cmd_timeout']
+        twist = self._cmd if fresh and self._check_commanders() else np.zeros(6)
         if self.frames:
             self.stage.step(twist, dt)
         self.publish_frame()

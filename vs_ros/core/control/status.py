@@ -28,6 +28,8 @@ class ServoStatus(str, Enum):
     ITERATION_LIMIT = 'iteration_limit'
     TIME_LIMIT = 'time_limit'
     NUMERICAL_ERROR = 'numerical_error'
+    #: more than one publisher on an input: the node refuses to move (issue 17)
+    CONFLICT = 'conflict'
 
     @property
     def terminal(self) -> bool:

@@ -13,6 +13,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from .controlled_dof import controlled_dof, ControlledDof
 from ..control.status import ServoStatus
 from ..features.base import FeatureError
 from ..features.planar_regions import polygon_plane
@@ -44,12 +45,24 @@ class RunResult:
     error_norms: list = field(default_factory=list)
     twists: list = field(default_factory=list)
     poses: list = field(default_factory=list)
+    #: the DOF the features control and the free ones (None: not computed)
+    dof: ControlledDof | None = None
+    #: the pose error in the controlled DOF (m, rad); the full error when every DOF is
+    controlled_error: tuple[float, float] | None = None
 
     def summary(self) -> str:
-        """One line: converged yes/no, iterations, final pose error."""
+        """One line: converged yes/no, iterations, final pose error (controlled DOF)."""
+        if self.dof is None or self.dof.full or self.controlled_error is None:
+            err = (f'final pose error: {self.translation_error * 1e3:.3f} mm, '
+                   f'{np.rad2deg(self.rotation_error):.4f} deg')
+        else:
+            tc, rc = self.controlled_error
+            err = (f'pose error in the controlled DOF: {tc * 1e3:.3f} mm, '
+                   f'{np.rad2deg(rc):.4f} deg ({self.dof.describe()}; full pose error '
+                   f'{self.translation_error * 1e3:.1f} mm, '
+                   f'{np.rad2deg(self.rotation_error):.2f} deg, not controlled)')
         return (f'converged: {"yes" if self.converged else "no"}, iterations: {self.iterations}, '
-                f'final pose error: {self.translation_error * 1e3:.3f} mm, '
-                f'{np.rad2deg(self.rotation_error):.4f} deg ({self.status.value})')
+                f'{err} ({self.status.value})')
 
 
 def build_stages(params: Mapping[str, Mapping[str, Any]]):
@@ -77,6 +90,18 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
         servo.set_learned_bank([j.matrix for j in bank.inverses], bank.error_scales,
                                bank.inverses[0].feature_labels)
     return sim, extract, feats, servo
+
+
+def desired_interaction(params: Mapping[str, Mapping[str, Any]]) -> np.ndarray:
+    """``L*`` of the scenario's features at the desired pose (no J⊕ learned, no image)."""
+    sp, fp = params['sim_robot'], params['spherical_features']
+    sim = SimulationStage(sp)
+    feats = ControlFeatureStage(fp['feature'], sim.target, fp['depth.source'],
+                                fp['depth.constant'], fp['radius.estimate'],
+                                **_family_options(fp, sim.camera_estimate))
+    feats.configure(fp['depth.source'], fp['depth.constant'], fp['radius.estimate'],
+                    fp['depth.scale'])
+    return feats.desired(pose_param(fp['desired_pose'])).L
 
 
 def load_or_learn_jplus(cp: Mapping[str, Any]) -> LearnedInverse:
@@ -125,7 +150,8 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
     dt = params['sim_robot']['dt']
     result = RunResult(False, 0, *sim.pose_error(), ServoStatus.RUNNING)
     positions = [sim.pose[:3, 3].copy()]
-    full_rank = np.linalg.matrix_rank(servo.desired.L) == 6
+    dof = controlled_dof(servo.desired.L, params['controller']['dof'])
+    result.dof = dof
     e0 = None
     for k in range(max_iterations):
         sample = measure(sim, extract, feats, measurement)
@@ -147,16 +173,18 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
         if _target_depth(sim) <= 0.01:
             result.status = ServoStatus.CAMERA_THROUGH_PLANE
             break
-        t_err, r_err = sim.pose_error()
         # features that fix the whole pose (rank 6) must bring the camera to the desired
-        # pose; fewer (e.g. a sphere's 3) only fix what they see: ‖e‖ is the criterion
-        at_goal = (t_err < TRANSLATION_TOL and r_err < ROTATION_TOL) or not full_rank
+        # pose; fewer (e.g. a sphere's 3) only what they see: the controlled part of the error
+        t_err, r_err = (sim.pose_error() if dof.full else
+                        dof.error(sim.robot.pose, sim.oTc_desired))
+        at_goal = t_err < TRANSLATION_TOL and r_err < ROTATION_TOL
         if out.status is ServoStatus.CONVERGED and at_goal:
             result.status = ServoStatus.CONVERGED
             break
     else:
         result.status = ServoStatus.ITERATION_LIMIT
     result.translation_error, result.rotation_error = sim.pose_error()
+    result.controlled_error = dof.error(sim.robot.pose, sim.oTc_desired)
     result.converged = (result.status is ServoStatus.CONVERGED)
     pos = np.array(positions)
     result.path_length = float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum())

@@ -127,6 +127,9 @@ SIM_ROBOT = ParamSchema([
               dynamic=True),
     ParamSpec('limits.max_angular', 0.0, 'max angular speed (rad/s), 0 = unlimited', min=0.0,
               dynamic=True),
+    ParamSpec('allow_multiple_publishers', False, 'obey cmd_twist even when several nodes '
+              'publish it; false = stop (no motion, error naming them) while there is more '
+              'than one (one robot obeys one controller)', dynamic=True),
 ])
 
 FEATURE_EXTRACTOR = ParamSchema([
@@ -232,6 +235,9 @@ CONTROLLER = ParamSchema([
               '(YAML); empty = desired.file, or not saved', dynamic=True),
     ParamSpec('dry_run', False, 'compute the twist but publish it on cmd_twist_dry_run and '
               'nothing on cmd_twist (one zero twist there when switched on)', dynamic=True),
+    ParamSpec('allow_multiple_publishers', False, 'act on features even when several nodes '
+              'publish them; false = zero twist and status error naming them while there is '
+              'more than one', dynamic=True),
 ])
 
 JPLUS_LEARNER = ParamSchema([
@@ -287,17 +293,76 @@ def node_schema(node: str) -> ParamSchema:
     return ParamSchema(list(SHARED) + list(own))
 
 
-def load_parameter_file(path: str | Path) -> dict[str, dict[str, Any]]:
-    """Read a ROS parameter YAML into ``{section: {dotted.name: value}}``."""
+class _StrictLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that rejects a key given twice in one mapping."""
+
+
+def _mapping_without_duplicates(loader, node, deep=False):
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f'duplicate key {key!r} (first on line {seen[key] + 1})',
+                key_node.start_mark)
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                              _mapping_without_duplicates)
+
+
+def read_yaml(path: str | Path):
+    """
+    Parse a YAML file strictly; errors are one line with the file and line.
+
+    A malformed document or a duplicate key raises :class:`ParameterError`
+    (``file:line: problem``); so does a file with no content at all.
+    """
     with open(path, 'r', encoding='utf-8') as f:
-        doc = yaml.safe_load(f) or {}
+        text = f.read()
+    try:
+        doc = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.context_mark or exc.problem_mark
+        where = f'{path}:{mark.line + 1}' if mark is not None else str(path)
+        what = ' '.join(str(x) for x in (exc.context, exc.problem) if x)
+        raise ParameterError(f'{where}: malformed YAML: {what}') from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(f'{path}: malformed YAML: {exc}') from None
+    if doc is None:
+        raise ParameterError(f'{path}: empty parameter file')
+    return doc
+
+
+def section_node(section: str) -> str:
+    """
+    Node name of a parameter-file section: ``sim_robot``, ``/sim_robot``, ``/**/sim_robot``.
+
+    ``/**`` (every node) is returned as ``**``; a namespaced section such as
+    ``/run1/sim_robot`` (what ``vs-ros run --namespace`` writes) gives
+    ``sim_robot``.
+    """
+    name = str(section).strip('/')
+    return name if name == '**' else name.rsplit('/', 1)[-1]
+
+
+def load_parameter_file(path: str | Path) -> dict[str, dict[str, Any]]:
+    """Read a ROS parameter YAML into ``{section: {dotted.name: value}}`` (strictly)."""
+    doc = read_yaml(path)
     if not isinstance(doc, Mapping):
         raise ParameterError(f'{path}: top level must be a mapping of node names')
+    if not doc:
+        raise ParameterError(f'{path}: empty parameter file')
     out: dict[str, dict[str, Any]] = {}
     for section, body in doc.items():
         if not isinstance(body, Mapping) or 'ros__parameters' not in body:
             raise ParameterError(f'{path}: section {section!r} has no ros__parameters')
-        out[str(section).lstrip('/')] = flatten(body['ros__parameters'] or {})
+        name = section_node(section)
+        if name in out:
+            raise ParameterError(f'{path}: section {section!r} given twice')
+        out[name] = flatten(body['ros__parameters'] or {})
     return out
 
 
