@@ -12,9 +12,9 @@
 ``vs-ros reproduce [--full|--quick] [--only NAME …] [--out docs/REPRODUCTION.md]``
     every seed claim from ``config/scenarios/*.yaml``, in the core; writes the
     report and its figures.
-``vs-ros teach [--save]``
+``vs-ros teach [--node NS/controller] [--save]``
     call the running controller's ``~/teach`` service: its current features
-    become ``s*`` (docs/REAL_ROBOT.md).
+    become ``s*``; ``--save`` also calls ``~/save_desired`` (docs/REAL_ROBOT.md).
 """
 
 from __future__ import annotations
@@ -90,6 +90,9 @@ def _cmd_render(a) -> int:
         sim.robot.reset(sim.oTc_desired)
         img = np.maximum(initial, sim.render() // 2)
     out = Path(a.out)
+    if not cv2.haveImageWriter(str(out)):
+        raise ValueError(f'cannot write {out}: no image format for {out.suffix or "no suffix"!r}'
+                         ' (use .png, .jpg, .tif, .bmp, …)')
     out.parent.mkdir(parents=True, exist_ok=True)
     if not cv2.imwrite(str(out), img):
         raise OSError(f'cannot write {out}')
@@ -105,6 +108,7 @@ def _cmd_learn(a) -> int:
     J = learn_for_scenario(cp, feature, n_samples=a.samples or cp['jplus.samples'],
                            max_rotation=cp['jplus.max_rotation'],
                            max_translation=cp['jplus.max_translation'], seed=cp['jplus.seed'])
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)      # like render
     path = J.save(a.out)
     print(f'{path}: J⊕ {J.matrix.shape[0]}x{J.matrix.shape[1]} on {feature}, '
           f'rank(Δs) = {J.rank}, {J.n_samples} samples')

@@ -18,10 +18,12 @@ nodes to ``vs_ros``, so they read nothing of their sections).
 
 import ast
 from pathlib import Path
+import re
+import subprocess
+import sys
 import time
 
 import pytest
-from vs_ros.core.scenarios.runner import run_closed_loop
 from vs_ros.core.scenarios.schema import load_scenario, NODES
 from vs_ros.launcher import namespaced_parameter_file
 import yaml
@@ -92,12 +94,21 @@ def _executor(ctx):
 def test_lockstep_over_dds_takes_the_core_iterations_with_a_fast_resend(tmp_path, name):
     cfg = _fast_resend_config(tmp_path, name)
     scenario = load_scenario(cfg)
-    core = run_closed_loop(scenario)
-    assert core.converged, core.summary()
+    # the core's run (`vs-ros sim`) in its own process, on the other core meanwhile
+    core = subprocess.Popen([sys.executable, '-m', 'vs_ros.cli', 'sim', str(cfg)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     ns = '/lockstep_' + Path(name).stem
     (tmp_path / 'ns').mkdir()
-    iterations, params, names, frames = _run_composed(
-        namespaced_parameter_file(cfg, ns, tmp_path / 'ns'), ns)
+    try:
+        iterations, params, names, frames = _run_composed(
+            namespaced_parameter_file(cfg, ns, tmp_path / 'ns'), ns)
+        summary = core.communicate(timeout=600)[0]
+    finally:
+        if core.poll() is None:
+            core.kill()
+            core.wait()
+    assert core.returncode == 0 and 'converged: yes' in summary, summary
+    core_iterations = int(re.search(r'iterations: (\d+)', summary).group(1))
     # single-process mode: the nodes keep their names and read their own sections
     assert names == sorted(f'{ns}/{n}' for n in NODES)
     for node in NODES:
@@ -106,7 +117,7 @@ def test_lockstep_over_dds_takes_the_core_iterations_with_a_fast_resend(tmp_path
             same = got == value if isinstance(value, (str, bool)) else got == pytest.approx(value)
             assert same, (node, key, got, value)
     assert iterations is not None, f'{name}: no convergence over DDS ({frames} frames)'
-    assert abs(iterations - core.iterations) <= 1, (name, iterations, core.iterations)
+    assert abs(iterations - core_iterations) <= 1, (name, iterations, core_iterations)
 
 
 def test_the_launch_file_keeps_the_node_names_in_single_process_mode():

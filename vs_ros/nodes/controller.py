@@ -15,8 +15,9 @@ the newest accepted one are dropped (never override newer data).
 One robot obeys one controller: while ``features`` has more than one
 publisher (``allow_multiple_publishers`` false) every answer is a zero twist
 with status ``conflict`` (level ERROR) naming the publishers.  Before the
-first motion the controller warns when it runs without speed limits and no
-simulator is in the graph.
+first motion the controller warns (:data:`LIMITS_CHECK_DELAY` s later, once
+discovery had time) when it runs without speed limits and no simulator is in
+the graph.
 
 Real robot (docs/REAL_ROBOT.md): ``~/teach`` (std_srvs/Trigger) makes the
 current features ``s*`` (taught > ``desired.file`` > the model topic, see
@@ -56,6 +57,9 @@ TOPIC_CMD_DRY_RUN = TOPIC_CMD + '_dry_run'
 
 #: shortest interval between two status messages with the same status (s)
 STATUS_PERIOD = 0.1
+
+#: the graph is searched for a simulator this long after the first features (s)
+LIMITS_CHECK_DELAY = 3.0
 
 
 def sample_from_msg(msg: JointState) -> FeatureSample:
@@ -249,13 +253,22 @@ class ControllerNode(Node):
         return err
 
     def _check_limits(self) -> None:
-        """Warn once, before the first motion, when unlimited speeds may reach a real robot."""
+        """Warn once, at the first motion, when unlimited speeds may reach a real robot."""
         self._limits_checked = True
         p = self.params
         if p['max_linear'] > 0 and p['max_angular'] > 0:
             return
-        names = {n for n, _ in self.get_node_names_and_namespaces()}
-        if 'sim_robot' in names:
+        # the simulator may not be discovered yet when the first features come (discovery
+        # of each pair of processes is separate): look once it has had time
+        self._limits_timer = self.create_timer(LIMITS_CHECK_DELAY, self._warn_unlimited)
+
+    def _warn_unlimited(self) -> None:
+        self._limits_timer.cancel()
+        p = self.params
+        if p['max_linear'] > 0 and p['max_angular'] > 0:
+            return
+        ns = self.get_namespace()
+        if ('sim_robot', ns) in set(self.get_node_names_and_namespaces()):
             return
         self.get_logger().warning(
             'no speed limit (max_linear / max_angular = 0) and no simulator (sim_robot) in '

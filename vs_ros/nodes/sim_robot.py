@@ -13,8 +13,9 @@ as fast as the loop).  When no answer comes within ``0.9/rate_hz`` the image
 is re-sent as it was, same stamp, at intervals that double: a lost image is
 replaced, an answer that is merely late still matches the frame it answers
 (the extractor ignores a copy it already answered), so no step is lost
-whatever a stage's processing time.  After :data:`RESTAMP_AFTER` s without an
-answer the same frame goes out with a new stamp (an answer lost further down,
+whatever a stage's processing time.  After :data:`RESTAMP_AFTER` s (or three
+times the slowest answer so far, if longer) without an answer the same frame
+goes out with a new stamp (an answer lost further down,
 e.g. before discovery finished, is then computed again); an answer to any
 stamp of the current frame is obeyed, once;
 ``realtime`` renders at ``rate_hz`` and integrates the latest command over the
@@ -75,6 +76,8 @@ class SimRobotNode(Node):
         self._frame_wall = 0.0        # when its image was last sent
         self._stamp_wall = 0.0        # when it got its newest stamp
         self._frame_stamps: set = set()   # (sec, nanosec) of every stamp of the current frame
+        self._frame_born = 0.0        # when the current frame was rendered
+        self._slowest_answer = 0.0    # longest render-to-command time seen (s)
         self._frame_msgs = None       # the current frame's (image, camera_info, pose)
         self._resend_after = 0.0      # seconds since the last send before the next re-send
         self._cmd = np.zeros(6)
@@ -118,6 +121,7 @@ class SimRobotNode(Node):
         pose.header.stamp = stamp
         self._frame_msgs = (msg, self.camera_info, pose)
         self._frame_stamps = set()
+        self._frame_born = time.monotonic()
         self._stamp_frame(stamp)
         self.frames += 1
 
@@ -178,6 +182,9 @@ class SimRobotNode(Node):
             stale = self._frame_stamp is None or key not in self._frame_stamps
             if isinstance(msg, TwistStamped) and stale:
                 return  # answers an older frame (or a watchdog zero): not this step
+            if self.frames > 1 and len(self._frame_stamps) == 1:   # not start-up, not lost
+                self._slowest_answer = max(self._slowest_answer,
+                                           time.monotonic() - self._frame_born)
             self.stage.step(twist, self.params['dt'])
             self.publish_frame()
             return
@@ -193,7 +200,7 @@ class SimRobotNode(Node):
                 if self._check_commanders():
                     self._refused = False   # a new stamp restarts the loop
                     self._stamp_frame(self.get_clock().now().to_msg())
-            elif now - self._stamp_wall >= RESTAMP_AFTER:
+            elif now - self._stamp_wall >= max(RESTAMP_AFTER, 3.0 * self._slowest_answer):
                 # no answer for long: maybe lost after the extractor; compute it again
                 self._stamp_frame(self.get_clock().now().to_msg())
             elif now - self._frame_wall >= self._resend_after:

@@ -13,9 +13,18 @@ REPORT = ROOT / 'docs' / 'REPRODUCTION.md'
 
 @pytest.fixture(scope='module')
 def quick():
-    """Run the quick set once: ``{experiment: {label: metrics}}`` and the outcomes."""
-    res = reproduce.reproduce(quick=True)
-    return {e.name: {o.label: o.metrics for o in outs} for e, outs in res}, res
+    """Run the quick set once: ``{experiment: {label: metrics}}``, the outcomes, progress."""
+    lines = []
+    res = reproduce.reproduce(quick=True, progress=lines.append)
+    return {e.name: {o.label: o.metrics for o in outs} for e, outs in res}, res, lines
+
+
+def test_quick_prints_progress_and_says_it_runs_a_subset(quick):
+    lines = quick[2]
+    assert lines[0].startswith('--quick: ') and 'may differ from the full run' in lines[0]
+    n = len(quick[1])
+    assert sum(ln.startswith('[') for ln in lines) == n          # one line per experiment
+    assert sum(ln.startswith('  ') for ln in lines) == sum(len(o) for _, o in quick[1])
 
 
 def test_every_scenario_file_is_a_valid_node_parameter_file_with_claims():

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 import math
 from pathlib import Path
 import re
+import sys
 from typing import Any
 
 import numpy as np
@@ -397,12 +398,15 @@ def run_paper(exp: Experiment, v: Variant) -> Outcome:
 
 
 # ------------------------------------------------------------------------------ run
-def run_experiment(exp: Experiment, quick: bool = False) -> list[Outcome]:
+def run_experiment(exp: Experiment, quick: bool = False, progress=None) -> list[Outcome]:
     """Run the experiment's variants (``quick``: only ``quick_variants``)."""
     out = []
-    for v in exp.variants:
-        if quick and exp.quick_variants and v.label not in exp.quick_variants:
-            continue
+    todo = [v for v in exp.variants
+            if not (quick and exp.quick_variants and v.label not in exp.quick_variants)]
+    for i, v in enumerate(todo):
+        if progress is not None:
+            part = f' of {len(exp.variants)} variants' if len(todo) < len(exp.variants) else ''
+            progress(f'  {exp.name}: {v.label} ({i + 1}/{len(todo)}{part})')
         engine = v.options.get('engine', exp.settings.get('engine', 'pipeline'))
         if engine == 'paper':
             o = run_paper(exp, v)
@@ -574,22 +578,30 @@ def plot(exp: Experiment, outs: list[Outcome], directory: Path) -> str | None:
 
 
 def reproduce(quick: bool = False, only: list | None = None,
-              directory: str | Path = SCENARIO_DIR) -> list[tuple[Experiment, list[Outcome]]]:
-    """Run the (quick) set, optionally only the named experiments."""
+              directory: str | Path = SCENARIO_DIR,
+              progress=None) -> list[tuple[Experiment, list[Outcome]]]:
+    """Run the (quick) set, optionally only the named experiments (``progress``: a print)."""
     res = []
-    for exp in discover(directory):
-        if only and exp.name not in only:
-            continue
-        if quick and not exp.quick:
-            continue
-        res.append((exp, run_experiment(exp, quick)))
+    every = discover(directory)
+    chosen = [exp for exp in every if not (only and exp.name not in only)
+              and not (quick and not exp.quick)]
+    if progress is not None and quick:
+        progress(f'--quick: {len(chosen)} of {len(every)} experiments, only their quick '
+                 'variants; verdicts may differ from the full run (docs/REPRODUCTION.md, '
+                 '--full)')
+    for k, exp in enumerate(chosen):
+        if progress is not None:
+            progress(f'[{k + 1}/{len(chosen)}] {exp.name}')
+        res.append((exp, run_experiment(exp, quick, progress)))
     return res
 
 
 def main(quick: bool = False, only: list | None = None, out: str | Path | None = None,
          figures: bool = True) -> int:
     """Run, print the claims table, write the report (and figures next to it)."""
-    results = reproduce(quick, only)
+    def progress(text: str) -> None:
+        print(f'[reproduce] {text}', file=sys.stderr, flush=True)
+    results = reproduce(quick, only, progress=progress)
     figs = {}
     if out and figures:
         fig_dir = Path(out).parent / 'figures'
@@ -600,7 +612,8 @@ def main(quick: bool = False, only: list | None = None, out: str | Path | None =
     text = report(results, quick, figs)
     if out:
         Path(out).write_text(text, encoding='utf-8')
+    subset = ' (quick subset)' if quick else ''
     for exp, outs in results:
         for c in exp.claims:
-            print(f'{exp.name:28s} {c.name:10s} {evaluate(c, outs)[0]}')
+            print(f'{exp.name:28s} {c.name:10s} {evaluate(c, outs)[0]}{subset}')
     return 0
