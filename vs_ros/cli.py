@@ -12,6 +12,9 @@
 ``vs-ros reproduce [--full|--quick] [--only NAME …] [--out docs/REPRODUCTION.md]``
     every seed claim from ``config/scenarios/*.yaml``, in the core; writes the
     report and its figures.
+``vs-ros sweep <config> [--laws …] [--starts …] [--measurement …] [--out DIR]``
+    the basin-of-attraction sweep of several laws over the large-rotation
+    start set (docs/LARGE_ROTATION.md); a table, a CSV and a plot.
 ``vs-ros teach [--node NS/controller] [--save]``
     call the running controller's ``~/teach`` service: its current features
     become ``s*``; ``--save`` also calls ``~/save_desired`` (docs/REAL_ROBOT.md).
@@ -69,7 +72,8 @@ def params_markdown() -> str:
 def _cmd_plot(a) -> int:
     from .bag.plot import plot_bag
     out = Path(a.out) if a.out else Path(a.bag).with_name(Path(a.bag).name + '_plots')
-    for f in plot_bag(a.bag, out):
+    for f in plot_bag(a.bag, out, log=lambda text: print(f'vs-ros plot: {text}',
+                                                         file=sys.stderr)):
         print(f)
     return 0
 
@@ -79,8 +83,8 @@ def _cmd_render(a) -> int:
     import cv2
     import numpy as np
 
-    from .core.pipeline.simulation import SimulationStage
     from .core.scenarios.schema import load_scenario
+    from .core.stages.simulation import SimulationStage
     sim = SimulationStage(load_scenario(a.config)['sim_robot'])
     img = sim.render()
     if a.desired:
@@ -101,18 +105,27 @@ def _cmd_render(a) -> int:
 
 
 def _cmd_learn(a) -> int:
-    from .core.pipeline.learned import learn_for_scenario
     from .core.scenarios.schema import load_scenario
+    from .core.stages.learned import learn_for_scenario
     cp = load_scenario(a.config)['controller']
     feature = a.feature or load_scenario(a.config)['spherical_features']['feature']
+    if not a.scale > 0:
+        raise ValueError(f'--scale must be > 0, got {a.scale}')
     J = learn_for_scenario(cp, feature, n_samples=a.samples or cp['jplus.samples'],
-                           max_rotation=cp['jplus.max_rotation'],
-                           max_translation=cp['jplus.max_translation'], seed=cp['jplus.seed'])
+                           max_rotation=min(cp['jplus.max_rotation'] * a.scale, 3.14159),
+                           max_translation=cp['jplus.max_translation'] * a.scale,
+                           seed=cp['jplus.seed'])
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)      # like render
     path = J.save(a.out)
     print(f'{path}: J⊕ {J.matrix.shape[0]}x{J.matrix.shape[1]} on {feature}, '
           f'rank(Δs) = {J.rank}, {J.n_samples} samples')
     return 0
+
+
+def _cmd_sweep(a) -> int:
+    from .core.experiments import sweep
+    return sweep.main(a.config, a.laws, a.starts, a.measurement, a.out, a.random, a.seed,
+                      a.max_iterations, a.workers, a.roll_step)
 
 
 def _cmd_params(a) -> int:
@@ -194,7 +207,24 @@ def main(argv=None) -> int:
     ln.add_argument('--out', required=True)
     ln.add_argument('--feature', default=None, help="default: the scenario's feature")
     ln.add_argument('--samples', type=int, default=None)
+    ln.add_argument('--scale', type=float, default=1.0,
+                    help='× jplus.max_rotation / max_translation (default 1: the paper; 0.1 '
+                    'gives a J⊕ that converges in ~50 iterations at 45°, docs/LARGE_ROTATION.md)')
     ln.set_defaults(func=_cmd_learn)
+    from .core.experiments.sweep import DEFAULT_LAWS, STARTS, SWEEP_LAWS
+    sw = sub.add_parser('sweep', help='basin of attraction of several laws (large rotations)')
+    sw.add_argument('config')
+    sw.add_argument('--laws', nargs='+', default=list(DEFAULT_LAWS), choices=list(SWEEP_LAWS),
+                    metavar='LAW', help=f'laws to compare (default all: {", ".join(SWEEP_LAWS)})')
+    sw.add_argument('--starts', choices=STARTS, default='both')
+    sw.add_argument('--measurement', choices=('image', 'geometry'), default='image')
+    sw.add_argument('--out', default=None, help='write sweep.csv and basin.png here')
+    sw.add_argument('--random', type=int, default=30, help='number of random starts (30)')
+    sw.add_argument('--seed', type=int, default=0, help='seed of the random starts (0)')
+    sw.add_argument('--roll-step', type=float, default=10.0, help='roll grid step (deg, 10)')
+    sw.add_argument('--max-iterations', type=int, default=300)
+    sw.add_argument('--workers', type=int, default=0, help='processes (0 = up to 2 cores)')
+    sw.set_defaults(func=_cmd_sweep)
     tc = sub.add_parser('teach', help="make the controller's current features s* (~/teach)")
     tc.add_argument('--node', default='/controller', help='controller node (default '
                     '/controller)')

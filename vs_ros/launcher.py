@@ -27,10 +27,10 @@ import time
 import numpy as np
 
 from .core.geometry.se3 import inv, pose_error
-from .core.pipeline.simulation import pose_param
 from .core.scenarios.controlled_dof import controlled_dof, ControlledDof
 from .core.scenarios.runner import ROTATION_TOL, TRANSLATION_TOL
 from .core.scenarios.schema import load_scenario, NODES, read_yaml, section_node
+from .core.stages.simulation import pose_param
 
 NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES + ('compose',)}
 
@@ -211,6 +211,16 @@ def _wait_for_publishers(executor, node, topics, timeout: float) -> bool:
     return False
 
 
+def _wait_until(executor, done, timeout: float) -> bool:
+    """Spin until ``done()`` (or ``timeout`` s)."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if done():
+            return True
+        executor.spin_once(timeout_sec=0.05)
+    return False
+
+
 class NodeMessages:
     """
     The nodes' warnings and errors from ``/rosout``, for the CLI output.
@@ -316,7 +326,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
 
         from .bag.record import BagRecorder
         from .bag.topics import TARGET_POINTS_KEY
-        from .core.pipeline.targets import make_target
+        from .core.kinds import make_target
         target = make_target(params['controller'])
         meta = {}
         if target.kind == 'points':      # the plots draw the target in the 3D path
@@ -341,6 +351,13 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
                 # the recorder discover the other nodes' publishers first (it then only
                 # has to discover the simulator's, as the extractor does)
                 _wait_for_publishers(executor, node, _NODE_TOPICS, 20.0)
+            if n == 'sim_robot' and params['feature_extractor']['tracker.command_dt'] != 0:
+                # the extractor predicts each frame from the command before it: let the
+                # controller's cmd_twist and the extractor's subscription be discovered
+                # before the first frame (a missed command costs a re-identification)
+                _wait_for_publishers(executor, node, ('cmd_twist',), 20.0)
+                subs = 2 if recorder is not None else 1     # the extractor (+ the recorder)
+                _wait_until(executor, lambda: node.count_subscribers('cmd_twist') >= subs, 20.0)
             procs.start(n, params_file, log_dir)
         t0 = time.monotonic()
         last_print = 0.0

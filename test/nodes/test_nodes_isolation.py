@@ -162,8 +162,8 @@ def test_an_unlimited_controller_without_a_simulator_warns_before_moving(tmp_pat
     from sensor_msgs.msg import JointState
 
     from vs_ros.core.geometry.se3 import pose_from_tu
-    from vs_ros.core.pipeline.control_features import ControlFeatureStage
-    from vs_ros.core.pipeline.targets import make_target
+    from vs_ros.core.kinds import make_target
+    from vs_ros.core.stages.control_features import ControlFeatureStage
     from vs_ros.core.scenarios.schema import load_scenario
     from vs_ros.ros.conversions import features_to_msg
     from vs_ros.ros.qos import LATCHED, RELIABLE

@@ -1,5 +1,5 @@
 """
-``controller`` node: control features → camera twist (wraps :mod:`core.pipeline.servo`).
+``controller`` node: control features → camera twist (wraps :mod:`core.stages.servo`).
 
 Subscribes ``features`` and ``features/desired`` (JointState: labels,
 values, ``effort`` = L row-major), publishes ``cmd_twist``
@@ -41,11 +41,11 @@ from .runtime import (main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_
                       WarnOnce)
 from ..core.control.status import ServoStatus
 from ..core.params import ParameterError
-from ..core.pipeline.control_features import FeatureSample
-from ..core.pipeline.servo import ServoOutput, ServoStage
-from ..core.pipeline.teach import DesiredSelector, save_desired
 from ..core.scenarios.runner import learn_jplus_bank, load_or_learn_jplus
 from ..core.scenarios.schema import node_schema
+from ..core.stages.control_features import FeatureSample
+from ..core.stages.servo import ServoOutput, ServoStage
+from ..core.stages.teach import DesiredSelector, save_desired
 from ..ros.authority import SinglePublisher
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
@@ -137,7 +137,8 @@ class ControllerNode(Node):
                              sv_threshold=p['sv_threshold'], max_linear=p['max_linear'],
                              max_angular=p['max_angular'],
                              convergence_tolerance=p['convergence_tolerance'],
-                             stop_on_convergence=p['stop_on_convergence'], dof=p['dof'])
+                             stop_on_convergence=p['stop_on_convergence'], dof=p['dof'],
+                             partitioned_variant=p['partitioned.variant'])
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""
@@ -166,7 +167,8 @@ class ControllerNode(Node):
             ServoStage(law=values['law'], lam=values['lambda'], blend_k=values['blend_k'],
                        sv_threshold=values['sv_threshold'], max_linear=values['max_linear'],
                        max_angular=values['max_angular'],
-                       convergence_tolerance=values['convergence_tolerance'], dof=values['dof'])
+                       convergence_tolerance=values['convergence_tolerance'], dof=values['dof'],
+                       partitioned_variant=values['partitioned.variant'])
         except ValueError as exc:
             return str(exc)
         return None

@@ -16,15 +16,14 @@ import numpy as np
 from .controlled_dof import controlled_dof, ControlledDof
 from ..control.status import ServoStatus
 from ..features.base import FeatureError
-from ..features.planar_regions import polygon_plane
 from ..geometry.se3 import inv
+from ..kinds import family_kind, KINDS
 from ..learning.jplus import LearnedInverse
-from ..pipeline.control_features import ControlFeatureStage
-from ..pipeline.extraction import make_extraction
-from ..pipeline.families import POINT_FAMILIES
-from ..pipeline.learned import learn_bank_for_scenario, learn_for_scenario
-from ..pipeline.servo import ServoStage
-from ..pipeline.simulation import pose_param, SimulationStage
+from ..stages.control_features import ControlFeatureStage
+from ..stages.extraction import make_extraction
+from ..stages.learned import learn_bank_for_scenario, learn_for_scenario
+from ..stages.servo import ServoStage
+from ..stages.simulation import pose_param, SimulationStage
 
 #: pose tolerance of a converged run (issue: < 1 mm and < 0.1°)
 TRANSLATION_TOL = 1e-3
@@ -78,7 +77,8 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
     servo = ServoStage(law=cp['law'], lam=cp['lambda'], blend_k=cp['blend_k'],
                        sv_threshold=cp['sv_threshold'], max_linear=cp['max_linear'],
                        max_angular=cp['max_angular'],
-                       convergence_tolerance=cp['convergence_tolerance'], dof=cp['dof'])
+                       convergence_tolerance=cp['convergence_tolerance'], dof=cp['dof'],
+                       partitioned_variant=cp['partitioned.variant'])
     feats.configure(fp['depth.source'], fp['depth.constant'], fp['radius.estimate'],
                     fp['depth.scale'])
     servo.set_desired(feats.desired(cTo_star))
@@ -125,16 +125,12 @@ def learn_jplus_bank(cp: Mapping[str, Any]):
 
 def _family_options(fp: Mapping[str, Any], camera) -> dict:
     """Family-specific options from ``spherical_features`` parameters."""
-    if fp['feature'] not in POINT_FAMILIES:
-        return {}
-    pr = fp['point_cloud.pairs']
-    return {'xi': camera.xi or 0.0, 'cloud_pairs': ((pr[0], pr[1]), (pr[2], pr[3])),
-            'cloud_frame': tuple(fp['point_cloud.frame'])}
+    return family_kind(fp['feature']).family_options(fp, camera)
 
 
 def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int = 500,
                     record: bool = False, measurement: str = 'image',
-                    divergence_factor: float = 1e3) -> RunResult:
+                    divergence_factor: float = 1e3, stages=None) -> RunResult:
     """
     Iterate the loop with ``dt`` of the sim; stop once the pose is within tolerance.
 
@@ -142,12 +138,15 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
     it (what the nodes do); ``'geometry'`` computes them from the true pose
     (the thesis's simulations; fast).  The run also stops when the features
     are lost, the camera reaches the target (depth ≤ 1 cm) or the error grows
-    by ``divergence_factor``.
+    by ``divergence_factor``.  ``stages``: the four stages of :func:`build_stages`
+    for these parameters, already reset to the start (a sweep reuses them).
     """
     if measurement not in ('image', 'geometry'):
         raise ValueError(f"measurement must be 'image' or 'geometry', got {measurement!r}")
-    sim, extract, feats, servo = build_stages(params)
+    sim, extract, feats, servo = build_stages(params) if stages is None else stages
     dt = params['sim_robot']['dt']
+    cdt = params['feature_extractor']['tracker.command_dt']
+    predict_dt = cdt if cdt > 0 else (dt if cdt < 0 else 0.0)
     result = RunResult(False, 0, *sim.pose_error(), ServoStatus.RUNNING)
     positions = [sim.pose[:3, 3].copy()]
     dof = controlled_dof(servo.desired.L, params['controller']['dof'])
@@ -168,6 +167,8 @@ def run_closed_loop(params: Mapping[str, Mapping[str, Any]], max_iterations: int
             result.status = ServoStatus.DIVERGED
             break
         sim.step(out.twist, dt)
+        if predict_dt and hasattr(extract, 'command'):   # the tracker's gate follows it
+            extract.command(out.twist, predict_dt)
         positions.append(sim.pose[:3, 3].copy())
         result.iterations = k + 1
         if _target_depth(sim) <= 0.01:
@@ -208,16 +209,5 @@ def measure(sim, extract, feats, measurement: str = 'image'):
 
 
 def _target_depth(sim: SimulationStage) -> float:
-    """Return the camera's distance to the points' plane, the sphere or the circle's plane."""
-    cTo = inv(sim.pose)
-    if sim.target.kind == 'points':
-        P = sim.target.camera_points(cTo)
-        return float(P[:, 2].min())
-    if sim.target.kind == 'lines':      # the nearest end of a drawn line
-        return float(sim.target.line_points(cTo)[..., 2].min())
-    if sim.target.kind == 'circle':     # distance to the circle's plane
-        c = sim.target.circle_in_camera(cTo)
-        return float(abs(c.normal @ c.centre))
-    if sim.target.kind == 'polygon':    # distance to the polygon's plane n·P = 1
-        return float(1.0 / np.linalg.norm(polygon_plane(sim.target.polygon_in_camera(cTo))))
-    return float(np.linalg.norm(cTo[:3, 3]) - sim.target.radius)
+    """Return the camera's distance to the target (the kind's ``target_distance``)."""
+    return KINDS[sim.target.kind].target_distance(sim.target, inv(sim.pose))

@@ -19,10 +19,10 @@ from typing import Any, Mapping
 import yaml
 
 from ..cameras.factory import MODELS
+from ..kinds import EXTRACTORS, FAMILIES, TARGET_TYPES
+from ..kinds.lines import RECTANGLE_LINES
+from ..kinds.polygon import PENTAGON
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
-from ..pipeline.extraction import EXTRACTOR_OF_KIND
-from ..pipeline.families import FAMILIES
-from ..pipeline.targets import PENTAGON, RECTANGLE_LINES, TARGET_TYPES
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
@@ -123,6 +123,13 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('render.noise_sigma', 0.0, 'Gaussian image noise (grey levels)', min=0.0,
               max=128.0, dynamic=True),
     ParamSpec('render.seed', 0, 'noise seed', min=0),
+    ParamSpec('rviz.path_length', 1000, 'camera poses kept in the camera/path Path (one per '
+              'frame, oldest dropped)', min=1, max=100000, dynamic=True),
+    ParamSpec('rviz.rate_hz', 30.0, 'camera/path and the camera frustum markers at most this '
+              'often per second of image time, while subscribed; 0 = not published (the '
+              'latched target markers always are)', min=0.0, max=2000.0, dynamic=True),
+    ParamSpec('rviz.frustum_depth', 0.2, 'length of the drawn camera frustum (m)', min=0.0,
+              min_exclusive=True, max=100.0),
     ParamSpec('limits.max_linear', 0.0, 'max linear speed (m/s), 0 = unlimited', min=0.0,
               dynamic=True),
     ParamSpec('limits.max_angular', 0.0, 'max angular speed (rad/s), 0 = unlimited', min=0.0,
@@ -136,7 +143,7 @@ FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('extractor', 'auto', 'which extractor runs; auto = from target.type (dots for '
               'points, sphere moments, sphere moments + marks, circle image and spherical '
               'moments)',
-              choices=('auto',) + tuple(dict.fromkeys(EXTRACTOR_OF_KIND.values()))),
+              choices=('auto',) + EXTRACTORS),
     ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
               'lost, or fit an ellipse to the visible edge (a circle is always reported lost)',
               choices=('lost', 'fit'),
@@ -157,12 +164,23 @@ FEATURE_EXTRACTOR = ParamSchema([
               choices=('marked', 'nearest', 'order', 'rigid')),
     ParamSpec('tracker.max_jump_px', 40.0, 'largest motion of a dot between frames after '
               'prediction (px)', min=0.0, min_exclusive=True, dynamic=True),
+    ParamSpec('tracker.command_dt', 0.0, "centre each dot's gate on its position predicted "
+              "from the controller's last command on cmd_twist held for this long (s; lockstep "
+              'sim: its dt); -1 = the interval between image stamps; 0 = no prediction, the '
+              'constant-velocity guess (docs/LARGE_ROTATION.md)', min=-1.0, dynamic=True),
+    ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command it listens to '
+              '(tracker.command_dt)', choices=('twist_stamped', 'twist')),
     ParamSpec('image.transport', 'raw', 'raw: sensor_msgs/Image on camera/image_raw; '
               'compressed: sensor_msgs/CompressedImage (JPEG/PNG) on '
               'camera/image_raw/compressed, as image_transport publishes it',
               choices=('raw', 'compressed')),
     ParamSpec('image.sync_tolerance', 0.0, 'an image is processed with the CameraInfo of the '
               'same stamp (|Δt| ≤ this, s); -1 = with the latest CameraInfo', min=-1.0),
+    ParamSpec('overlay.rate_hz', 0.0, '~/overlay (rgb8: detections, goal, trails, servo '
+              'status) at most this often per second of image time, while subscribed; 0 = off '
+              '(nothing drawn, no status subscription)', min=0.0, max=1000.0, dynamic=True),
+    ParamSpec('overlay.trail_length', 50, 'frames of each point kept in its overlay trail',
+              min=1, max=10000, dynamic=True),
 ])
 
 SPHERICAL_FEATURES = ParamSchema([
@@ -187,9 +205,17 @@ SPHERICAL_FEATURES = ParamSchema([
 
 CONTROLLER = ParamSchema([
     ParamSpec('law', 'current', 'the control law: L̂⁺ with L̂ current, desired, mean or blend '
-              '(thesis 1.15, 1.26–1.28), or jplus: the learned inverse Jacobian J⊕ (paper §2)',
-              choices=('current', 'desired', 'mean', 'blend', 'jplus', 'jplus_bank'),
+              '(thesis 1.15, 1.26–1.28), jplus: the learned inverse Jacobian J⊕ (paper §2), '
+              'jplus_bank: a multi-scale J⊕ bank, or partitioned: ω_z, v_z from the roll θ '
+              '(unwrapped with memory) and size of the points, the rest by L̂⁺ (Corke & '
+              'Hutchinson 2001; point_xy only; docs/LARGE_ROTATION.md)',
+              choices=('current', 'desired', 'mean', 'blend', 'jplus', 'jplus_bank',
+                       'partitioned'),
               dynamic=True),
+    ParamSpec('partitioned.variant', 'rotated', 'partitioned law (docs/LARGE_ROTATION.md): '
+              'rotated = in-plane error against s* rotated and scaled to the current roll and '
+              'size (our design); ch2001 = e = s − s* as Corke & Hutchinson 2001',
+              choices=('rotated', 'ch2001'), dynamic=True),
     ParamSpec('jplus.scales', [1.0, 0.4, 0.1, 0.02], 'jplus_bank: perturbation scales of the '
               'bank (× jplus.max_rotation / max_translation); the J⊕ whose training ‖Δs‖ '
               'matches ‖e‖ is used (our design, docs/REPRODUCTION.md)', min=0.0,
