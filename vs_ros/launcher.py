@@ -281,10 +281,15 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     dof = _controlled_dof(params)
     tmp = Path(tempfile.mkdtemp(prefix='vs_ros_run_'))
     params_file = namespaced_parameter_file(config, ns, tmp)
+    node_logs = log_dir if log_dir is not None else tmp / 'logs'   # kept only when asked
     procs = NodeProcesses(ns)
     # no rclpy signal handler: Ctrl-C is a KeyboardInterrupt here, the nodes are stopped
     # in order and the context shut down after them (no ExternalShutdownException)
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    # SIGINT / SIGTERM: a KeyboardInterrupt here, even when started with SIGINT ignored (a
+    # background job of a script); the handlers in force before come back at the end
+    old_handlers = {sig: signal.signal(sig, _interrupt)
+                    for sig in (signal.SIGINT, signal.SIGTERM)}
     node = rclpy.create_node('vs_ros_monitor', namespace=ns)
     print(f'[vs-ros] namespace {ns}: nodes {", ".join(f"{ns}/{n}" for n in NODES)}',
           flush=True)
@@ -358,7 +363,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
                 _wait_for_publishers(executor, node, ('cmd_twist',), 20.0)
                 subs = 2 if recorder is not None else 1     # the extractor (+ the recorder)
                 _wait_until(executor, lambda: node.count_subscribers('cmd_twist') >= subs, 20.0)
-            procs.start(n, params_file, log_dir)
+            procs.start(n, params_file, node_logs)
         t0 = time.monotonic()
         last_print = 0.0
         while time.monotonic() - t0 < timeout:
@@ -366,6 +371,12 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             dead = procs.dead()
             if dead:
                 outcome.reason = f'node(s) exited: {", ".join(dead)}'
+                for n in dead:      # why: the end of its output (a traceback, an error)
+                    tail = _log_tail(node_logs / f'{n}.log')
+                    print(f'[vs-ros] {n} exited (status {procs.procs[n].returncode}):\n'
+                          + tail, file=sys.stderr, flush=True)
+                    if tail:
+                        outcome.reason += f'; {n}: {tail.splitlines()[-1].strip()}'
                 if messages.errors:
                     outcome.reason += f'; last error: {messages.errors[-1]}'
                 break
@@ -392,7 +403,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             elif messages.errors:
                 outcome.reason += f'; last error: {messages.errors[-1]}'
     finally:
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C: still clean up
+        for sig in old_handlers:      # a second Ctrl-C: still clean up
+            signal.signal(sig, signal.SIG_IGN)
         try:
             procs.stop_all()
             if recorder is not None:
@@ -401,7 +413,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             rclpy.try_shutdown()
             shutil.rmtree(tmp, ignore_errors=True)
         finally:
-            signal.signal(signal.SIGINT, old)
+            for sig, old in old_handlers.items():
+                signal.signal(sig, old)
     return outcome
 
 
@@ -412,6 +425,20 @@ def _controlled_dof(params) -> ControlledDof:
         return controlled_dof(desired_interaction(params), params['controller']['dof'])
     except Exception:  # noqa: BLE001 - reporting only: assume every DOF
         return controlled_dof(np.eye(6))
+
+
+def _interrupt(signum, frame):
+    """SIGINT / SIGTERM handler of :func:`run_scenario`: stop as Ctrl-C does."""
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+def _log_tail(path: Path, lines: int = 12) -> str:
+    """Return the last ``lines`` lines of a node's log ('' when there is none)."""
+    try:
+        text = path.read_text(encoding='utf-8', errors='replace')
+    except OSError:
+        return ''
+    return '\n'.join(text.rstrip().splitlines()[-lines:])
 
 
 def _progress_line(t: float, state: dict, t_err: float, r_err: float, frame_times, now) -> str:

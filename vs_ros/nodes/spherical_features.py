@@ -15,6 +15,7 @@ values, no L), so the controller commands zero velocity.
 from __future__ import annotations
 
 from collections import OrderedDict
+import time
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -33,6 +34,10 @@ from ..ros.camera_info import model_from_camera_info
 from ..ros.conversions import features_to_msg, msg_to_features, msg_to_pose, stamp_to_sec
 from ..ros.params import DeclaredParameters
 from ..ros.qos import LATCHED, LATEST, RELIABLE, RELIABLE_OUT, SENSOR
+
+
+#: measurements without any camera_info for this long (s) are worth a warning
+NO_INFO_WARNING = 2.0
 
 
 class SphericalFeaturesNode(Node):
@@ -54,6 +59,7 @@ class SphericalFeaturesNode(Node):
         self._camera_info_key = None
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()
         self._warn_once = WarnOnce(self.get_logger())
+        self._first_measurement = None     # monotonic time of the first measurement
         self.pub_features = self.create_publisher(JointState, TOPIC_FEATURES, RELIABLE_OUT)
         self.pub_desired = self.create_publisher(JointState, TOPIC_DESIRED, LATCHED)
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, LATEST)
@@ -115,7 +121,12 @@ class SphericalFeaturesNode(Node):
             sample = self.stage.compute(meas, self.camera,
                                         self._pose_for(stamp_to_sec(msg.header.stamp)))
         except (FeatureError, ValueError) as exc:
-            self._warn_once('m:' + str(exc)[:30], f'features not computed: {exc}')
+            # the first measurement can beat the camera_info (another publisher, discovered
+            # separately): answered as lost, and worth a warning only if it lasts
+            now = time.monotonic()
+            self._first_measurement = self._first_measurement or now
+            if self.camera is not None or now - self._first_measurement > NO_INFO_WARNING:
+                self._warn_once('m:' + str(exc)[:30], f'features not computed: {exc}')
             out = features_to_msg(lost_labels, np.full(len(lost_labels), np.nan))
         else:
             out = features_to_msg(sample.labels, sample.s, effort=sample.L)

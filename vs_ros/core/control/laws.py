@@ -217,8 +217,8 @@ def select_interaction(choice: InteractionChoice | str, L: np.ndarray | None,
         raise ValueError(f'L {L.shape} and L* {L_star.shape} differ in shape')
     if choice is InteractionChoice.MEAN:
         return 0.5 * (L + L_star)
-    if not 0.0 < blend_k < 1.0:
-        raise ValueError(f'blend_k must be in (0, 1), got {blend_k}')
+    if not 0.0 < blend_k <= 1.0:
+        raise ValueError(f'blend_k must be in (0, 1], got {blend_k}')
     return blend_k * L + (1.0 - blend_k) * L_star
 
 

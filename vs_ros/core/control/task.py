@@ -92,8 +92,8 @@ class VisualServoTask:
                  rel_threshold: float = 1e-6):
         self.gain = as_gain(gain)
         self.choice = InteractionChoice(choice)
-        if self.choice is InteractionChoice.BLEND and not 0.0 < blend_k < 1.0:
-            raise ValueError(f'blend_k must be in (0, 1), got {blend_k}')
+        if self.choice is InteractionChoice.BLEND and not 0.0 < blend_k <= 1.0:
+            raise ValueError(f'blend_k must be in (0, 1], got {blend_k}')
         self.blend_k = float(blend_k)
         self.dof = parse_dof(dof)
         self._full = self.dof.size == 6

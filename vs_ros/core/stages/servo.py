@@ -124,8 +124,8 @@ class ServoStage:
         for name in ('lam', 'convergence_tolerance', 'sv_threshold'):
             if not (np.isfinite(cur[name]) and cur[name] > 0):
                 raise ValueError(f'{name} must be > 0, got {cur[name]}')
-        if not 0.0 < cur['blend_k'] < 1.0 and law is InteractionChoice.BLEND:
-            raise ValueError(f'blend_k must be in (0, 1), got {cur["blend_k"]}')
+        if not 0.0 < cur['blend_k'] <= 1.0 and law is InteractionChoice.BLEND:
+            raise ValueError(f'blend_k must be in (0, 1], got {cur["blend_k"]}')
         for name in ('max_linear', 'max_angular'):
             if not (np.isfinite(cur[name]) and cur[name] >= 0):
                 raise ValueError(f'{name} must be >= 0, got {cur[name]}')
