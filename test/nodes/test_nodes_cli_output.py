@@ -49,8 +49,8 @@ def test_a_healthy_run_prints_progress_and_no_warning(tmp_path, capfd):
 
 def test_a_run_that_cannot_see_its_target_says_why(tmp_path, capfd):
     doc = yaml.safe_load(CONFIG.read_text())
-    # looking 80° away from the target: nothing to see
-    doc['sim_robot']['ros__parameters']['initial_pose'] = [0.0, 0.0, 3.0, 0.0, 1.4, 0.0]
+    # the target 53° off the optical axis, the image's half-width is 33°: nothing to see
+    doc['sim_robot']['ros__parameters']['initial_pose'] = [4.0, 0.0, 3.0, 0.0, 0.0, 0.0]
     cfg = tmp_path / 'away.yaml'
     cfg.write_text(yaml.safe_dump(doc))
     out = run_scenario(cfg, timeout=20.0, quiet=False)

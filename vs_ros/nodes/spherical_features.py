@@ -36,7 +36,7 @@ from ..ros.params import DeclaredParameters
 from ..ros.qos import LATCHED, LATEST, RELIABLE, RELIABLE_OUT, SENSOR
 
 
-#: measurements without any camera_info for this long (s) are worth a warning
+#: measurements without any camera_info (or pose) for this long (s) are worth a warning
 NO_INFO_WARNING = 2.0
 
 
@@ -121,11 +121,13 @@ class SphericalFeaturesNode(Node):
             sample = self.stage.compute(meas, self.camera,
                                         self._pose_for(stamp_to_sec(msg.header.stamp)))
         except (FeatureError, ValueError) as exc:
-            # the first measurement can beat the camera_info (another publisher, discovered
-            # separately): answered as lost, and worth a warning only if it lasts
+            # the first measurements can beat the camera_info or the first pose (other
+            # publishers, discovered separately): answered as lost, worth a warning only
+            # if it lasts
             now = time.monotonic()
             self._first_measurement = self._first_measurement or now
-            if self.camera is not None or now - self._first_measurement > NO_INFO_WARNING:
+            waiting = self.camera is None or not self._poses
+            if not waiting or now - self._first_measurement > NO_INFO_WARNING:
                 self._warn_once('m:' + str(exc)[:30], f'features not computed: {exc}')
             out = features_to_msg(lost_labels, np.full(len(lost_labels), np.nan))
         else:
