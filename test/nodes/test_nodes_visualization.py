@@ -197,13 +197,15 @@ def test_overlay_off_by_default_costs_nothing_and_switches_on_live(tmp_path):
         cli = node.create_client(SetParameters, f'{ns}/feature_extractor/set_parameters')
         assert cli.wait_for_service(timeout_sec=TIMEOUT)
 
-        def set_rate(r):
+        def set_param(name, **value):
             req = SetParameters.Request(parameters=[Parameter(
-                name='overlay.rate_hz', value=ParameterValue(
-                    type=ParameterType.PARAMETER_DOUBLE, double_value=r))])
+                name=name, value=ParameterValue(**value))])
             fut = cli.call_async(req)
             assert probe.wait_for(lambda p: fut.done(), TIMEOUT)
             assert fut.result().results[0].successful
+
+        def set_rate(r):
+            set_param('overlay.rate_hz', type=ParameterType.PARAMETER_DOUBLE, double_value=r)
         set_rate(5.0)
         assert probe.wait_for(lambda p: p.node.count_subscribers(f'{ns}/status') == 1, TIMEOUT)
         t = 20.0
@@ -211,6 +213,19 @@ def test_overlay_off_by_default_costs_nothing_and_switches_on_live(tmp_path):
             cam.frame(t)
             t += 0.25
         assert _overlays(probe, ns), 'no overlay once switched on'
+        assert np.all(_overlays(probe, ns)[-1][1] == DESIRED_COLOUR, axis=2).any()
+        # no goal drawn when asked (a taught s* the extractor does not know)
+        set_param('overlay.goal', type=ParameterType.PARAMETER_STRING, string_value='none')
+        after = _key(_stamp(t))                 # frames from now on are drawn without a goal
+
+        def new(p):
+            return [img for s, img in _overlays(p, ns) if s >= after]
+        while not new(probe) and t < 120.0:
+            cam.frame(t)
+            t += 0.25
+        img = new(probe)[-1]
+        assert not np.all(img == DESIRED_COLOUR, axis=2).any()
+        assert np.all(img == DETECTION_COLOUR, axis=2).any()
         set_rate(0.0)
         assert probe.wait_for(lambda p: p.node.count_subscribers(f'{ns}/status') == 0, TIMEOUT)
         n = len(_overlays(probe, ns))

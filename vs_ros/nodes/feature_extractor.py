@@ -78,6 +78,7 @@ class FeatureExtractorNode(Node):
         # ~/overlay: what the servo sees (off while overlay.rate_hz = 0)
         self.overlay = OverlayPublisher(self, self.params['overlay.rate_hz'],
                                         self.params['overlay.trail_length'])
+        self._camera = None
         # the controller's commands, by stamp, for the tracker's motion prediction
         self._cmds: OrderedDict = OrderedDict()
         self._prev_stamp = None
@@ -117,6 +118,8 @@ class FeatureExtractorNode(Node):
         if {'overlay.rate_hz', 'overlay.trail_length'} & set(changed):
             self.overlay.configure(self.params['overlay.rate_hz'],
                                    self.params['overlay.trail_length'])
+        if 'overlay.goal' in changed:
+            self.overlay.feed.set_desired(self._desired_shapes(self._camera))
         if self.stage is not None:
             configure_extraction(self.stage, self.target, self.params)
 
@@ -135,6 +138,7 @@ class FeatureExtractorNode(Node):
             self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')
             return
         self._distortion = None if dist is None else (list(msg.k), dist)
+        self._camera = camera
         self.overlay.feed.set_desired(self._desired_shapes(camera))
         self._meas_info = camera_info_from_model(camera, msg.header.frame_id)
         self._camera_info_key = key
@@ -142,6 +146,8 @@ class FeatureExtractorNode(Node):
 
     def _desired_shapes(self, camera):
         """Return the goal drawn on the overlay: the target projected at the desired pose."""
+        if camera is None or self.params['overlay.goal'] == 'none':
+            return None
         try:
             shapes = target_shapes(self.target, camera, pose_param(self.params['desired_pose']))
         except ValueError as exc:

@@ -178,6 +178,9 @@ FEATURE_EXTRACTOR = ParamSchema([
               '(nothing drawn, no status subscription)', min=0.0, max=1000.0, dynamic=True),
     ParamSpec('overlay.trail_length', 50, 'frames of each point kept in its overlay trail',
               min=1, max=10000, dynamic=True),
+    ParamSpec('overlay.goal', 'model', 'goal drawn on the overlay: model = the target projected '
+              'at desired_pose; none = no goal (e.g. when s* is taught on the controller)',
+              choices=('model', 'none'), dynamic=True),
 ])
 
 SPHERICAL_FEATURES = ParamSchema([
