@@ -15,9 +15,9 @@
 ``vs-ros sweep <config> [--laws …] [--starts …] [--measurement …] [--out DIR]``
     the basin-of-attraction sweep of several laws over the large-rotation
     start set (docs/LARGE_ROTATION.md); a table, a CSV and a plot.
-``vs-ros teach [--save]``
+``vs-ros teach [--node NS/controller] [--save]``
     call the running controller's ``~/teach`` service: its current features
-    become ``s*`` (docs/REAL_ROBOT.md).
+    become ``s*``; ``--save`` also calls ``~/save_desired`` (docs/REAL_ROBOT.md).
 """
 
 from __future__ import annotations
@@ -29,9 +29,14 @@ import sys
 
 def _cmd_run(a) -> int:
     from .launcher import run_scenario
-    out = run_scenario(a.config, timeout=a.timeout,
-                       log_dir=Path(a.log_dir) if a.log_dir else None, quiet=a.quiet,
-                       record=a.record, single_process=a.single_process)
+    try:
+        out = run_scenario(a.config, timeout=a.timeout,
+                           log_dir=Path(a.log_dir) if a.log_dir else None, quiet=a.quiet,
+                           record=a.record, single_process=a.single_process,
+                           namespace=a.namespace)
+    except KeyboardInterrupt:        # the nodes are stopped by then
+        print('vs-ros run: interrupted; nodes stopped', file=sys.stderr)
+        return 130
     print(out.summary())
     return 0 if out.converged else 1
 
@@ -92,6 +97,9 @@ def _cmd_render(a) -> int:
         sim.robot.reset(sim.oTc_desired)
         img = np.maximum(initial, sim.render() // 2)
     out = Path(a.out)
+    if not cv2.haveImageWriter(str(out)):
+        raise ValueError(f'cannot write {out}: no image format for {out.suffix or "no suffix"!r}'
+                         ' (use .png, .jpg, .tif, .bmp, …)')
     out.parent.mkdir(parents=True, exist_ok=True)
     if not cv2.imwrite(str(out), img):
         raise OSError(f'cannot write {out}')
@@ -110,6 +118,7 @@ def _cmd_learn(a) -> int:
                            max_rotation=min(cp['jplus.max_rotation'] * a.scale, 3.14159),
                            max_translation=cp['jplus.max_translation'] * a.scale,
                            seed=cp['jplus.seed'])
+    Path(a.out).parent.mkdir(parents=True, exist_ok=True)      # like render
     path = J.save(a.out)
     print(f'{path}: J⊕ {J.matrix.shape[0]}x{J.matrix.shape[1]} on {feature}, '
           f'rank(Δs) = {J.rank}, {J.n_samples} samples')
@@ -130,26 +139,29 @@ def _cmd_params(a) -> int:
 def _cmd_teach(a) -> int:
     """Call the controller's ``~/teach`` (and ``~/save_desired``) Trigger service."""
     import rclpy
+    from rclpy.executors import SingleThreadedExecutor
     from std_srvs.srv import Trigger
+
+    from .ros.service_call import call_service, ServiceCallError
     rclpy.init(args=[])
     node = rclpy.create_node('vs_ros_teach')
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
         ok = True
         for srv in [f'{a.node}/teach'] + ([f'{a.node}/save_desired'] if a.save else []):
             client = node.create_client(Trigger, srv)
-            if not client.wait_for_service(timeout_sec=a.timeout):
-                print(f'vs-ros teach: service {srv} not available', file=sys.stderr)
-                return 1
-            fut = client.call_async(Trigger.Request())
-            rclpy.spin_until_future_complete(node, fut, timeout_sec=a.timeout)
-            res = fut.result()
-            if res is None:
-                print(f'vs-ros teach: no answer from {srv}', file=sys.stderr)
+            try:
+                res = call_service(client, Trigger.Request(), timeout=a.timeout,
+                                   executor=executor)
+            except ServiceCallError as exc:
+                print(f'vs-ros teach: {exc}', file=sys.stderr)
                 return 1
             print(f'{srv}: {"ok" if res.success else "FAILED"}: {res.message}')
             ok = ok and res.success
         return 0 if ok else 1
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 
@@ -166,6 +178,8 @@ def main(argv=None) -> int:
     r.add_argument('--quiet', action='store_true')
     r.add_argument('--single-process', action='store_true',
                    help='the four nodes in one process and one executor')
+    r.add_argument('--namespace', default=None, metavar='NS',
+                   help='ROS namespace of the nodes (default: a new one per run, printed)')
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser('sim', help='run a scenario in the core (no DDS)')
     s.add_argument('config')
