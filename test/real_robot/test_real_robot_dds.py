@@ -10,7 +10,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 from rr_support import (diag_values, is_zero, Nodes, Probe, scenario,  # noqa: E402, I100
-                        set_param, wait_future)
+                        set_param)
 
 from vs_ros.core.geometry.se3 import inv, log_se3, pose_error  # noqa: E402, I202
 from vs_ros.core.stages.simulation import pose_param  # noqa: E402
@@ -86,7 +86,8 @@ def _perturb(probe, twist, steps):
     from vs_ros.ros.conversions import twist_to_msg
     from vs_ros.ros.qos import RELIABLE
     pub = probe.node.create_publisher(TwistStamped, 'cmd_twist', RELIABLE)
-    assert probe.wait_for(lambda p: pub.get_subscription_count() > 0, 10.0)
+    # two readers: the probe's own cmd_twist subscription and the simulator's
+    assert probe.wait_matched(pub, 2, 60.0), 'the simulator never subscribed to cmd_twist'
     for _ in range(steps):
         n = len(probe.messages('camera/pose'))
         assert probe.wait_for(lambda p: len(p.messages('camera/pose')) > n, 10.0)
@@ -94,6 +95,8 @@ def _perturb(probe, twist, steps):
         msg.header = probe.messages('camera/pose')[-1][1].header
         msg.header.frame_id = 'camera_optical_frame'
         pub.publish(msg)
+    from rclpy.duration import Duration
+    assert pub.wait_for_all_acked(Duration(seconds=30))   # delivered before it is destroyed
     probe.node.destroy_publisher(pub)
 
 
@@ -120,14 +123,24 @@ def test_teach_perturb_and_servo_back_to_the_taught_image(rig, tmp_path):
     _perturb(probe, [0.03, -0.02, 0.08, 0.02, 0.015, -0.1], 3)
     assert probe.wait_for(lambda p: pose_error(_last_pose(p), T_taught)[0] > 0.1, 10.0)
     t_err0, r_err0 = pose_error(_last_pose(probe), T_taught)
+    # statuses answer frames by stamp: only those of frames after the perturbation count (a
+    # "converged" of the taught, not yet perturbed image can still be on its way)
+    t_moved = _stamp(probe.messages('camera/pose')[-1][1])
     assert set_param(probe, 'controller', 'dry_run', False)
 
+    def after_move(p):
+        return [m for _, m in p.messages('status') if _stamp(m) > t_moved]
+
     def converged(p):
-        st = p.messages('status')
-        return bool(st) and diag_values(st[-1][1]).get('status') == 'converged'
+        st = after_move(p)
+        return bool(st) and diag_values(st[-1]).get('status') == 'converged'
     assert probe.wait_for(converged, 90.0), nodes.logs()
-    t_err, r_err = pose_error(_last_pose(probe), T_taught)
-    vals = diag_values(probe.messages('status')[-1][1])
+    # the pose of the frame that status answers (the probe may hear the pose after the status)
+    t_conv = _stamp(after_move(probe)[-1])
+    assert probe.wait_for(lambda p: _stamp(p.messages('camera/pose')[-1][1]) >= t_conv, 30.0)
+    pose_at = {_stamp(m): _pose(m) for _, m in probe.messages('camera/pose')}
+    t_err, r_err = pose_error(pose_at.get(t_conv, _last_pose(probe)), T_taught)
+    vals = diag_values(after_move(probe)[-1])
     assert vals['desired_source'] == 'taught'
     print(f'teach: perturbed {t_err0 * 1e3:.1f} mm / {np.rad2deg(r_err0):.2f} deg, back to '
           f'{t_err * 1e3:.3f} mm / {np.rad2deg(r_err):.4f} deg of the taught pose')
@@ -213,8 +226,7 @@ def _start_on_request(probe, nodes, cfg):
             subs[t].get_publisher_count() > 0 for t in ('/jplus_learner/status', '/cmd_twist'))
     assert probe.wait_for(heard, 60.0), nodes.logs()
     client = probe.node.create_client(Trigger, '/jplus_learner/start')
-    assert client.wait_for_service(timeout_sec=20.0), nodes.logs()
-    assert wait_future(client.call_async(Trigger.Request()), 20.0).success
+    assert probe.call(client, Trigger.Request(), 60.0, info=nodes.logs).success
 
 
 def test_on_robot_learning_aborts_safely_when_features_are_lost(rig, tmp_path):
@@ -291,7 +303,8 @@ def test_compressed_image_input_gives_the_raw_image_features(rig, tmp_path):
                 if np.isfinite(m.position).all():    # (lost before any CameraInfo was seen)
                     return m
         raise AssertionError(nodes.logs())
-    assert probe.wait_for(lambda p: pub_img.get_subscription_count() > 0, 20.0)
+    assert probe.wait_matched(pub_img, 1, 60.0) and probe.wait_matched(pub_info, 1, 60.0), \
+        nodes.logs()
     m = frame(info)
     values = np.array(m.position)
     assert m.header.frame_id == 'driver_cam_link' and np.isfinite(values).all()
