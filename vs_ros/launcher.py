@@ -236,6 +236,7 @@ class NodeMessages:
         self.quiet = quiet
         self._seen: set[str] = set()
         self.errors: list[str] = []
+        self.warnings: list[str] = []
 
     def on_log(self, msg) -> None:
         """rcl_interfaces/Log callback: print new warnings (unless quiet) and errors."""
@@ -248,8 +249,7 @@ class NodeMessages:
         name = msg.name[len(self.prefix):]
         first = msg.msg.strip().splitlines()[0] if msg.msg.strip() else ''
         line = f'{"ERROR" if msg.level >= self.ERROR else "WARN"} [{name}] {first}'
-        if msg.level >= self.ERROR:
-            self.errors.append(line)
+        (self.errors if msg.level >= self.ERROR else self.warnings).append(line)
         if msg.level >= self.ERROR or not self.quiet:
             print(f'[vs-ros] {line}', file=sys.stderr, flush=True)
 
@@ -401,8 +401,10 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             outcome.reason = f'no convergence within {timeout:g} s'
             if state['status'] not in (None, 'running', 'converged') and state['reason']:
                 outcome.reason += f'; controller: {state["status"]}: {state["reason"]}'
-            elif messages.errors:
+            if messages.errors:
                 outcome.reason += f'; last error: {messages.errors[-1]}'
+            elif messages.warnings:     # the cause is often upstream (extractor, features)
+                outcome.reason += f'; last warning: {messages.warnings[-1]}'
     finally:
         for sig in old_handlers:      # a second Ctrl-C: still clean up
             signal.signal(sig, signal.SIG_IGN)

@@ -57,6 +57,7 @@ def test_a_run_that_cannot_see_its_target_says_why(tmp_path, capfd):
     printed = capfd.readouterr()
     assert not out.converged
     assert 'no convergence within 20 s; controller: features_lost' in out.reason, out.reason
+    assert '; last warning: WARN [' in out.reason, out.reason     # the upstream cause
     surfaced = [ln for ln in printed.err.splitlines() if ln.startswith('[vs-ros] WARN [')]
     assert surfaced, printed.err
     progress = [ln for ln in printed.out.splitlines() if ln.startswith('[vs-ros] t=')]
