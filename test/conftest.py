@@ -20,8 +20,13 @@ def network_is_private() -> bool:
         return False
 
 
+@pytest.hookimpl(tryfirst=True)     # before xdist reads the xdist_group marks
 def pytest_collection_modifyitems(config, items):
     """Skip DDS tests outside a loopback-only namespace, so DDS never leaves the machine."""
+    if config.pluginmanager.hasplugin('xdist'):
+        _group_shared_fixtures(items)
+    if hasattr(config, 'workerinput'):          # a pytest-xdist worker: long tests first
+        items.sort(key=_start_early)
     if network_is_private() or os.environ.get('VS_ROS_ALLOW_DDS') == '1':
         return
     skip = pytest.mark.skip(reason='DDS test: run inside the private network namespace '
@@ -29,6 +34,35 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if 'dds' in item.keywords:
             item.add_marker(skip)
+
+
+def _start_early(item) -> int:
+    """
+    Sort key of the parallel runs: linters, then DDS tests, then the rest (stable).
+
+    The linters and the DDS tests are the longest items: started first they
+    run beside the many short core tests instead of forming the run's tail.
+    """
+    return 0 if 'linter' in item.keywords else 1 if 'dds' in item.keywords else 2
+
+
+def _group_shared_fixtures(items):
+    """
+    Keep the tests that share a module-scoped fixture on one pytest-xdist worker.
+
+    Such a fixture is often a rig of running node processes: under
+    ``--dist loadgroup`` its tests then start it once, on one worker, instead of
+    once per worker that happens to get one of them.  Other tests spread freely.
+    """
+    for item in items:
+        info = getattr(item, '_fixtureinfo', None)
+        for name, defs in (info.name2fixturedefs.items() if info else ()):
+            d = defs[-1]
+            if d.baseid and d.scope != 'function':     # a project fixture, not a plugin's
+                key = item.nodeid.split('::')[0] if d.scope in ('module', 'class') \
+                    else f'{d.baseid}::{name}'
+                item.add_marker(pytest.mark.xdist_group(key))
+                break
 
 
 def pytest_configure(config):
