@@ -123,13 +123,12 @@ def test_a_second_publisher_on_cmd_twist_or_features_stops_the_robot(tmp_path):
         # --- a rogue on features: the controller commands zero twists, status conflict
         rogue = probe.node.create_publisher(JointState, f'{ns}/features', RELIABLE)
 
-        def conflicts(p):
+        def conflicts(p):        # (the rogue's name once discovery has told it)
             return [(t, m) for t, m in p.messages(f'{ns}/status')
-                    if _status(m)['status'] == 'conflict']
+                    if _status(m)['status'] == 'conflict' and 'iso_probe' in m.status[0].message]
         assert probe.wait_for(lambda p: conflicts(p), 30.0), 'the controller saw no conflict'
         t0, st = conflicts(probe)[0]
         assert st.status[0].level == DiagnosticStatus.ERROR
-        assert 'iso_probe' in st.status[0].message
         assert f'{ns}/spherical_features' in st.status[0].message
         t_conf = stamp_to_sec(st.header.stamp)
         n_cmd = len(probe.messages(f'{ns}/cmd_twist'))
