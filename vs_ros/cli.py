@@ -15,6 +15,9 @@
 ``vs-ros sweep <config> [--laws …] [--starts …] [--measurement …] [--out DIR]``
     the basin-of-attraction sweep of several laws over the large-rotation
     start set (docs/LARGE_ROTATION.md); a table, a CSV and a plot.
+``vs-ros extract IMAGE [--config CFG] [--camera-info FILE] [--json] [--overlay OUT.png]``
+    run the configured extractor (tags, dots) on a picture and print what it
+    found (:mod:`vs_ros.extract`).
 ``vs-ros teach [--save]``
     call the running controller's ``~/teach`` service: its current features
     become ``s*`` (docs/REAL_ROBOT.md).
@@ -207,6 +210,8 @@ def main(argv=None) -> int:
     sw.add_argument('--max-iterations', type=int, default=300)
     sw.add_argument('--workers', type=int, default=0, help='processes (0 = up to 2 cores)')
     sw.set_defaults(func=_cmd_sweep)
+    from .extract import add_parser as add_extract_parser
+    add_extract_parser(sub)
     tc = sub.add_parser('teach', help="make the controller's current features s* (~/teach)")
     tc.add_argument('--node', default='/controller', help='controller node (default '
                     '/controller)')
