@@ -85,7 +85,7 @@ class _DistortedPinhole:
 
 
 def load_camera_info(path: str):
-    """A camera model (or a distorted-pinhole lifter) from a camera_info YAML file."""
+    """Return the camera model (or a distorted-pinhole lifter) of a camera_info YAML file."""
     import yaml
 
     from .core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
