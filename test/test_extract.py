@@ -101,7 +101,7 @@ def test_tags_in_cluttered_warped_pictures(tmp_path, capsys, seed):
     assert [t['id'] for t in res['tags']] == [3, 17, 250]
     for t in res['tags']:
         err = np.abs(np.array(t['corners']) - truth[t['id']]).max()
-        assert err < 0.2, (t["id"], err)
+        assert err < 0.2, (t['id'], err)
 
 
 def test_jpeg_and_colour_and_defaults(tmp_path, capsys):
