@@ -244,18 +244,21 @@ _STEP = 0.25        # profile sampling step along the edge normal (px)
 
 
 def _profiles(img, base, inward, off):
-    """Bilinear intensity profiles (m, len(off)) along ``inward`` through points ``base``."""
-    pts = base[:, None, :] + off[None, :, None] * inward[None, None, :]
-    return cv2.remap(img, pts[..., 0].astype(np.float32), pts[..., 1].astype(np.float32),
-                     cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE).astype(float)
+    """Bilinear profiles ``(E, S, len(off))`` along ``inward`` (E, 2) through ``base`` (E, S, 2)."""
+    pts = base[:, :, None, :] + off[None, None, :, None] * inward[:, None, None, :]
+    E, S, K, _ = pts.shape
+    m = pts.reshape(E * S, K, 2).astype(np.float32)
+    prof = cv2.remap(img, m[..., 0], m[..., 1], cv2.INTER_LINEAR,
+                     borderMode=cv2.BORDER_REPLICATE)
+    return prof.reshape(E, S, K).astype(float)
 
 
 def _edge_points(img: np.ndarray, a: np.ndarray, b: np.ndarray, half: float, inward: np.ndarray,
                  samples: int, reach: float):
     """
-    Sub-pixel edge points near segment ``a``→``b`` (dark inside, along ``inward``).
+    Sub-pixel edge points near the four segments ``a``→``b`` (E, 2), dark along ``inward``.
 
-    For ``samples`` positions in the middle 80 % of the segment: a coarse
+    For ``samples`` positions in the middle 80 % of each segment: a coarse
     search over ``±reach`` px for the strongest bright → dark step (the tag's
     outer edge is the only one of that polarity within a cell: the border's
     inner edge and the margin's outer edge are dark → bright), then the
@@ -263,34 +266,35 @@ def _edge_points(img: np.ndarray, a: np.ndarray, b: np.ndarray, half: float, inw
     bright → dark derivative.  The centroid of the derivative is the step's
     position for any symmetric blur, and exact for a pixel-integrated
     (box-filtered) step under bilinear interpolation, where the derivative's
-    peak is biased by up to ½ px.  Returns points (m, 2) and contrasts (m,).
+    peak is biased by up to ½ px.  Returns points (E, S, 2), contrasts and
+    a validity mask (E, S).
     """
     t = np.linspace(0.1, 0.9, samples)
-    base = a[None] + t[:, None] * (b - a)[None]
+    base = a[:, None] + t[None, :, None] * (b - a)[:, None]
     if reach > half:
-        wide = np.arange(-reach, reach + 1e-9, _STEP)
+        wide = np.arange(-reach, reach + 1e-9, 2 * _STEP)
         p = _profiles(img, base, inward, wide)
-        d = p[:, :-2] - p[:, 2:]                  # central differences over ½ px
-        base = base + (0.5 * (wide[:-2] + wide[2:]))[np.argmax(d, axis=1)][:, None] * inward
+        d = p[..., :-1] - p[..., 1:]                  # differences over ½ px
+        shift = (0.5 * (wide[:-1] + wide[1:]))[np.argmax(d, axis=2)]
+        base = base + shift[..., None] * inward[:, None]
     off = np.linspace(-half, half, max(int(round(2 * half / _STEP)), 4) + 1)
     prof = _profiles(img, base, inward, off)
-    d = prof[:, :-1] - prof[:, 1:]               # > 0 from bright (outside) to dark (inside)
+    d = prof[..., :-1] - prof[..., 1:]           # > 0 from bright (outside) to dark (inside)
     mid = 0.5 * (off[:-1] + off[1:])
-    contrast = d.sum(axis=1)
+    contrast = d.sum(axis=2)
     with np.errstate(divide='ignore', invalid='ignore'):
-        pos = (d * mid).sum(axis=1) / contrast
+        pos = (d * mid).sum(axis=2) / contrast
     ok = np.isfinite(pos) & (contrast > 0) & (np.abs(pos) < half)
-    if ok.any():
-        ok &= contrast > 0.3 * np.median(contrast[ok])
-    return (base + np.nan_to_num(pos)[:, None] * inward[None])[ok], contrast[ok]
+    med = np.array([np.median(c[o]) if o.any() else np.inf for c, o in zip(contrast, ok)])
+    ok &= contrast > 0.3 * med[:, None]
+    return base + np.nan_to_num(pos)[..., None] * inward[:, None], contrast, ok
 
 
-def _great_circle(rays: np.ndarray, w: np.ndarray):
-    """Return the normal of the plane through the origin best fitting unit ``rays``."""
-    A = rays * np.sqrt(w)[:, None]
-    _, _, vt = np.linalg.svd(A, full_matrices=False)
-    n = vt[-1]
-    return n / np.linalg.norm(n)
+def _great_circles(rays: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Return the normals (E, 3) of the planes through the origin best fitting rays (E, S, 3)."""
+    M = np.einsum('es,esi,esj->eij', w, rays, rays)
+    _, vec = np.linalg.eigh(M)
+    return vec[:, :, 0]
 
 
 def refine_corners(img: np.ndarray, corners: np.ndarray, cells: int, camera=None,
@@ -298,8 +302,8 @@ def refine_corners(img: np.ndarray, corners: np.ndarray, cells: int, camera=None
     """
     Corners ``(4, 2)`` refined by great-circle fits of the four border edges (module docstring).
 
-    Returns None when an edge cannot be fitted (too few edge points); the
-    caller drops the tag.
+    Returns None when an edge cannot be fitted (too few edge points) or the
+    refinement moves a corner by more than a cell; the caller drops the tag.
     """
     c = np.asarray(corners, dtype=float).reshape(4, 2).copy()
     centre = c.mean(axis=0)
@@ -307,49 +311,42 @@ def refine_corners(img: np.ndarray, corners: np.ndarray, cells: int, camera=None
     lifter = _PlaneLift(centre, max(size, 1.0)) if camera is None else camera
     start = c.copy()
     for it in range(iterations):
-        side = np.linalg.norm(c - np.roll(c, -1, axis=0), axis=1)
-        cell = float(side.min()) / cells
+        a, b = c, np.roll(c, -1, axis=0)          # edge k: corner k → corner k + 1
+        L = np.linalg.norm(b - a, axis=1)
+        if L.min() < 4.0:
+            return None
+        cell = float(L.min()) / cells
         half = edge_window or max(min(cell / 3.0, 6.0), 1.0)
         reach = 0.8 * cell if it == 0 else 0.0
-        normals = []
-        for k in range(4):
-            a, b = c[k], c[(k + 1) % 4]
-            L = float(np.linalg.norm(b - a))
-            if L < 4.0:
-                return None
-            tdir = (b - a) / L
-            nrm = np.array([-tdir[1], tdir[0]])
-            if nrm @ (centre - 0.5 * (a + b)) < 0:
-                nrm = -nrm
-            samples = int(np.clip(L / 1.0, 8, 200))
-            pts, w = _edge_points(img, a, b, half, nrm, samples, reach)
-            if len(pts) < 6:
-                return None
-            rays = np.asarray(lifter.lift(pts), dtype=float)
-            good = np.isfinite(rays).all(axis=1)
-            rays, w = rays[good], w[good]
-            if len(rays) < 6:
-                return None
-            n = _great_circle(rays, w)
-            # one pass of outlier rejection (clutter, a neighbouring edge)
-            r = np.abs(rays @ n)
-            mad = np.median(r) + 1e-12
-            keep = r <= 4.0 * 1.4826 * mad + 1e-9
-            if keep.sum() >= 6 and not keep.all():
-                n = _great_circle(rays[keep], w[keep])
-            normals.append(n)
-        init_rays = np.asarray(lifter.lift(c), dtype=float)
-        new = np.empty((4, 3))
-        for k in range(4):
-            p = np.cross(normals[k - 1], normals[k])      # edges k−1 and k meet at corner k
-            nn = np.linalg.norm(p)
-            if nn < 1e-12:
-                return None
-            p /= nn
-            if np.isfinite(init_rays[k]).all() and p @ init_rays[k] < 0:
-                p = -p
-            new[k] = p
-        uv = np.asarray(lifter.project(new), dtype=float).reshape(4, 2)
+        tdir = (b - a) / L[:, None]
+        nrm = np.stack([-tdir[:, 1], tdir[:, 0]], axis=1)
+        flip = np.einsum('ij,ij->i', nrm, centre - 0.5 * (a + b)) < 0
+        nrm[flip] *= -1.0
+        samples = int(np.clip(0.5 * L.max(), 8, 100))
+        pts, w, ok = _edge_points(img, a, b, half, nrm, samples, reach)
+        rays = np.asarray(lifter.lift(pts.reshape(-1, 2)), dtype=float).reshape(4, samples, 3)
+        ok &= np.isfinite(rays).all(axis=2)
+        if (ok.sum(axis=1) < 6).any():
+            return None
+        rays = np.where(ok[..., None], rays, 0.0)
+        w = np.where(ok, w, 0.0)
+        n = _great_circles(rays, w)
+        # one pass of outlier rejection (clutter, a neighbouring edge)
+        r = np.abs(np.einsum('esi,ei->es', rays, n))
+        mad = np.array([np.median(ri[oi]) for ri, oi in zip(r, ok)]) + 1e-12
+        keep = ok & (r <= 4.0 * 1.4826 * mad[:, None] + 1e-9)
+        redo = (keep.sum(axis=1) >= 6) & (keep != ok).any(axis=1)
+        if redo.any():
+            n[redo] = _great_circles(rays[redo], np.where(keep, w, 0.0)[redo])
+        p = np.cross(np.roll(n, 1, axis=0), n)        # edges k − 1 and k meet at corner k
+        nn = np.linalg.norm(p, axis=1)
+        if (nn < 1e-12).any():
+            return None
+        p /= nn[:, None]
+        init = np.asarray(lifter.lift(c), dtype=float)
+        back = np.isfinite(init).all(axis=1) & (np.einsum('ij,ij->i', p, init) < 0)
+        p[back] *= -1.0
+        uv = np.asarray(lifter.project(p), dtype=float).reshape(4, 2)
         if not np.isfinite(uv).all() or np.abs(uv - start).max() > max(3.0, 1.2 * cell):
             return None
         c = uv
