@@ -80,7 +80,7 @@ def render(cam_name: str, cTo, noise: float, blur: float, seed: int):
 
 
 def errors(img, gt, cam):
-    """Return per method the corner errors (4,), or None when the tag was not found."""
+    """Return the four corner errors of each method, or None when it missed the tag."""
     out = {}
     for m in METHODS:
         det = TagDetector(refine=m, camera=cam if m == 'edges' else None).detect(img)
