@@ -1,0 +1,106 @@
+"""
+Fiducial tag targets (AprilTag, ArUco): one tag, or a board of tags on a plane.
+
+Target types (kind ``tags``):
+
+* ``tag`` — one tag of id ``target.tag_id`` and side ``target.tag_side``
+  (the outer edge of its black border) centred at the origin of the plane
+  ``z = 0``; its 4 outer corners are the 4 points, in the tag's own order
+  (printed TL, TR, BR, BL), so no mark is needed and a 180° roll is
+  unambiguous;
+* ``tag_board`` — several tags at known places on the plane,
+  ``target.tags = [id, x, y, side, angle, …]`` (5 values per tag, m and rad):
+  every corner is a point; when some tags are hidden the visible ones still
+  give features (:mod:`.families`).
+
+Both from dictionary ``target.tag_dictionary`` (``apriltag_36h11`` …),
+rendered by the simulator as the real bitmaps with a ``target.tag_margin``
+-cell white quiet zone (:class:`~vs_ros.core.sim.tag_scene.TagBoard`).
+Extractor ``tags`` (:mod:`.extraction`); families :data:`.families.TAG_FAMILIES`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+
+from .extraction import detector_settings, TagExtractionStage
+from .families import TAG_FAMILIES, TagPointFamily
+from ..kind import TargetKind
+from ..target import Target
+from ...params import ParameterError
+from ...sim.tag_scene import TagBoard
+from ...stages.measurement import Measurement
+
+TAG_TYPES = ('tag', 'tag_board')
+#: default ``target.tags``: four 36h11 tags of 10 cm at the corners of a 30 cm square
+BOARD = (0, -0.15, -0.15, 0.1, 0.0, 1, 0.15, -0.15, 0.1, 0.0,
+         2, 0.15, 0.15, 0.1, 0.0, 3, -0.15, 0.15, 0.1, 0.0)
+
+__all__ = ['BOARD', 'KIND', 'TAG_FAMILIES', 'TAG_TYPES', 'TagExtractionStage', 'TagPointFamily',
+           'detector_settings', 'target_tag_ids']
+
+
+def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+    """Return the tag or tag-board target of the ``target.*`` parameters."""
+    name = params['target.tag_dictionary']
+    margin = int(params['target.tag_margin'])
+    try:
+        if kind == 'tag':
+            board = TagBoard.single(name, int(params['target.tag_id']),
+                                    float(params['target.tag_side']), margin=margin)
+        else:
+            flat = np.asarray(params['target.tags'], dtype=float)
+            if flat.size < 5 or flat.size % 5 or not np.isfinite(flat).all():
+                raise ParameterError('target.tags needs 5 finite values per tag '
+                                     f'(id, x, y, side, angle), got {flat.size}')
+            rows = flat.reshape(-1, 5)
+            if np.any(rows[:, 0] != np.round(rows[:, 0])):
+                raise ParameterError('target.tags: tag ids must be integers')
+            board = TagBoard(name, [(int(r[0]), *r[1:]) for r in rows], margin=margin)
+    except ValueError as exc:
+        if isinstance(exc, ParameterError):
+            raise
+        raise ParameterError(f'target ({kind}): {exc}') from None
+    return Target('tags', kind, board)
+
+
+def target_tag_ids(params: Mapping[str, Any]) -> list[int]:
+    """Return the tag ids of the ``target.*`` parameters, in target order."""
+    if params['target.type'] == 'tag':
+        return [int(params['target.tag_id'])]
+    flat = np.asarray(params['target.tags'], dtype=float).reshape(-1, 5)
+    return [int(i) for i in flat[:, 0]]
+
+
+def make_extraction(p: Mapping[str, Any], target: Target, camera,
+                    cTo_desired) -> TagExtractionStage:
+    """Return the tag extractor of the target's dictionary and ids, refining through ``camera``."""
+    board = target.scene_object
+    return TagExtractionStage(board.dictionary_name, board.ids, camera, **detector_settings(p))
+
+
+def configure_extraction(stage: TagExtractionStage, p: Mapping[str, Any]) -> None:
+    """Apply the live-changeable ``tags.*`` parameters."""
+    stage.configure(**detector_settings(p))
+
+
+def lost_measurement(target: Target) -> Measurement:
+    """Return every corner lost (NaN, quality 0)."""
+    n = target.n_points
+    return Measurement.from_points(np.full((n, 2), np.nan), np.zeros(n, dtype=bool))
+
+
+def target_distance(target: Target, cTo: np.ndarray) -> float:
+    """Return the smallest depth of the corners."""
+    return float(target.camera_points(cTo)[:, 2].min())
+
+
+def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
+    """Return True when every corner is inside the image."""
+    return bool(np.all(camera.visible(target.camera_points(cTo))))
+
+
+KIND = TargetKind('tags', TAG_TYPES, build_target, (TagPointFamily,), 'tags', make_extraction,
+                  configure_extraction, lost_measurement, target_distance, in_view=in_view)
