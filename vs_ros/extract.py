@@ -132,14 +132,14 @@ def _scenario(config: str):
 
 def _config_settings(a, params) -> dict:
     """Extractor, dictionary, ids, camera and detector settings from a scenario."""
-    from .core.pipeline.simulation import camera_from_params
+    from .core.stages.simulation import camera_from_params
     fe = params['feature_extractor']
     out = {'extractor': fe['extractor'], 'camera': camera_from_params(params['sim_robot'])}
     target = fe.get('target.type')
     if out['extractor'] == 'auto':
         out['extractor'] = 'tags' if target in ('tag', 'tag_board') else 'dots'
     if target in ('tag', 'tag_board'):
-        from .core.pipeline.tag_extraction import detector_settings, target_tag_ids
+        from .core.kinds.tags import detector_settings, target_tag_ids
         out['dictionary'] = fe['target.tag_dictionary']
         out['expected_ids'] = target_tag_ids(fe)
         out['detector'] = detector_settings(fe)

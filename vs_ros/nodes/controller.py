@@ -123,7 +123,8 @@ class ControllerNode(Node):
                              max_angular=p['max_angular'],
                              convergence_tolerance=p['convergence_tolerance'],
                              stop_on_convergence=p['stop_on_convergence'], dof=p['dof'],
-                             partitioned_variant=p['partitioned.variant'])
+                             partitioned_variant=p['partitioned.variant'],
+                             partial=p['partial_features'])
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from . import circle, lines, marked_sphere, points, polygon, sphere
+from . import circle, lines, marked_sphere, points, polygon, sphere, tags
 from .family import ControlFamily, DEPTH_SOURCES
 from .kind import TargetKind
 from .target import Target
@@ -25,7 +25,8 @@ from ..params import ParameterError
 
 #: THE table of target kinds, in the order of the schema's choices
 KINDS: dict[str, TargetKind] = {k.name: k for k in (
-    points.KIND, sphere.KIND, marked_sphere.KIND, circle.KIND, lines.KIND, polygon.KIND)}
+    points.KIND, sphere.KIND, marked_sphere.KIND, circle.KIND, lines.KIND, polygon.KIND,
+    tags.KIND)}
 
 #: every ``target.type`` value, kind by kind
 TARGET_TYPES: tuple[str, ...] = tuple(t for k in KINDS.values() for t in k.types)

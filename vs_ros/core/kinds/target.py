@@ -38,6 +38,10 @@ from ..features.circles import Circle3D as CircleGeometry
 from ..features.marked_spheres import MarkedSphere, MarkedSphereView
 
 
+#: kinds whose scene object is a set of points (dots; the corners of tags)
+_POINT_LIKE = ('points', 'tags')
+
+
 @dataclass
 class Target:
     """A target model: its kind, simulator object and camera-frame geometry."""
@@ -53,15 +57,15 @@ class Target:
 
     @property
     def points_o(self) -> np.ndarray:
-        """Return the points (N, 3) of a point target (object frame)."""
-        if self.kind != 'points':
+        """Return the points (N, 3) of a point target or a tag target's corners (object frame)."""
+        if self.kind not in _POINT_LIKE:
             raise ValueError(f'a {self.type} target has no point set')
         return self.scene_object.points_o
 
     @property
     def n_points(self) -> int:
         """Return the number of points (point targets), marks (marked spheres) or 0."""
-        if self.kind == 'points':
+        if self.kind in _POINT_LIKE:
             return len(self.scene_object)
         return 2 if self.kind == 'marked_sphere' else 0
 
@@ -86,7 +90,7 @@ class Target:
         """``cP`` of the target's points (point targets) or marks (marked spheres)."""
         if self.kind == 'lines':
             raise ValueError('a line target has no point set (see line_points)')
-        P = self.points_o if self.kind == 'points' else self.marked.marks
+        P = self.points_o if self.kind in _POINT_LIKE else self.marked.marks
         return P @ cTo[:3, :3].T + cTo[:3, 3]
 
     def sphere_in_camera(self, cTo: np.ndarray) -> tuple[np.ndarray, float]:

@@ -65,7 +65,8 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
                        sv_threshold=cp['sv_threshold'], max_linear=cp['max_linear'],
                        max_angular=cp['max_angular'],
                        convergence_tolerance=cp['convergence_tolerance'], dof=cp['dof'],
-                       partitioned_variant=cp['partitioned.variant'])
+                       partitioned_variant=cp['partitioned.variant'],
+                       partial=cp['partial_features'])
     feats.configure(fp['depth.source'], fp['depth.constant'], fp['radius.estimate'],
                     fp['depth.scale'])
     servo.set_desired(feats.desired(cTo_star))

@@ -22,6 +22,8 @@ from ..cameras.factory import MODELS
 from ..kinds import EXTRACTORS, FAMILIES, TARGET_TYPES
 from ..kinds.lines import RECTANGLE_LINES
 from ..kinds.polygon import PENTAGON
+from ..kinds.tags import BOARD as TAG_BOARD
+from ..vision.tags import DICTIONARIES as TAG_DICTIONARIES, REFINEMENTS as TAG_REFINEMENTS
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
@@ -63,6 +65,18 @@ SHARED = ParamSchema([
     ParamSpec('target.mark_angle', 0.7853981633974483, 'special sphere: angle β between the '
               'marks seen from the centre (rad)', min=0.0, min_exclusive=True,
               max=3.141592653589793),
+    ParamSpec('target.tag_dictionary', 'apriltag_36h11', 'tag, tag_board: the AprilTag / '
+              'ArUco dictionary (OpenCV predefined, lower case)',
+              choices=tuple(TAG_DICTIONARIES)),
+    ParamSpec('target.tag_id', 0, 'tag: the tag id', min=0, max=4095),
+    ParamSpec('target.tag_side', 0.2, "tag: side of the tag's outer black border (m), centred "
+              'at the origin of the plane z = 0, printed face towards −z', min=0.0,
+              min_exclusive=True),
+    ParamSpec('target.tags', list(TAG_BOARD), 'tag_board: the tags on the plane z = 0, flat '
+              '[id, x, y, side, angle, …] (5 per tag: centre (m), border side (m), in-plane '
+              'rotation (rad)); the default is four 10 cm tags at the corners of a 30 cm square'),
+    ParamSpec('target.tag_margin', 1, 'tag, tag_board: white quiet zone drawn around each tag '
+              '(cells)', min=1, max=8),
     ParamSpec('desired_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.0], 'desired pose ' + POSE_HELP,
               length=6),
     ParamSpec('frames.camera', 'camera_optical_frame', 'frame id of the camera optical '
@@ -123,6 +137,8 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('render.noise_sigma', 0.0, 'Gaussian image noise (grey levels)', min=0.0,
               max=128.0, dynamic=True),
     ParamSpec('render.seed', 0, 'noise seed', min=0),
+    ParamSpec('render.blur_sigma', 0.0, 'Gaussian blur of the rendered image before the noise '
+              '(px; defocus)', min=0.0, max=20.0),
     ParamSpec('rviz.path_length', 1000, 'camera poses kept in the camera/path Path (one per '
               'frame, oldest dropped)', min=1, max=100000, dynamic=True),
     ParamSpec('rviz.rate_hz', 30.0, 'camera/path and the camera frustum markers at most this '
@@ -155,6 +171,22 @@ FEATURE_EXTRACTOR = ParamSchema([
               min=-1.0, max=65535.0, dynamic=True),
     ParamSpec('dots.min_area', 3, 'smallest blob kept (px)', min=1, dynamic=True),
     ParamSpec('dots.max_area', 0, 'largest blob kept (px), 0 = no limit', min=0, dynamic=True),
+    ParamSpec('tags.refine', 'edges', 'tag corner refinement: edges (border edges fitted as '
+              'great circles through the camera model, docs/TAGS.md), or OpenCV\'s subpix, '
+              'apriltag, contour, none', choices=TAG_REFINEMENTS, dynamic=True),
+    ParamSpec('tags.adaptive_win', [3, 23, 10], 'tag detection: adaptive-threshold window '
+              '[min, max, step] (px)', type='int[]', length=3, min=1, max=1001, dynamic=True),
+    ParamSpec('tags.min_perimeter_rate', 0.03, 'smallest tag perimeter kept, as a fraction of '
+              'the larger image side', min=0.0, min_exclusive=True, max=4.0, dynamic=True),
+    ParamSpec('tags.max_perimeter_rate', 4.0, 'largest tag perimeter kept, as a fraction of '
+              'the larger image side', min=0.0, min_exclusive=True, max=16.0, dynamic=True),
+    ParamSpec('tags.error_correction_rate', 0.6, "fraction of the dictionary's bit-error "
+              'correction used when decoding', min=0.0, max=1.0, dynamic=True),
+    ParamSpec('tags.edge_window', 0.0, 'edges refinement: half width of the edge search '
+              '(px); 0 = a third of a cell', min=0.0, max=50.0, dynamic=True),
+    ParamSpec('tags.min_marker_distance_rate', -1.0, "OpenCV's minMarkerDistanceRate; -1 = "
+              '0.01 with the edges refinement (large tags on a dark background), 0.125 '
+              'otherwise', min=-1.0, max=1.0, dynamic=True),
     ParamSpec('tracker.initial', 'marked', 'first assignment of blobs to target points: '
               'marked (largest blob is point 0, then the desired angular order), nearest '
               'desired projection, given order, or best rigid (similarity) fit',
@@ -241,6 +273,10 @@ CONTROLLER = ParamSchema([
     ParamSpec('dof', [0, 1, 2, 3, 4, 5], 'controlled twist components (0–5 = vx, vy, vz, ωx, '
               'ωy, ωz); the others are commanded zero (e.g. a unicycle: [1, 5], thesis 3.2)',
               type='int[]', min=0, max=5, min_length=1, dynamic=True),
+    ParamSpec('partial_features', False, 'accept features whose labels are a subset of the '
+              "desired ones (a tag board's visible tags): the matching rows of s* and L* are "
+              'used, and the twist is zero when they have less than the rank of the controlled '
+              'DOF', dynamic=True),
     ParamSpec('feature_timeout', 0.5, 'features older than this (s) → zero twist', min=0.0,
               min_exclusive=True, max=60.0, dynamic=True),
     ParamSpec('watchdog_rate_hz', 20.0, 'rate of the staleness check that publishes zero '

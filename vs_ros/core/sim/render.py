@@ -346,13 +346,16 @@ class Renderer:
                 continue
             w, e = where[m], elem[m]
             u = sub_rays[w].reshape(-1, 3)
+            hit_shade = getattr(g, 'hit_shade', None)      # textured: t and grey per ray
             with np.errstate(all='ignore'):
-                t = g.hit(u, np.repeat(e, s2))
+                if hit_shade is None:
+                    t = g.hit(u, np.repeat(e, s2))
+                    vals = np.repeat(g.intensity[e], s2)
+                else:
+                    t, vals = hit_shade(u, np.repeat(e, s2))
             t = np.where(sub_ok[w].reshape(-1), t, np.inf)
             t_l.append(t)
-            shade = getattr(g, 'shade', None)
-            v_l.append(np.repeat(g.intensity[e], s2) if shade is None
-                       else shade(u, np.repeat(e, s2)))
+            v_l.append(vals)
             k_l.append((w[:, None] * s2 + np.arange(s2)).reshape(-1))
         t, v, key = np.concatenate(t_l), np.concatenate(v_l), np.concatenate(k_l)
         order = np.lexsort((t, key))

@@ -82,6 +82,14 @@ class TexturedSquares:
         ok = (t > 0) & np.isfinite(t) & self._inside(c, r)
         return np.where(ok, t, np.inf)
 
+    def hit_shade(self, u, elem):
+        """Return :meth:`hit` and :meth:`shade` of the same rays, with one plane intersection."""
+        nu, t, c, r = self._plane(u, elem)
+        ok = (t > 0) & np.isfinite(t) & self._inside(c, r)
+        with np.errstate(invalid='ignore'):
+            val = self._cell(elem, np.nan_to_num(c), np.nan_to_num(r))
+        return np.where(ok, t, np.inf), np.where(nu < 0, val, self.back)
+
     def shade(self, u, elem):
         """Grey level where rays ``u`` meet elements ``elem`` (the texture, or ``back``)."""
         nu, _, c, r = self._plane(u, elem)

@@ -81,6 +81,10 @@ class ControlFeatureStage:
                 oTc_true: np.ndarray | None = None) -> FeatureSample:
         """``s`` and ``L`` from measurements; raises FeatureError when they are lost."""
         cTo = None if oTc_true is None else inv(oTc_true)
+        labelled = getattr(self.family, 'compute_labelled', None)
+        if labelled is not None:        # a subset of the features (a board's visible tags)
+            labels, s, L = labelled(meas, camera, cTo)
+            return FeatureSample(labels, s, L)
         s, L = self.family.compute(meas, camera, cTo)
         return FeatureSample(self.family.labels(), s, L)
 

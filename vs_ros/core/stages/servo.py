@@ -93,7 +93,8 @@ def servo_options(cp: Mapping[str, Any]) -> dict:
             'sv_threshold': cp['sv_threshold'], 'max_linear': cp['max_linear'],
             'max_angular': cp['max_angular'], 'convergence_tolerance': cp['convergence_tolerance'],
             'stop_on_convergence': cp['stop_on_convergence'], 'dof': cp['dof'],
-            'partitioned_variant': cp['partitioned.variant']}
+            'partitioned_variant': cp['partitioned.variant'],
+            'partial': cp['partial_features']}
 
 
 class ServoStage:
@@ -102,7 +103,8 @@ class ServoStage:
     def __init__(self, law: str = 'current', lam: float = 0.2, blend_k: float = 0.5,
                  sv_threshold: float = 1e-6, max_linear: float = 0.0, max_angular: float = 0.0,
                  convergence_tolerance: float = 1e-5, stop_on_convergence: bool = False,
-                 dof=(0, 1, 2, 3, 4, 5), partitioned_variant: str = 'rotated'):
+                 dof=(0, 1, 2, 3, 4, 5), partitioned_variant: str = 'rotated',
+                 partial: bool = False):
         """Configure the law (see :meth:`configure`); no desired features yet."""
         self.desired: FeatureSample | None = None
         self._k = 0                     # number of features of the desired sample
@@ -114,7 +116,7 @@ class ServoStage:
                        max_linear=max_linear, max_angular=max_angular,
                        convergence_tolerance=convergence_tolerance,
                        stop_on_convergence=stop_on_convergence, dof=dof,
-                       partitioned_variant=partitioned_variant)
+                       partitioned_variant=partitioned_variant, partial=partial)
 
     def configure(self, **kw) -> None:
         """Validate and apply options (all or nothing)."""
@@ -130,6 +132,7 @@ class ServoStage:
             if not (np.isfinite(cur[name]) and cur[name] >= 0):
                 raise ValueError(f'{name} must be >= 0, got {cur[name]}')
         cur['law'] = law
+        cur['partial'] = bool(cur.get('partial', False))
         cur.setdefault('partitioned_variant', 'rotated')
         if cur['partitioned_variant'] not in VARIANTS:
             raise ValueError(f'partitioned_variant must be one of {VARIANTS}, got '
@@ -174,6 +177,7 @@ class ServoStage:
                 raise ValueError(f'angular mask of shape {mask.shape} for {s.shape} features')
             mask = mask if mask.any() else None
         self.desired = FeatureSample(tuple(sample.labels), s.copy(), L.copy(), mask)
+        self._label_rows = {lbl: i for i, lbl in enumerate(self.desired.labels)}
         self._zeros_L = np.zeros(L.size)
         # work arrays of the step: [e | L̂] (k × 7) and the dposv right-hand side [L̂ᵀe | I]
         self._k = s.size
@@ -276,6 +280,8 @@ class ServoStage:
         L = np.asarray(sample.L, dtype=float)
         labels = sample.labels
         if (labels if type(labels) is tuple else tuple(labels)) != d.labels:
+            if self._opts['partial']:
+                return self._step_partial(tuple(labels), s, L)
             return self._zero(ServoStatus.FEATURES_LOST,
                               'feature labels differ from the desired features')
         if s.shape != d.s.shape or L.shape != d.L.shape:
@@ -285,6 +291,76 @@ class ServoStage:
         Wl[...] = L
         np.subtract(s, d.s, out=e)
         return self.step_work()
+
+    def _step_partial(self, labels: tuple, s: np.ndarray, L: np.ndarray) -> ServoOutput:
+        """
+        Twist from a subset of the desired features (option ``partial``: a tag board's visible tags).
+
+        The rows of ``s*`` and ``L*`` with the sample's labels are selected, and
+        the law (current, desired, mean, blend) is applied to them with one SVD;
+        the twist is zero (FEATURES_LOST) when the selected ``L̂`` has less than
+        the rank of the controlled DOF — too few features left for the task —
+        or for the laws that need every feature (J⊕, partitioned).  Slower
+        than :meth:`step`'s full-set path; used only while features are missing.
+        """
+        d = self.desired
+        o = self._opts
+        index = self._label_rows
+        rows = [index.get(lbl, -1) for lbl in labels]
+        if not rows or min(rows) < 0:
+            missing = next((lbl for lbl in labels if lbl not in index), None)
+            return self._zero(ServoStatus.FEATURES_LOST, f'feature {missing!r} is not one of '
+                              'the desired features' if missing else 'no features')
+        if len(set(rows)) != len(rows):
+            return self._zero(ServoStatus.FEATURES_LOST, 'repeated feature labels')
+        k = len(rows)
+        if s.shape != (k,) or L.shape != (k, 6):
+            return self._zero(ServoStatus.FEATURES_LOST,
+                              f'features of shape {s.shape}/{L.shape} for {k} labels')
+        if not (np.isfinite(s).all() and np.isfinite(L).all()):
+            return self._zero(ServoStatus.FEATURES_LOST, 'features contain NaN or inf')
+        law = o['law']
+        if law in _OWN_LAWS:
+            return self._zero(ServoStatus.FEATURES_LOST,
+                              f'the {law} law needs every feature ({k} of {d.s.size} seen)')
+        r = np.asarray(rows)
+        e = s - d.s[r]
+        if d.angular is not None:
+            m = d.angular[r]
+            e[m] = np.mod(e[m] + math.pi, 2.0 * math.pi) - math.pi
+        err = float(np.linalg.norm(e))
+        sel = self._dof
+        Lc = L if sel is None else L[:, sel]
+        dL = d.L[r] if sel is None else d.L[r][:, sel]
+        if law is InteractionChoice.CURRENT:
+            A = Lc
+        elif law is InteractionChoice.DESIRED:
+            A = dL
+        elif law is InteractionChoice.MEAN:
+            A = 0.5 * (Lc + dL)
+        else:
+            A = o['blend_k'] * Lc + (1.0 - o['blend_k']) * dL
+        u, rank, cond = pinv_solve(A, e, o['sv_threshold'], o['cond_norm'])
+        need = A.shape[1]
+        if rank < need:
+            return self._zero(ServoStatus.FEATURES_LOST, f'{k} of {d.s.size} features seen: '
+                              f'rank {rank} < {need} controlled DOF', err)
+        u = -o['lam'] * np.asarray(u, dtype=float)
+        if sel is None:
+            v = u
+        else:
+            v = np.zeros(6)
+            v[sel] = u
+        if not np.isfinite(v).all():
+            return self._zero(ServoStatus.NUMERICAL_ERROR, 'non-finite twist', err)
+        if self._limited:
+            v = saturate_twist(v, o['max_linear'] or None, o['max_angular'] or None)
+        if err < o['convergence_tolerance'] and o['stop_on_convergence']:
+            return ServoOutput(ZERO.copy(), ServoStatus.CONVERGED, err, float('nan'), 0,
+                               'converged')
+        status = _CONVERGED if err < o['convergence_tolerance'] else _RUNNING
+        return ServoOutput(v, status, err, cond, rank,
+                           f'{status.value} on {k} of {d.s.size} features')
 
     def work_array(self) -> np.ndarray:
         """

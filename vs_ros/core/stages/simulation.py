@@ -107,6 +107,7 @@ class SimulationStage:
             self.renderer = Renderer(self.camera, scene,
                                      dot_radius_px=p['render.dot_radius_px'], **opts)
         self.noise_sigma = p['render.noise_sigma']
+        self.blur_sigma = p['render.blur_sigma']
         self._rng = np.random.default_rng(p['render.seed'])
         self.steps = 0
 
@@ -116,10 +117,12 @@ class SimulationStage:
         return self.robot.pose
 
     def render(self) -> np.ndarray:
-        """Render the current image (mono8), with Gaussian noise of ``noise_sigma`` grey levels."""
+        """Render the current image (mono8): blur ``blur_sigma`` px, then noise ``noise_sigma``."""
         img = self.renderer.render_float(self.robot.pose)
         if self._mark_renderer is not None:
             self._mark_renderer.draw_dots_max(img, self.robot.pose)
+        if self.blur_sigma > 0:         # defocus / motion, before the sensor noise
+            img = cv2.GaussianBlur(img, (0, 0), self.blur_sigma, borderType=cv2.BORDER_REPLICATE)
         if self.noise_sigma > 0:
             img = img + self._rng.normal(0.0, self.noise_sigma, img.shape)
         # round half to even and clip to [0, 255]: np.clip(np.rint(img), 0, 255), one pass
