@@ -93,7 +93,7 @@ def run_condition(cond: dict, poses: int, seed: int):
     """Errors of every method over ``poses`` random poses of one condition."""
     rng = np.random.default_rng(seed)
     res = {m: [] for m in METHODS}
-    found = {m: 0 for m in METHODS}
+    found = dict.fromkeys(METHODS, 0)
     n = 0
     tries = 0
     while n < poses and tries < 5 * poses:
@@ -147,12 +147,30 @@ def timing(reps: int):
     return 1e3 * np.median(t_det), 1e3 * np.median(t_floor)
 
 
+def picture(path: str) -> None:
+    """Write one tilted tag through the three camera models, detections drawn (docs/TAGS.md)."""
+    from vs_ros.core.vision.overlay import draw_overlay
+    cTo = make_pose(exp_so3([0.35, -0.3, 0.5]), [0.0, 0.0, 0.7])
+    tiles = []
+    for name, cam in CAMERAS.items():
+        img, gt = render(name, cTo, 2.0, 0.7, 3)
+        det = TagDetector(camera=cam).detect(img)
+        tiles.append(draw_overlay(img, detections=[d.to_json() for d in det],
+                                  desired=None, status=name))
+    cv2.imwrite(path, cv2.cvtColor(np.concatenate(tiles, axis=1), cv2.COLOR_RGB2BGR))
+
+
 def main(argv=None) -> int:
     """Print the accuracy tables and the timing."""
     ap = argparse.ArgumentParser(description=__doc__.strip().split('\n')[0])
     ap.add_argument('--poses', type=int, default=12, help='random poses per condition (12)')
     ap.add_argument('--quick', action='store_true', help='3 poses per condition')
+    ap.add_argument('--image', default=None, metavar='PNG',
+                    help='only write the picture of a tag through each camera model')
     a = ap.parse_args(argv)
+    if a.image:
+        picture(a.image)
+        return 0
     poses = 3 if a.quick else a.poses
     print(machine_info())
     print(f'AprilTag 36h11, side {SIDE} m, {poses} poses per condition; base: '

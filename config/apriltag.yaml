@@ -3,8 +3,8 @@
 # neither a mark nor tracking is needed and a roll of 180° is not ambiguous. The simulator ray
 # casts the real tag bitmap (with a 1-cell white margin) onto the target plane; the extractor
 # decodes it with OpenCV's ArucoDetector and refines the corners by fitting the border edges as
-# great circles through the camera model (docs/TAGS.md). Desired: 1 m in front, fronto-parallel
-# (the tag 100 px wide at f = 500 px); initial: rolled 45° about the optical axis, as the J⊕
+# great circles through the camera model (docs/TAGS.md). Desired: 0.7 m in front, fronto-parallel
+# (the tag 143 px wide at f = 500 px); initial: rolled 45° about the optical axis, as the J⊕
 # paper's first simulation. Poses are cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad).
 # `vs-ros sim config/apriltag.yaml`, `vs-ros run config/apriltag.yaml`,
 # `vs-ros extract frame.png --config config/apriltag.yaml`.
@@ -14,7 +14,7 @@
     target.tag_dictionary: apriltag_36h11
     target.tag_id: 0
     target.tag_side: 0.2
-    desired_pose: [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    desired_pose: [0.0, 0.0, 0.7, 0.0, 0.0, 0.0]
     frames.camera: camera_optical_frame
     frames.world: world
 
@@ -27,13 +27,13 @@ sim_robot:
     camera.v0: 239.5
     camera.width: 640
     camera.height: 480
-    initial_pose: [0.0, 0.0, 1.0, 0.0, 0.0, 0.7853981633974483]
+    initial_pose: [0.0, 0.0, 0.7, 0.0, 0.0, 0.7853981633974483]
     mode: lockstep
     dt: 1.0
     rate_hz: 20.0
-    render.supersample: 4
-    render.noise_sigma: 1.0
-    render.blur_sigma: 0.6
+    render.supersample: 2
+    render.noise_sigma: 0.5
+    render.blur_sigma: 0.5
 
 feature_extractor:
   ros__parameters:

@@ -48,7 +48,7 @@ class ExtractError(ValueError):
 
 
 def read_gray(path: str) -> np.ndarray:
-    """Return the image at ``path`` as a 2-D grey uint8/uint16 array (ExtractError if unreadable)."""
+    """Return the image at ``path`` as a 2-D grey uint8/uint16 array (ExtractError: unreadable)."""
     import cv2
     p = Path(path)
     if not p.is_file():
@@ -260,7 +260,7 @@ def add_parser(sub) -> None:
     e.add_argument('--camera-info', default=None, metavar='FILE',
                    help='camera_info YAML (camera_calibration or CameraInfo fields)')
     e.add_argument('--extractor', choices=EXTRACTORS, default=None,
-                   help='default: the config\'s, else tags')
+                   help="default: the config's, else tags")
     e.add_argument('--dictionary', default=None, help='tag dictionary (default: the '
                    "config's, else apriltag_36h11), e.g. apriltag_36h11, 4x4_50")
     e.add_argument('--ids', type=int, nargs='+', default=None, help='keep only these tag ids')

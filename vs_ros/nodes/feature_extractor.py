@@ -174,7 +174,7 @@ class FeatureExtractorNode(Node):
         labels = list(meas.labels)
         iu = [i for i, lbl in enumerate(labels) if lbl.endswith('.u')
               and lbl[:-2] + '.v' in labels]
-        if self.kind != 'dots':
+        if self.kind not in ('dots', 'tags'):
             self._warn_once('dist:kind', f'{self.kind}: only point marks are undistorted')
         if not iu:
             return meas

@@ -23,8 +23,8 @@ from ..kinds import EXTRACTORS, FAMILIES, TARGET_TYPES
 from ..kinds.lines import RECTANGLE_LINES
 from ..kinds.polygon import PENTAGON
 from ..kinds.tags import BOARD as TAG_BOARD
-from ..vision.tags import DICTIONARIES as TAG_DICTIONARIES, REFINEMENTS as TAG_REFINEMENTS
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
+from ..vision.tags import DICTIONARIES as TAG_DICTIONARIES, REFINEMENTS as TAG_REFINEMENTS
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
@@ -36,8 +36,9 @@ POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame 
 SHARED = ParamSchema([
     ParamSpec('target.type', 'square', "target model: the paper's planar square of 4 points, "
               'custom points, the thesis Table 3.1 sets (cs, ca, ns, na), a sphere, a '
-              'marked sphere (thesis §3.4), a 3D circle (thesis §2.5), 3D lines (§2.2) or a '
-              'planar polygon region (§2.4)',
+              'marked sphere (thesis §3.4), a 3D circle (thesis §2.5), 3D lines (§2.2), a '
+              'planar polygon region (§2.4), one AprilTag/ArUco tag or a board of tags '
+              '(their corners are the points, docs/TAGS.md)',
               choices=TARGET_TYPES),
     ParamSpec('target.side', 1.0, 'side of the square target (m)', min=0.0, min_exclusive=True),
     ParamSpec('target.points', [0.0], 'custom target points in the object frame, flat '
@@ -155,7 +156,7 @@ SIM_ROBOT = ParamSchema([
 FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('extractor', 'auto', 'which extractor runs; auto = from target.type (dots for '
               'points, sphere moments, sphere moments + marks, circle image and spherical '
-              'moments)',
+              'moments, tags for tag targets)',
               choices=('auto',) + EXTRACTORS),
     ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
               'lost, or fit an ellipse to the visible edge (a circle is always reported lost)',
@@ -172,7 +173,7 @@ FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('dots.min_area', 3, 'smallest blob kept (px)', min=1, dynamic=True),
     ParamSpec('dots.max_area', 0, 'largest blob kept (px), 0 = no limit', min=0, dynamic=True),
     ParamSpec('tags.refine', 'edges', 'tag corner refinement: edges (border edges fitted as '
-              'great circles through the camera model, docs/TAGS.md), or OpenCV\'s subpix, '
+              "great circles through the camera model, docs/TAGS.md), or OpenCV's subpix, "
               'apriltag, contour, none', choices=TAG_REFINEMENTS, dynamic=True),
     ParamSpec('tags.adaptive_win', [3, 23, 10], 'tag detection: adaptive-threshold window '
               '[min, max, step] (px)', type='int[]', length=3, min=1, max=1001, dynamic=True),

@@ -185,6 +185,19 @@ def _polygon(target) -> list[MarkerSpec]:
                        (0.5, 0.5, 0.5, 1.0), np.vstack([V, V[:1]]))]
 
 
+def _tags(target) -> list[MarkerSpec]:
+    """Each tag: its square (the tag plane) and its border outline, in the target frame."""
+    out = []
+    for k, t in enumerate(target.scene_object.tags):
+        C = t.corners()
+        out.append(MarkerSpec('TRIANGLE_LIST', 'target', 2 * k, np.eye(4), (1.0, 1.0, 1.0),
+                              TARGET_RGBA, C[[0, 1, 2, 0, 2, 3]]))
+        out.append(MarkerSpec('LINE_STRIP', 'target', 2 * k + 1, np.eye(4),
+                              (OUTLINE_WIDTH, 1.0, 1.0), (0.1, 0.1, 0.1, 1.0),
+                              np.vstack([C, C[:1]])))
+    return out
+
+
 #: marker builders of each target kind: ``fn(target) -> list[MarkerSpec]``
 MARKERS_OF_KIND: dict[str, Callable] = {
     'points': _points,
@@ -193,6 +206,7 @@ MARKERS_OF_KIND: dict[str, Callable] = {
     'circle': _circle,
     'lines': _lines,
     'polygon': _polygon,
+    'tags': _tags,
 }
 
 

@@ -294,7 +294,7 @@ class ServoStage:
 
     def _step_partial(self, labels: tuple, s: np.ndarray, L: np.ndarray) -> ServoOutput:
         """
-        Twist from a subset of the desired features (option ``partial``: a tag board's visible tags).
+        Twist from a subset of the desired features (option ``partial``: a board's visible tags).
 
         The rows of ``s*`` and ``L*`` with the sample's labels are selected, and
         the law (current, desired, mean, blend) is applied to them with one SVD;

@@ -119,6 +119,17 @@ def _polygon(target, camera, cTo) -> Shapes:
     return Shapes(curves=[uv], curve_closed=[True], curve_labels=['polygon'])
 
 
+def _tags(target, camera, cTo) -> Shapes:
+    """Each tag's outline (sampled edges: curved through a fish-eye), labelled by id; corners."""
+    P = target.camera_points(cTo)
+    curves = [project_where_seen(camera, np.concatenate(
+        [segment_samples(Q[i], Q[(i + 1) % 4])[:-1] for i in range(4)]))
+        for Q in P.reshape(-1, 4, 3)]
+    ids = [str(i) for i in target.scene_object.ids]
+    uv = project_where_seen(camera, P)
+    return Shapes(uv, tuple(f'p{i}' for i in range(len(uv))), curves, [True] * len(curves), ids)
+
+
 #: the desired-image shapes of each target kind: ``fn(target, camera, cTo) -> Shapes``
 OUTLINE_OF_KIND: dict[str, Callable] = {
     'points': _points,
@@ -127,6 +138,7 @@ OUTLINE_OF_KIND: dict[str, Callable] = {
     'circle': _circle,
     'lines': _lines,
     'polygon': _polygon,
+    'tags': _tags,
 }
 
 

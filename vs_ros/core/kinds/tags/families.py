@@ -135,7 +135,7 @@ class TagPointFamily(ControlFamily):
         return self._rows(idx, ps, P_true)
 
     def compute(self, meas, camera, cTo_true):
-        """``(s, L)`` of every corner; raises FeatureError when any is lost (see compute_labelled)."""
+        """``(s, L)`` of every corner; FeatureError when any is lost (see compute_labelled)."""
         labels, s, L = self.compute_labelled(meas, camera, cTo_true)
         if len(s) != len(self._feature.labels()):
             raise FeatureError('some tags of the board are lost')
