@@ -72,7 +72,7 @@ def render(cam_name: str, cTo, noise: float, blur: float, seed: int):
     cam = CAMERAS[cam_name]
     r = Renderer(cam, TagBoard.single('apriltag_36h11', 7, SIDE), supersample=8,
                  background=40, noise_sigma=noise, blur_sigma=blur, seed=seed,
-                 rays=_RAYS.get(cam_name))
+                 rays=_RAYS.get(cam_name), sample_pattern='rooks')
     _RAYS[cam_name] = r.rays
     oTc = inv(cTo)
     gt = r.ground_truth(oTc)[0]

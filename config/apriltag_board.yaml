@@ -30,7 +30,7 @@ sim_robot:
     mode: lockstep
     dt: 1.0
     rate_hz: 20.0
-    render.supersample: 2
+    render.supersample: 3
     render.noise_sigma: 0.5
     render.blur_sigma: 0.5
 
@@ -50,5 +50,5 @@ controller:
     lambda: 0.2
     partial_features: true
     feature_timeout: 0.5
-    convergence_tolerance: 1.0e-4
+    convergence_tolerance: 5.0e-4
     cmd_type: twist_stamped

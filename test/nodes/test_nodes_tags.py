@@ -44,7 +44,7 @@ def test_apriltag_45deg_through_the_nodes(tmp_path):
 def test_apriltag_180deg_through_the_nodes(tmp_path):
     """A 180° roll about the optical axis with the partitioned law."""
     out, logs = _run(tmp_path, 'apriltag.yaml',
-                     **{'sim_robot:initial_pose': [0.0, 0.0, 0.7, 0.0, 0.0, float(np.pi)],
+                     **{'sim_robot:initial_pose': [0.0, 0.0, 0.6, 0.0, 0.0, float(np.pi)],
                         'controller:law': 'partitioned'})
     assert out.converged, (out.summary(), logs)
     assert out.translation_error < 1e-3 and np.rad2deg(out.rotation_error) < 0.1

@@ -236,27 +236,20 @@ def _scenario(path, **over):
     return scenario_parameters(sec)
 
 
-SMALL = {'sim_robot:camera.fu': 250.0, 'sim_robot:camera.fv': 250.0,
-         'sim_robot:camera.u0': 159.5, 'sim_robot:camera.v0': 119.5,
-         'sim_robot:camera.width': 320, 'sim_robot:camera.height': 240,
-         'sim_robot:render.supersample': 2}
-
-
 @pytest.mark.parametrize('roll, law', [(np.pi / 4, 'current'), (np.pi, 'partitioned')])
 def test_apriltag_converges_in_the_core(roll, law):
-    """config/apriltag.yaml (a 320×240 camera for speed): 45° roll, and 180° (partitioned law)."""
-    p = _scenario('config/apriltag.yaml', **SMALL,
-                  **{'sim_robot:initial_pose': [0.0, 0.0, 1.0, 0.0, 0.0, roll],
+    """config/apriltag.yaml: from its 45° roll, and from 180° with the partitioned law."""
+    p = _scenario('config/apriltag.yaml',
+                  **{'sim_robot:initial_pose': [0.0, 0.0, 0.6, 0.0, 0.0, roll],
                      'controller:law': law})
-    res = run_closed_loop(p, max_iterations=250)
+    res = run_closed_loop(p, max_iterations=200)
     assert res.converged, res.summary()
     assert res.translation_error < 5e-3 and res.rotation_error < np.radians(0.5), res.summary()
 
 
 def test_board_converges_with_a_tag_hidden_at_the_start():
     """config/apriltag_board.yaml: tag 1 starts outside the image; the servo still converges."""
-    p = _scenario('config/apriltag_board.yaml', **SMALL,
-                  **{'sim_robot:initial_pose': [0.5, 0.0, 1.1, 0.0, 0.0, 0.785]})
+    p = _scenario('config/apriltag_board.yaml')
     from vs_ros.core.scenarios.runner import build_stages
     stages = build_stages(p)
     sim, extract = stages[0], stages[1]

@@ -40,6 +40,8 @@ __all__ = ['Renderer', 'PixelRays', 'occluded']
 
 DOT_MODES = ('image_disc', 'sphere')
 ENCODINGS = ('mono8', 'rgb8')
+#: sub-pixel sample layouts of :meth:`PixelRays.subsample`
+SAMPLE_PATTERNS = ('grid', 'rooks')
 
 
 def _safe_lift(camera: CameraModel, uv: np.ndarray):
@@ -91,10 +93,23 @@ class PixelRays:
         #: angular radius of each pixel (rad), with a 5 % safety factor
         self.delta = (1.05 * delta + 1e-9).reshape(-1)
 
-    def subsample(self, pix: np.ndarray, s: int):
-        """Rays ``(K, s², 3)`` and validity ``(K, s²)`` at an s×s grid inside pixels ``pix``."""
-        off = (np.arange(s) + 0.5) / s - 0.5
-        ox, oy = np.meshgrid(off, off)
+    def subsample(self, pix: np.ndarray, s: int, pattern: str = 'grid'):
+        """
+        Rays ``(K, s², 3)`` and validity ``(K, s²)`` at ``s²`` samples inside pixels ``pix``.
+
+        ``pattern='grid'``: the regular s×s grid.  ``'rooks'``: the same s×s
+        strata, each sample shifted inside its stratum so that the s² samples
+        have s² distinct columns and rows (an N-rooks / multi-jitter pattern):
+        an edge parallel to the pixel grid is then resolved in steps of 1/s²
+        px instead of 1/s (textured tags: sub-pixel corners at their desired,
+        axis-aligned pose).
+        """
+        i, j = np.meshgrid(np.arange(s), np.arange(s))          # column, row of the stratum
+        if pattern == 'rooks':
+            ox = (i + (j + 0.5) / s) / s - 0.5
+            oy = (j + (i + 0.5) / s) / s - 0.5
+        else:
+            ox, oy = (i + 0.5) / s - 0.5, (j + 0.5) / s - 0.5
         row, col = np.divmod(pix, self.width)
         uv = np.stack([col[:, None] + ox.reshape(1, -1), row[:, None] + oy.reshape(1, -1)],
                       axis=-1)
@@ -195,7 +210,8 @@ class Renderer:
     def __init__(self, camera: CameraModel, scene, supersample: int = 4, background=0,
                  foreground=255, noise_sigma: float = 0.0, blur_sigma: float = 0.0,
                  seed=None, dot_mode: str = 'image_disc', dot_radius_px: float = 4.0,
-                 encoding: str = 'mono8', rays: PixelRays | None = None):
+                 encoding: str = 'mono8', rays: PixelRays | None = None,
+                 sample_pattern: str = 'grid'):
         """
         Validate the settings; build the per-camera ray cache unless ``rays`` is given.
 
@@ -222,6 +238,10 @@ class Renderer:
             raise ValueError(f'dot_mode must be one of {DOT_MODES}, got {dot_mode!r}')
         if not np.isfinite(float(dot_radius_px)) or float(dot_radius_px) <= 0:
             raise ValueError(f'dot_radius_px must be > 0, got {dot_radius_px}')
+        if sample_pattern not in SAMPLE_PATTERNS:
+            raise ValueError(f'sample_pattern must be one of {SAMPLE_PATTERNS}, got '
+                             f'{sample_pattern!r}')
+        self.sample_pattern = sample_pattern
         if encoding not in ENCODINGS:
             raise ValueError(f'encoding must be one of {ENCODINGS}, got {encoding!r}')
         self.camera = camera
@@ -337,7 +357,7 @@ class Renderer:
         pix, elem, grp = pix[sel], elem[sel], grp[sel]
         ss_pix = np.unique(pix)
         s2 = self.supersample ** 2
-        sub_rays, sub_ok = R.subsample(ss_pix, self.supersample)
+        sub_rays, sub_ok = R.subsample(ss_pix, self.supersample, self.sample_pattern)
         where = np.searchsorted(ss_pix, pix)
         t_l, v_l, k_l = [], [], []
         for gi, g in enumerate(groups):

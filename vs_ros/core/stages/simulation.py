@@ -93,6 +93,8 @@ class SimulationStage:
             self.robot = FreeFlyingCamera(inv(pose_param(p['initial_pose'])), **limits)
             self.robot_dof = None
         opts = {'supersample': p['render.supersample']}
+        if self.target.kind == 'tags':      # axis-aligned tag edges resolved to 1/s² px
+            opts['sample_pattern'] = 'rooks'
         mark = p['render.mark_radius_px']
         self._mark_renderer = None
         scene = self.target.scene_object
