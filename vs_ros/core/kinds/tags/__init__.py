@@ -25,6 +25,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import view
 from .extraction import detector_settings, TagExtractionStage
 from .families import TAG_FAMILIES, TagPointFamily
 from ..kind import TargetKind
@@ -103,4 +104,5 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
 
 
 KIND = TargetKind('tags', TAG_TYPES, build_target, (TagPointFamily,), 'tags', make_extraction,
-                  configure_extraction, lost_measurement, target_distance, in_view=in_view)
+                  configure_extraction, lost_measurement, target_distance, in_view=in_view,
+                  outline=view.outline, markers=view.markers)
