@@ -7,7 +7,7 @@
 # (the tag 208 px wide at f = 500 px); initial: rolled 45° about the optical axis, as the J⊕
 # paper's first simulation; with `controller.law: partitioned` it also converges from a 180° roll.
 # convergence_tolerance 5e-4 on ‖e‖ (normalised image units): the corners' accuracy on these
-# renders (3×3 samples per pixel) is ~0.02–0.06 px; the run also requires the camera within
+# renders (4×4 samples per pixel) is ~0.01–0.03 px; the run also requires the camera within
 # 1 mm and 0.1° of the desired pose. Poses are cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad).
 # `vs-ros sim config/apriltag.yaml`, `vs-ros run config/apriltag.yaml`,
 # `vs-ros extract frame.png --config config/apriltag.yaml`.
@@ -34,7 +34,7 @@ sim_robot:
     mode: lockstep
     dt: 1.0
     rate_hz: 20.0
-    render.supersample: 3
+    render.supersample: 4
     render.noise_sigma: 0.5
     render.blur_sigma: 0.5
 

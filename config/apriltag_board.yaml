@@ -30,7 +30,7 @@ sim_robot:
     mode: lockstep
     dt: 1.0
     rate_hz: 20.0
-    render.supersample: 3
+    render.supersample: 4
     render.noise_sigma: 0.5
     render.blur_sigma: 0.5
 
