@@ -5,7 +5,7 @@ import pytest
 
 from vs_ros.core.cameras.factory import make_camera
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.kinds import KINDS, make_target
+from vs_ros.core.kinds import KINDS, make_target, TARGET_TYPES
 from vs_ros.core.scenarios.schema import node_schema
 from vs_ros.core.vision.overlay import DESIRED_COLOUR, draw_overlay
 from vs_ros.core.vision.target_outline import circle_samples, sphere_rim, target_shapes
@@ -23,8 +23,7 @@ def _camera(model='perspective'):
                         'height': 480})
 
 
-@pytest.mark.parametrize('kind', ['square', 'sphere', 'cc_sphere', 'circle', 'lines',
-                                  'polygon'])
+@pytest.mark.parametrize('kind', [t for t in TARGET_TYPES if t != 'points'])
 def test_every_target_kind_has_an_outline_inside_the_image(kind):
     target = _target(kind)
     assert KINDS[target.kind].outline is not None
