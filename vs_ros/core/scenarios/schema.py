@@ -120,8 +120,9 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('mode', 'lockstep', 'lockstep: one frame per command (deterministic, as fast as '
               'the loop); realtime: frames at rate_hz, latest command integrated',
               choices=('lockstep', 'realtime')),
-    ParamSpec('rate_hz', 30.0, 'frame rate in realtime mode; lockstep resend rate when no '
-              'command arrives', min=0.1, max=2000.0, dynamic=True),
+    ParamSpec('rate_hz', 30.0, 'frame rate in realtime mode; lockstep: an unanswered frame is '
+              're-sent after 0.9/rate_hz (same stamp, then at doubling intervals)', min=0.1,
+              max=2000.0, dynamic=True),
     ParamSpec('dt', 1.0, 'simulated seconds per frame in lockstep mode (the paper iterates '
               'with dt = 1)', min=0.0, min_exclusive=True, max=10.0, dynamic=True),
     ParamSpec('time_scale', 1.0, 'simulated seconds per wall second in realtime mode',
