@@ -69,7 +69,10 @@ class DeclaredParameters:
                 except ParameterError as exc:
                     raise ParameterError(
                         f'{node.get_name()}: invalid start-up value: {exc}') from None
-            p = node.declare_parameter(spec.name, spec.default, descriptor(spec))
+            # rclpy refuses a double array given with int items (e.g. [0, -0.15, …])
+            default = ([float(x) for x in spec.default] if spec.type == 'float[]'
+                       else spec.default)
+            p = node.declare_parameter(spec.name, default, descriptor(spec))
             try:
                 self.values[spec.name] = spec.validate(p.value)
             except ParameterError as exc:
