@@ -283,7 +283,7 @@ def main(config: str, laws: Sequence[str] | None = None, starts: str = 'both',
          measurement: str = 'image', out: str | None = None, n_random: int = 30,
          seed: int = 0, max_iterations: int = 300, workers: int = 0,
          roll_step_deg: float = 10.0) -> int:
-    """``vs-ros sweep``: print the table; write ``sweep.csv``, ``basin.png``, ``table.md`` to out."""
+    """``vs-ros sweep``: print the table; write ``sweep.csv``, ``basin.png``, ``table.md``."""
     from ..scenarios.schema import load_scenario
     params = load_scenario(config)
     laws = list(laws or DEFAULT_LAWS)
