@@ -95,7 +95,20 @@ def power_sum_array(X: np.ndarray, w: np.ndarray, order: int) -> np.ndarray:
         np.multiply(pw[a - 1], X, out=pw[a])
     A = pw[:, :, 0] * w
     B = (pw[:, None, :, 1] * pw[None, :, :, 2]).reshape(o1 * o1, N)
-    return (A @ B.T).reshape(o1, o1, o1)
+    pad = -N % _CHUNK
+    if pad:                                        # zero samples up to whole chunks
+        A = np.concatenate([A, np.zeros((o1, pad))], axis=1)
+        B = np.concatenate([B, np.zeros((o1 * o1, pad))], axis=1)
+    C = (N + pad) // _CHUNK
+    # one product per chunk, then the chunk sums added: the rounding of a sum of
+    # _CHUNK + C terms, not of N (a single N-term product is ~10x less accurate here)
+    part = np.matmul(A.reshape(o1, C, _CHUNK).transpose(1, 0, 2),
+                     B.reshape(o1 * o1, C, _CHUNK).transpose(1, 2, 0))    # (C, o1, o1²)
+    return part.sum(axis=0).reshape(o1, o1, o1)
+
+
+#: samples per partial sum of :func:`power_sum_array`
+_CHUNK = 32
 
 
 def spherical_moments(ps, weights=None, order: int = 2) -> Moments:

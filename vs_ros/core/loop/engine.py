@@ -144,11 +144,30 @@ class Result:
         """Return the final rotation error in degrees."""
         return math.degrees(self.rotation_error)
 
+    @property
+    def dof(self):
+        """Return the DOF the features control (scenario runs), or None."""
+        return self.extra.get('dof')
+
+    @property
+    def controlled_error(self):
+        """Return the pose error (m, rad) in the controlled DOF (scenario runs), or None."""
+        return self.extra.get('controlled_error')
+
     def summary(self) -> str:
-        """One line: converged yes/no, iterations, final pose error."""
+        """One line: converged yes/no, iterations, final pose error (controlled DOF)."""
+        dof = self.dof
+        if dof is None or dof.full or self.controlled_error is None:
+            err = (f'final pose error: {self.translation_error * 1e3:.3f} mm, '
+                   f'{self.rotation_error_deg:.4f} deg')
+        else:
+            tc, rc = self.controlled_error
+            err = (f'pose error in the controlled DOF: {tc * 1e3:.3f} mm, '
+                   f'{math.degrees(rc):.4f} deg ({dof.describe()}; full pose error '
+                   f'{self.translation_error * 1e3:.1f} mm, '
+                   f'{self.rotation_error_deg:.2f} deg, not controlled)')
         return (f'converged: {"yes" if self.converged else "no"}, iterations: {self.iterations}, '
-                f'final pose error: {self.translation_error * 1e3:.3f} mm, '
-                f'{self.rotation_error_deg:.4f} deg ({self.status.value})')
+                f'{err} ({self.status.value})')
 
 
 def run_loop(loop: ClosedLoop, stops: Sequence[StopRule], observers: Iterable[Observer] = (),

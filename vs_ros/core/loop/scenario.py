@@ -24,6 +24,7 @@ from ..control.status import ServoStatus
 from ..features.base import FeatureError
 from ..geometry.se3 import inv, log_so3
 from ..kinds import KINDS
+from ..scenarios.controlled_dof import controlled_dof
 from ..stages.control_features import ControlFeatureStage
 from ..stages.extraction import make_extraction
 from ..stages.learned import configure_learned
@@ -70,8 +71,9 @@ class ScenarioLoop:
         self.predict_dt = cdt if cdt > 0 else (self.dt if cdt < 0 else 0.0)
         self.name = str(params['controller']['law'])
         self.kind = KINDS[self.sim.target.kind]
-        #: True when the desired features fix the whole pose (then the pose must be reached)
-        self.full_rank = bool(np.linalg.matrix_rank(self.servo.desired.L) == 6)
+        #: the DOF the features control (the pose error that must vanish) and the free ones
+        self.dof = controlled_dof(self.servo.desired.L, params['controller']['dof'])
+        self.full_rank = self.dof.full
 
     @property
     def pose(self) -> np.ndarray:
@@ -122,6 +124,30 @@ class ScenarioLoop:
         """Return the translation (m) and rotation (rad) error to the desired pose."""
         return self.sim.pose_error()
 
+    def controlled_error(self) -> tuple[float, float]:
+        """Return the pose error in the controlled DOF (the full error when every DOF is)."""
+        if self.dof.full:
+            return self.sim.pose_error()
+        return self.dof.error(self.sim.robot.pose, self.sim.oTc_desired)
+
+
+class _ControlledDofResult(Observer):
+    """Record the controlled DOF and the pose error in them (``Result.extra``)."""
+
+    def finish(self, loop, result) -> None:
+        """Add ``dof`` and ``controlled_error``."""
+        result.extra['dof'] = loop.dof
+        result.extra['controlled_error'] = loop.dof.error(loop.sim.robot.pose,
+                                                          loop.sim.oTc_desired)
+
+
+def desired_interaction(params: Mapping[str, Mapping[str, Any]]) -> np.ndarray:
+    """``L*`` of the scenario's features at the desired pose (no J⊕ learned, no image)."""
+    sp, fp = params['sim_robot'], params['spherical_features']
+    sim = SimulationStage(sp)
+    feats = ControlFeatureStage.from_params(fp, sim.target, sim.camera_estimate)
+    return feats.desired(pose_param(fp['desired_pose'])).L
+
 
 def default_guards(margin: float = 0.01, divergence_factor: float = 1e3) -> list[StopRule]:
     """Return the safety rules of every scenario run: through the target, ‖e‖ grew 1000×."""
@@ -171,4 +197,5 @@ def run(scenario: Mapping[str, Mapping[str, Any]], start_pose=None, measurement:
     stop = [PoseTolerance()] if stop is None else (
         [stop] if isinstance(stop, StopRule) else list(stop))
     rules = (default_guards() if guards is None else list(guards)) + stop
-    return run_loop(loop, rules, observers, max_iterations=max_iterations, record=record)
+    return run_loop(loop, rules, [_ControlledDofResult(), *observers],
+                    max_iterations=max_iterations, record=record)

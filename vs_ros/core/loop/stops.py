@@ -58,12 +58,12 @@ class PoseTolerance(StopRule):
         """CONVERGED when ``step.status`` is CONVERGED and the camera is at the goal."""
         if step.lost or step.status is not ServoStatus.CONVERGED:
             return None
-        if getattr(loop, 'full_rank', True):
-            # features that fix the whole pose (rank 6) must bring the camera to the desired
-            # pose; fewer (e.g. a sphere's 3) only fix what they see: ‖e‖ is the criterion
-            t_err, r_err = loop.pose_error()
-            if not (t_err < self.translation and r_err < self.rotation):
-                return None
+        # features that fix the whole pose (rank 6) must bring the camera to the desired
+        # pose; fewer (e.g. a sphere's 3) only what they see: the controlled part of the error
+        t_err, r_err = (loop.controlled_error() if hasattr(loop, 'controlled_error')
+                        else loop.pose_error())
+        if not (t_err < self.translation and r_err < self.rotation):
+            return None
         self.reason = f"‖e‖ = {step.error_norm:.3g} below the law's tolerance, pose reached"
         return ServoStatus.CONVERGED
 

@@ -22,7 +22,9 @@ from ..cameras.factory import MODELS
 from ..kinds import EXTRACTORS, FAMILIES, TARGET_TYPES
 from ..kinds.lines import RECTANGLE_LINES
 from ..kinds.polygon import PENTAGON
+from ..kinds.tags import BOARD as TAG_BOARD
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
+from ..vision.tags import DICTIONARIES as TAG_DICTIONARIES, REFINEMENTS as TAG_REFINEMENTS
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
@@ -34,8 +36,9 @@ POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame 
 SHARED = ParamSchema([
     ParamSpec('target.type', 'square', "target model: the paper's planar square of 4 points, "
               'custom points, the thesis Table 3.1 sets (cs, ca, ns, na), a sphere, a '
-              'marked sphere (thesis §3.4), a 3D circle (thesis §2.5), 3D lines (§2.2) or a '
-              'planar polygon region (§2.4)',
+              'marked sphere (thesis §3.4), a 3D circle (thesis §2.5), 3D lines (§2.2), a '
+              'planar polygon region (§2.4), one AprilTag/ArUco tag or a board of tags '
+              '(their corners are the points, docs/TAGS.md)',
               choices=TARGET_TYPES),
     ParamSpec('target.side', 1.0, 'side of the square target (m)', min=0.0, min_exclusive=True),
     ParamSpec('target.points', [0.0], 'custom target points in the object frame, flat '
@@ -63,6 +66,18 @@ SHARED = ParamSchema([
     ParamSpec('target.mark_angle', 0.7853981633974483, 'special sphere: angle β between the '
               'marks seen from the centre (rad)', min=0.0, min_exclusive=True,
               max=3.141592653589793),
+    ParamSpec('target.tag_dictionary', 'apriltag_36h11', 'tag, tag_board: the AprilTag / '
+              'ArUco dictionary (OpenCV predefined, lower case)',
+              choices=tuple(TAG_DICTIONARIES)),
+    ParamSpec('target.tag_id', 0, 'tag: the tag id', min=0, max=4095),
+    ParamSpec('target.tag_side', 0.2, "tag: side of the tag's outer black border (m), centred "
+              'at the origin of the plane z = 0, printed face towards −z', min=0.0,
+              min_exclusive=True),
+    ParamSpec('target.tags', list(TAG_BOARD), 'tag_board: the tags on the plane z = 0, flat '
+              '[id, x, y, side, angle, …] (5 per tag: centre (m), border side (m), in-plane '
+              'rotation (rad)); the default is four 10 cm tags at the corners of a 30 cm square'),
+    ParamSpec('target.tag_margin', 1, 'tag, tag_board: white quiet zone drawn around each tag '
+              '(cells)', min=1, max=8),
     ParamSpec('desired_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.0], 'desired pose ' + POSE_HELP,
               length=6),
     ParamSpec('frames.camera', 'camera_optical_frame', 'frame id of the camera optical '
@@ -105,8 +120,9 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('mode', 'lockstep', 'lockstep: one frame per command (deterministic, as fast as '
               'the loop); realtime: frames at rate_hz, latest command integrated',
               choices=('lockstep', 'realtime')),
-    ParamSpec('rate_hz', 30.0, 'frame rate in realtime mode; lockstep resend rate when no '
-              'command arrives', min=0.1, max=2000.0, dynamic=True),
+    ParamSpec('rate_hz', 30.0, 'frame rate in realtime mode; lockstep: an unanswered frame is '
+              're-sent after 0.9/rate_hz (same stamp, then at doubling intervals)', min=0.1,
+              max=2000.0, dynamic=True),
     ParamSpec('dt', 1.0, 'simulated seconds per frame in lockstep mode (the paper iterates '
               'with dt = 1)', min=0.0, min_exclusive=True, max=10.0, dynamic=True),
     ParamSpec('time_scale', 1.0, 'simulated seconds per wall second in realtime mode',
@@ -123,6 +139,8 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('render.noise_sigma', 0.0, 'Gaussian image noise (grey levels)', min=0.0,
               max=128.0, dynamic=True),
     ParamSpec('render.seed', 0, 'noise seed', min=0),
+    ParamSpec('render.blur_sigma', 0.0, 'Gaussian blur of the rendered image before the noise '
+              '(px; defocus)', min=0.0, max=20.0),
     ParamSpec('rviz.path_length', 1000, 'camera poses kept in the camera/path Path (one per '
               'frame, oldest dropped)', min=1, max=100000, dynamic=True),
     ParamSpec('rviz.rate_hz', 30.0, 'camera/path and the camera frustum markers at most this '
@@ -134,12 +152,15 @@ SIM_ROBOT = ParamSchema([
               dynamic=True),
     ParamSpec('limits.max_angular', 0.0, 'max angular speed (rad/s), 0 = unlimited', min=0.0,
               dynamic=True),
+    ParamSpec('allow_multiple_publishers', False, 'obey cmd_twist even when several nodes '
+              'publish it; false = stop (no motion, error naming them) while there is more '
+              'than one (one robot obeys one controller)', dynamic=True),
 ])
 
 FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('extractor', 'auto', 'which extractor runs; auto = from target.type (dots for '
               'points, sphere moments, sphere moments + marks, circle image and spherical '
-              'moments)',
+              'moments, tags for tag targets)',
               choices=('auto',) + EXTRACTORS),
     ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
               'lost, or fit an ellipse to the visible edge (a circle is always reported lost)',
@@ -155,6 +176,22 @@ FEATURE_EXTRACTOR = ParamSchema([
               min=-1.0, max=65535.0, dynamic=True),
     ParamSpec('dots.min_area', 3, 'smallest blob kept (px)', min=1, dynamic=True),
     ParamSpec('dots.max_area', 0, 'largest blob kept (px), 0 = no limit', min=0, dynamic=True),
+    ParamSpec('tags.refine', 'edges', 'tag corner refinement: edges (border edges fitted as '
+              "great circles through the camera model, docs/TAGS.md), or OpenCV's subpix, "
+              'apriltag, contour, none', choices=TAG_REFINEMENTS, dynamic=True),
+    ParamSpec('tags.adaptive_win', [3, 23, 10], 'tag detection: adaptive-threshold window '
+              '[min, max, step] (px)', type='int[]', length=3, min=1, max=1001, dynamic=True),
+    ParamSpec('tags.min_perimeter_rate', 0.03, 'smallest tag perimeter kept, as a fraction of '
+              'the larger image side', min=0.0, min_exclusive=True, max=4.0, dynamic=True),
+    ParamSpec('tags.max_perimeter_rate', 4.0, 'largest tag perimeter kept, as a fraction of '
+              'the larger image side', min=0.0, min_exclusive=True, max=16.0, dynamic=True),
+    ParamSpec('tags.error_correction_rate', 0.6, "fraction of the dictionary's bit-error "
+              'correction used when decoding', min=0.0, max=1.0, dynamic=True),
+    ParamSpec('tags.edge_window', 0.0, 'edges refinement: half width of the edge search '
+              '(px); 0 = a third of a cell', min=0.0, max=50.0, dynamic=True),
+    ParamSpec('tags.min_marker_distance_rate', -1.0, "OpenCV's minMarkerDistanceRate; -1 = "
+              '0.01 with the edges refinement (large tags on a dark background), 0.125 '
+              'otherwise', min=-1.0, max=1.0, dynamic=True),
     ParamSpec('tracker.initial', 'marked', 'first assignment of blobs to target points: '
               'marked (largest blob is point 0, then the desired angular order), nearest '
               'desired projection, given order, or best rigid (similarity) fit',
@@ -178,6 +215,9 @@ FEATURE_EXTRACTOR = ParamSchema([
               '(nothing drawn, no status subscription)', min=0.0, max=1000.0, dynamic=True),
     ParamSpec('overlay.trail_length', 50, 'frames of each point kept in its overlay trail',
               min=1, max=10000, dynamic=True),
+    ParamSpec('overlay.goal', 'model', 'goal drawn on the overlay: model = the target projected '
+              'at desired_pose; none = no goal (e.g. when s* is taught on the controller)',
+              choices=('model', 'none'), dynamic=True),
 ])
 
 SPHERICAL_FEATURES = ParamSchema([
@@ -241,6 +281,10 @@ CONTROLLER = ParamSchema([
     ParamSpec('dof', [0, 1, 2, 3, 4, 5], 'controlled twist components (0–5 = vx, vy, vz, ωx, '
               'ωy, ωz); the others are commanded zero (e.g. a unicycle: [1, 5], thesis 3.2)',
               type='int[]', min=0, max=5, min_length=1, dynamic=True),
+    ParamSpec('partial_features', False, 'accept features whose labels are a subset of the '
+              "desired ones (a tag board's visible tags): the matching rows of s* and L* are "
+              'used, and the twist is zero when they have less than the rank of the controlled '
+              'DOF', dynamic=True),
     ParamSpec('feature_timeout', 0.5, 'features older than this (s) → zero twist', min=0.0,
               min_exclusive=True, max=60.0, dynamic=True),
     ParamSpec('watchdog_rate_hz', 20.0, 'rate of the staleness check that publishes zero '
@@ -258,6 +302,9 @@ CONTROLLER = ParamSchema([
               '(YAML); empty = desired.file, or not saved', dynamic=True),
     ParamSpec('dry_run', False, 'compute the twist but publish it on cmd_twist_dry_run and '
               'nothing on cmd_twist (one zero twist there when switched on)', dynamic=True),
+    ParamSpec('allow_multiple_publishers', False, 'act on features even when several nodes '
+              'publish them; false = zero twist and status error naming them while there is '
+              'more than one', dynamic=True),
 ])
 
 JPLUS_LEARNER = ParamSchema([
@@ -313,17 +360,76 @@ def node_schema(node: str) -> ParamSchema:
     return ParamSchema(list(SHARED) + list(own))
 
 
-def load_parameter_file(path: str | Path) -> dict[str, dict[str, Any]]:
-    """Read a ROS parameter YAML into ``{section: {dotted.name: value}}``."""
+class _StrictLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that rejects a key given twice in one mapping."""
+
+
+def _mapping_without_duplicates(loader, node, deep=False):
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f'duplicate key {key!r} (first on line {seen[key] + 1})',
+                key_node.start_mark)
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                              _mapping_without_duplicates)
+
+
+def read_yaml(path: str | Path):
+    """
+    Parse a YAML file strictly; errors are one line with the file and line.
+
+    A malformed document or a duplicate key raises :class:`ParameterError`
+    (``file:line: problem``); so does a file with no content at all.
+    """
     with open(path, 'r', encoding='utf-8') as f:
-        doc = yaml.safe_load(f) or {}
+        text = f.read()
+    try:
+        doc = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.context_mark or exc.problem_mark
+        where = f'{path}:{mark.line + 1}' if mark is not None else str(path)
+        what = ' '.join(str(x) for x in (exc.context, exc.problem) if x)
+        raise ParameterError(f'{where}: malformed YAML: {what}') from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(f'{path}: malformed YAML: {exc}') from None
+    if doc is None:
+        raise ParameterError(f'{path}: empty parameter file')
+    return doc
+
+
+def section_node(section: str) -> str:
+    """
+    Node name of a parameter-file section: ``sim_robot``, ``/sim_robot``, ``/**/sim_robot``.
+
+    ``/**`` (every node) is returned as ``**``; a namespaced section such as
+    ``/run1/sim_robot`` (what ``vs-ros run --namespace`` writes) gives
+    ``sim_robot``.
+    """
+    name = str(section).strip('/')
+    return name if name == '**' else name.rsplit('/', 1)[-1]
+
+
+def load_parameter_file(path: str | Path) -> dict[str, dict[str, Any]]:
+    """Read a ROS parameter YAML into ``{section: {dotted.name: value}}`` (strictly)."""
+    doc = read_yaml(path)
     if not isinstance(doc, Mapping):
         raise ParameterError(f'{path}: top level must be a mapping of node names')
+    if not doc:
+        raise ParameterError(f'{path}: empty parameter file')
     out: dict[str, dict[str, Any]] = {}
     for section, body in doc.items():
         if not isinstance(body, Mapping) or 'ros__parameters' not in body:
             raise ParameterError(f'{path}: section {section!r} has no ros__parameters')
-        out[str(section).lstrip('/')] = flatten(body['ros__parameters'] or {})
+        name = section_node(section)
+        if name in out:
+            raise ParameterError(f'{path}: section {section!r} given twice')
+        out[name] = flatten(body['ros__parameters'] or {})
     return out
 
 
