@@ -9,10 +9,11 @@
   ros__parameters:
     target.type: tag_board
     target.tag_dictionary: apriltag_36h11
-    target.tags: [0, -0.15, -0.15, 0.1, 0.0,
-                  1, 0.15, -0.15, 0.1, 0.0,
-                  2, 0.15, 0.15, 0.1, 0.0,
-                  3, -0.15, 0.15, 0.1, 0.0]
+    # [id, x, y, side, angle] per tag; ids written as 0.0, 1.0 …: a ROS double array
+    target.tags: [0.0, -0.15, -0.15, 0.1, 0.0,
+                  1.0, 0.15, -0.15, 0.1, 0.0,
+                  2.0, 0.15, 0.15, 0.1, 0.0,
+                  3.0, -0.15, 0.15, 0.1, 0.0]
     desired_pose: [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
     frames.camera: camera_optical_frame
     frames.world: world

@@ -237,3 +237,28 @@ def test_overlay_and_dots(tmp_path, capsys):
     res = json.loads(out)
     got = sorted((round(d['u']), round(d['v'])) for d in res['dots'])
     assert rc == 0 and got == [(40, 60), (110, 30)]
+
+
+def test_with_a_scenario_config(tmp_path, capsys):
+    """--config: the scenario's extractor, camera and target ids (found / missing)."""
+    from pathlib import Path
+
+    from vs_ros.core.scenarios.schema import load_scenario
+    from vs_ros.core.stages.simulation import SimulationStage
+    root = Path(__file__).resolve().parents[1]
+    for name, key, n in (('apriltag.yaml', 'tags', 1), ('apriltag_board.yaml', 'tags', 3),
+                         ('four_points_45deg.yaml', 'dots', 4)):
+        cfg = root / 'config' / name
+        sim = SimulationStage(load_scenario(cfg)['sim_robot'])
+        path = tmp_path / f'{name}.png'
+        cv2.imwrite(str(path), sim.render())
+        rc, out, _ = _run(capsys, path, '--config', cfg, '--json')
+        res = json.loads(out)
+        assert rc == 0 and res['extractor'] == key and len(res[key]) == n, (name, res)
+        if name == 'apriltag_board.yaml':       # tag 1 starts outside the image
+            assert res['expected_ids'] == [0, 1, 2, 3] and res['missing_ids'] == [1]
+            truth = sim.renderer.ground_truth(sim.pose)[0].uv.reshape(4, 4, 2)
+            for t in res['tags']:
+                assert np.abs(np.array(t['corners']) - truth[t['id']]).max() < 0.2   # 45 px tags
+        rc, out, _ = _run(capsys, path, '--config', cfg)
+        assert rc == 0 and (('all found' in out) if name == 'apriltag.yaml' else True)

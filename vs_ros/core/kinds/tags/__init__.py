@@ -36,8 +36,9 @@ from ...stages.measurement import Measurement
 
 TAG_TYPES = ('tag', 'tag_board')
 #: default ``target.tags``: four 36h11 tags of 10 cm at the corners of a 30 cm square
-BOARD = (0, -0.15, -0.15, 0.1, 0.0, 1, 0.15, -0.15, 0.1, 0.0,
-         2, 0.15, 0.15, 0.1, 0.0, 3, -0.15, 0.15, 0.1, 0.0)
+#: (all floats: a ROS double array, the ids written 0.0, 1.0, …)
+BOARD = (0.0, -0.15, -0.15, 0.1, 0.0, 1.0, 0.15, -0.15, 0.1, 0.0,
+         2.0, 0.15, 0.15, 0.1, 0.0, 3.0, -0.15, 0.15, 0.1, 0.0)
 
 __all__ = ['BOARD', 'KIND', 'TAG_FAMILIES', 'TAG_TYPES', 'TagExtractionStage', 'TagPointFamily',
            'detector_settings', 'target_tag_ids']
