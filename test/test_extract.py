@@ -161,7 +161,8 @@ def test_bad_options_are_one_line_errors(tmp_path, capsys):
     info = tmp_path / 'cam.yaml'
     info.write_text('image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, '
                     'data: [500, 0, 319.5, 0, 500, 239.5, 0, 0, 1]}\n'
-                    'distortion_model: plumb_bob\ndistortion_coefficients: {data: [0, 0, 0, 0, 0]}\n')
+                    'distortion_model: plumb_bob\n'
+                    'distortion_coefficients: {data: [0, 0, 0, 0, 0]}\n')
     rc, _, err = _run(capsys, path, '--camera-info', info)
     assert rc == 2 and '640×480' in err
     bad = tmp_path / 'bad.yaml'
