@@ -176,7 +176,7 @@ def test_distorted_pinhole_camera_info(tmp_path, capsys):
     K = np.array([[420.0, 0, 319.5], [0, 420.0, 239.5], [0, 0, 1]])
     d = np.array([-0.25, 0.08, 0.0, 0.0, 0.0])
     # a 3D tag 0.2 m wide at 0.7 m, projected through the distortion: curved edges
-    side, z = 0.2, 0.7
+    z = 0.7                                     # a 0.2 m tag 0.7 m away
     n = 400
     s = np.linspace(-0.125, 0.125, n)           # texture with the margin: 10 cells of 25 mm
     X, Y = np.meshgrid(s, s)
