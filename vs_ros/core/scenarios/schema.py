@@ -75,8 +75,8 @@ SHARED = ParamSchema([
               min_exclusive=True),
     ParamSpec('target.tags', list(TAG_BOARD), 'tag_board: the tags on the plane z = 0, flat '
               '[id, x, y, side, angle, …] (5 per tag: centre (m), border side (m), in-plane '
-              'rotation (rad); a double array: ids written 0.0, 1.0, …); the default is four 10 cm '
-              'tags at the corners of a 30 cm square'),
+              'rotation (rad); a double array: ids written 0.0, 1.0, …); the default is four '
+              '10 cm tags at the corners of a 30 cm square'),
     ParamSpec('target.tag_margin', 1, 'tag, tag_board: white quiet zone drawn around each tag '
               '(cells)', min=1, max=8),
     ParamSpec('desired_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.0], 'desired pose ' + POSE_HELP,

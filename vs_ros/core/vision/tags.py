@@ -244,7 +244,7 @@ _STEP = 0.25        # profile sampling step along the edge normal (px)
 
 
 def _profiles(img, base, inward, off):
-    """Bilinear profiles ``(E, S, len(off))`` along ``inward`` (E, 2) through ``base`` (E, S, 2)."""
+    """Bilinear profiles ``(E, S, len(off))`` along ``inward`` (E, 2) through ``base``."""
     pts = base[:, :, None, :] + off[None, None, :, None] * inward[:, None, None, :]
     E, S, K, _ = pts.shape
     m = pts.reshape(E * S, K, 2).astype(np.float32)
