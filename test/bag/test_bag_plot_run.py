@@ -2,6 +2,7 @@
 
 import json
 from pathlib import Path
+import re
 
 import bag_scenario as S
 import numpy as np
@@ -111,6 +112,12 @@ def test_report_page_with_sweep(tmp_path):
                  'iteration (controller count', 'Basin of attraction', 'current</td><td>1 / 2'):
         assert text in page, text
     assert page.count('<img src="data:image/png;base64,') == 5       # 4 figures + basin
+    pdf = tmp_path / 'report.pdf'
+    assert main(['plot', str(bag), '--out', str(tmp_path / 'p'), '--report', str(pdf),
+                 '--sweep', str(sweep)]) == 0
+    raw = pdf.read_bytes()
+    # a title page with the context, then the 4 figures and the basin
+    assert raw.startswith(b'%PDF') and len(re.findall(rb'/Type /Page\b(?!s)', raw)) == 6
     bad = tmp_path / 'bad.csv'
     bad.write_text('a,b\n1,2\n')
     assert main(['plot', str(bag), '--out', str(tmp_path / 'p2'), '--report', str(report),
@@ -152,7 +159,8 @@ def test_math_labels():
     assert math_label('alpha2') == r'$\alpha_{2}$'
     assert math_label('rho') == r'$\rho$'
     assert math_label('tux') == r'$\mathrm{tux}$'
-    assert math_label('p0.u') == 'p0.u'
+    assert math_label('l0.phi') == r'$\phi_{l0}$'
+    assert math_label('c.s_x') == 'c.s_x'          # not a form we know: as it is
 
 
 def test_every_target_kind_has_a_3d_drawing():

@@ -107,9 +107,15 @@ def math_label(label: str) -> str:
     r"""
     Mathtext for a feature label: ``x0`` → $x_{0}$, ``g_x`` → $g_{x}$, ``alpha2`` → $\alpha_{2}$.
 
+    ``l0.phi`` (component ``phi`` of primitive ``l0``) → $\phi_{l0}$.
+
     A trailing index (digits) or a ``_suffix`` becomes the subscript; Greek
     names become letters; anything else is set upright in maths.
     """
+    dotted = re.fullmatch(r'([A-Za-z0-9]+)\.([A-Za-z]+)', label)
+    if dotted:          # 'l0.phi' (component of primitive l0) → φ with subscript l0
+        inner = math_label(dotted.group(2))[1:-1]
+        return f'${inner}_{{{dotted.group(1)}}}$'
     if not re.fullmatch(r'[A-Za-z][A-Za-z0-9_]*', label):
         return label
     if '_' in label:
@@ -300,7 +306,7 @@ def _feature_error(data: BagData, out: Path, axis: RunAxis, spans) -> Path | Non
     e, st = e[keep], f.stamp_ns[keep]
     x = axis.x(st)
     norm = np.linalg.norm(e, axis=1)
-    panels = [('lin', ~ang)] + ([('deg', ang)] if ang.any() else [])
+    panels = [(unit, mask) for unit, mask in (('lin', ~ang), ('deg', ang)) if mask.any()]
     fig, axes = plt.subplots(len(panels) + 1, 1, sharex=True,
                              figsize=(6.4, 2.3 * (len(panels) + 1) + 0.6))
     for ax, (unit, mask) in zip(axes, panels):

@@ -2,7 +2,8 @@
 One HTML page per run: every figure of :func:`vs_ros.bag.plot.plot_bag`, with its context.
 
 ``vs-ros plot BAG --report report.html [--sweep sweep.csv]`` writes a single
-self-contained file (figures embedded as base64 PNG): the scenario, the law,
+self-contained file (figures embedded as base64 PNG; ``report.pdf``: the same
+as a PDF, one figure a page): the scenario, the law,
 the result line and the machine the run was recorded on (from the bag's
 ``custom_data``, written by ``vs-ros run --record``), what was salvaged if
 the recording was not finalised, then the figures; with a ``vs-ros sweep``
@@ -57,19 +58,7 @@ def _img(png: Path) -> str:
     return f'<img src="data:image/png;base64,{data}" alt="{html.escape(png.stem)}">'
 
 
-def write_report(path: Path, out_dir: Path, info: dict, pngs: list[Path],
-                 sweep=None) -> Path:
-    """Write the HTML page (see the module doc) to ``path``; return it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figures = list(pngs)
-    sweep_rows = None
-    if sweep is not None:
-        from ..core.experiments.sweep import plot_basin
-        sweep_rows = read_sweep_csv(sweep)
-        figures.append(plot_basin(sweep_rows, Path(out_dir) / 'sweep_basin.png',
-                                  title=Path(sweep).stem))
-    esc = html.escape
+def _context(info: dict) -> list[tuple[str, str]]:
     rows = [('scenario', info.get('scenario') or '(not in the bag)'),
             ('law', info.get('law') or '(unknown)'),
             ('result', info.get('result') or '(not in the bag)'),
@@ -82,6 +71,59 @@ def write_report(path: Path, out_dir: Path, info: dict, pngs: list[Path],
         rows.append(('salvaged', info['salvaged']))
     if info.get('note'):
         rows.append(('note', info['note']))
+    return [(k, str(v)) for k, v in rows]
+
+
+def _write_pdf(path: Path, info: dict, figures: list[Path], sweep_rows) -> Path:
+    """Write the same content as a PDF: a title page with the context, a figure a page."""
+    import textwrap
+
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib.backends.backend_pdf import PdfPages
+    import matplotlib.image as mpimg
+    import matplotlib.pyplot as plt
+    with PdfPages(path) as pdf:
+        fig = plt.figure(figsize=(8.27, 11.69))
+        lines = [f'vs_ros run: {info.get("scenario") or "bag"}', '']
+        for k, v in _context(info):
+            lines += textwrap.wrap(f'{k}: {v}', 95, subsequent_indent='    ')
+        if sweep_rows is not None:
+            lines.append('')
+            for law in dict.fromkeys(r.law for r in sweep_rows):
+                rs = [r for r in sweep_rows if r.law == law]
+                lines.append(f'sweep {law}: {sum(r.success for r in rs)} / {len(rs)} successes')
+        fig.text(0.06, 0.95, '\n'.join(lines), va='top', family='serif', fontsize=9)
+        pdf.savefig(fig)
+        plt.close(fig)
+        for png in figures:
+            img = mpimg.imread(png)
+            fig = plt.figure(figsize=(8.27, 8.27 * img.shape[0] / img.shape[1] + 0.6))
+            ax = fig.add_axes((0, 0.05, 1, 0.95))
+            ax.imshow(img)
+            ax.axis('off')
+            fig.text(0.5, 0.01, CAPTIONS.get(png.stem, png.stem), ha='center', fontsize=9)
+            pdf.savefig(fig)
+            plt.close(fig)
+    return path
+
+
+def write_report(path: Path, out_dir: Path, info: dict, pngs: list[Path],
+                 sweep=None) -> Path:
+    """Write the page (see the module doc) to ``path`` (``.pdf``: a PDF); return it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figures = list(pngs)
+    sweep_rows = None
+    if sweep is not None:
+        from ..core.experiments.sweep import plot_basin
+        sweep_rows = read_sweep_csv(sweep)
+        figures.append(plot_basin(sweep_rows, Path(out_dir) / 'sweep_basin.png',
+                                  title=Path(sweep).stem))
+    if path.suffix.lower() == '.pdf':
+        return _write_pdf(path, info, figures, sweep_rows)
+    esc = html.escape
+    rows = _context(info)
     parts = ['<!DOCTYPE html>', '<html><head><meta charset="utf-8">',
              f'<title>vs_ros run {esc(str(info.get("scenario") or ""))}</title>',
              '<style>body{font-family:serif;max-width:1100px;margin:auto;padding:1em}'
