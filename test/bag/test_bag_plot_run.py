@@ -18,7 +18,8 @@ N = 12
 #: one scenario per target kind of config/
 KINDS = {'points': 'four_points_45deg', 'lines': 'lines_spherical',
          'circle': 'circle_perspective', 'sphere': 'sphere_perspective',
-         'marked_sphere': 'cc_sphere_sn', 'polygon': 'polygon_perspective'}
+         'marked_sphere': 'cc_sphere_sn', 'polygon': 'polygon_perspective',
+         'tags': 'apriltag_board'}
 
 
 def _plot(tmp_path, config, **kw):
