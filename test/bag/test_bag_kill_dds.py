@@ -76,8 +76,9 @@ def _killed_record(tmp_path, ros):
     """
     Record with ``vs-ros record``, SIGKILL it mid-run; return (bag, publish times, t_kill).
 
-    The kill comes 40 iterations after the live bag was seen to hold 30 flushed
-    features messages, while publishing goes on at ~60 iterations/s.  (Fast
+    The kill comes 40 iterations (and at least 1.2 s) after the live bag was seen
+    to hold 30 flushed features messages, while publishing goes on at ~60
+    iterations/s.  (Fast
     DDS acknowledges reliable samples with its 3 s heartbeat, too slow to
     time each iteration by ``wait_for_all_acked``: the times are publish
     times; delivery to the recorder process takes milliseconds here.)
@@ -97,8 +98,10 @@ def _killed_record(tmp_path, ros):
         wait_until(lambda: all(p.get_subscription_count() >= 1 for p in everyone)
                    or proc.poll() is not None, what='the recorder subscriptions')
         assert proc.poll() is None, proc.stderr.read()
-        i, extra = 0, None
-        while extra is None or i < extra:
+        i, extra, t_seen = 0, None, None
+        # go on for 40 iterations and at least 1.2 s after the live bag held 30 features, so
+        # that those 30 are older than 1 s at the kill
+        while extra is None or i < extra or time.monotonic() - t_seen < 1.2:
             img.publish(M.image(i))
             info.publish(M.camera_info(i))
             for rel, (_, make) in RELIABLE_TOPICS.items():
@@ -107,6 +110,7 @@ def _killed_record(tmp_path, ros):
             i += 1
             if extra is None and i % 10 == 0 and _live_features(bag) >= 30:
                 extra = i + 40          # readable while recording: now keep going, then kill
+                t_seen = time.monotonic()
             assert i < 5000, 'the live bag never showed 30 flushed features messages'
             time.sleep(0.01)            # ~60 iterations/s
         t_kill = time.monotonic_ns()
