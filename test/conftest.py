@@ -66,7 +66,13 @@ def _group_shared_fixtures(items):
 
 
 def pytest_configure(config):
-    """Register the markers."""
+    """Register the markers; a parallel worker outside its own netns gets its own ROS domain."""
+    worker = os.environ.get('PYTEST_XDIST_WORKER', '')
+    if worker.startswith('gw') and os.environ.get('VS_ROS_NETNS') == '0' \
+            and 'ROS_DOMAIN_ID' not in os.environ:
+        # scripts/xdist_worker.sh gives each worker a private network namespace; without one
+        # (VS_ROS_NETNS=0) the workers' DDS tests are kept apart by domain (0-101 valid)
+        os.environ['ROS_DOMAIN_ID'] = str(101 - int(worker[2:]) % 100)
     config.addinivalue_line('markers', 'dds: starts DDS participants (rclpy.init)')
     config.addinivalue_line('markers', 'linter: style checks')
     config.addinivalue_line('markers', 'flake8: flake8 check')

@@ -28,7 +28,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
 
-from rel_support import config_with, FOUR, FULL, Nodes, record_case
+from rel_support import config_with, FOUR, FULL, Nodes, record_case, wait_until
 
 from vs_ros.bag.reader import open_reader
 from vs_ros.bag.record import BagRecorder
@@ -75,10 +75,8 @@ def test_bag_counts_equal_published_counts_at_full_rate(tmp_path):
     nodes = Nodes(cfg, tmp_path)
     try:
         nodes.up(*FOUR)
-        deadline = time.monotonic() + 60.0
-        while not all(seqs[t] for t in RELIABLE_TOPICS):
-            assert time.monotonic() < deadline, {t: len(v) for t, v in seqs.items()}
-            time.sleep(0.05)
+        assert wait_until(lambda: all(seqs[t] for t in RELIABLE_TOPICS), 60.0), \
+            {t: len(v) for t, v in seqs.items()}
         t0 = time.monotonic()
         time.sleep(PERIOD)          # the load period itself (not a synchronisation)
         elapsed = time.monotonic() - t0
