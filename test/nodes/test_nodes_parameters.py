@@ -70,6 +70,7 @@ def test_controller_rejects_bad_values_with_a_reason_and_keeps_the_old_value(tmp
 
 def test_invalid_start_up_value_stops_the_node_with_a_clear_message(tmp_path):
     cmd = node_command('controller', CONFIG, ['-p', 'controller:lambda:=-1.0'])
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    # (timeout: a guard only; a node's start-up takes far longer on a loaded machine)
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert res.returncode == 2
     assert 'lambda: must be > 0' in res.stderr

@@ -108,13 +108,16 @@ def test_teach_perturb_and_servo_back_to_the_taught_image(rig, tmp_path):
     cfg = scenario(tmp_path, sim_robot={'initial_pose': [0.08, -0.05, 2.6, 0.05, -0.04, 0.3]},
                    controller={'dry_run': True, 'desired.source': 'taught',
                                'desired.save_path': str(saved),
-                               'convergence_tolerance': 1e-4})
+                               'convergence_tolerance': 1e-4,
+                               # ~/teach takes features at most this old: a loaded machine
+                               # can take longer than the default 0.5 s per frame
+                               'feature_timeout': 5.0})
     for n in FOUR:
         nodes.start(n, cfg)
     assert probe.wait_for(lambda p: len(p.messages('cmd_twist_dry_run')) >= 3
                           and len(p.messages('camera/pose')) >= 3, 60.0), nodes.logs()
-    teach = subprocess.run([sys.executable, '-m', 'vs_ros.cli', 'teach', '--save'],
-                           capture_output=True, text=True, timeout=60)
+    teach = subprocess.run([sys.executable, '-m', 'vs_ros.cli', 'teach', '--save',
+                            '--timeout', '60'], capture_output=True, text=True, timeout=300)
     assert teach.returncode == 0, teach.stdout + teach.stderr
     assert 'taught s*' in teach.stdout and saved.exists()
     taught = load_desired(saved)
