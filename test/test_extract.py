@@ -161,7 +161,8 @@ def test_bad_options_are_one_line_errors(tmp_path, capsys):
     info = tmp_path / 'cam.yaml'
     info.write_text('image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, '
                     'data: [500, 0, 319.5, 0, 500, 239.5, 0, 0, 1]}\n'
-                    'distortion_model: plumb_bob\ndistortion_coefficients: {data: [0, 0, 0, 0, 0]}\n')
+                    'distortion_model: plumb_bob\n'
+                    'distortion_coefficients: {data: [0, 0, 0, 0, 0]}\n')
     rc, _, err = _run(capsys, path, '--camera-info', info)
     assert rc == 2 and '640×480' in err
     bad = tmp_path / 'bad.yaml'
@@ -175,7 +176,7 @@ def test_distorted_pinhole_camera_info(tmp_path, capsys):
     K = np.array([[420.0, 0, 319.5], [0, 420.0, 239.5], [0, 0, 1]])
     d = np.array([-0.25, 0.08, 0.0, 0.0, 0.0])
     # a 3D tag 0.2 m wide at 0.7 m, projected through the distortion: curved edges
-    side, z = 0.2, 0.7
+    z = 0.7                                     # a 0.2 m tag 0.7 m away
     n = 400
     s = np.linspace(-0.125, 0.125, n)           # texture with the margin: 10 cells of 25 mm
     X, Y = np.meshgrid(s, s)
@@ -237,3 +238,28 @@ def test_overlay_and_dots(tmp_path, capsys):
     res = json.loads(out)
     got = sorted((round(d['u']), round(d['v'])) for d in res['dots'])
     assert rc == 0 and got == [(40, 60), (110, 30)]
+
+
+def test_with_a_scenario_config(tmp_path, capsys):
+    """--config: the scenario's extractor, camera and target ids (found / missing)."""
+    from pathlib import Path
+
+    from vs_ros.core.scenarios.schema import load_scenario
+    from vs_ros.core.stages.simulation import SimulationStage
+    root = Path(__file__).resolve().parents[1]
+    for name, key, n in (('apriltag.yaml', 'tags', 1), ('apriltag_board.yaml', 'tags', 3),
+                         ('four_points_45deg.yaml', 'dots', 4)):
+        cfg = root / 'config' / name
+        sim = SimulationStage(load_scenario(cfg)['sim_robot'])
+        path = tmp_path / f'{name}.png'
+        cv2.imwrite(str(path), sim.render())
+        rc, out, _ = _run(capsys, path, '--config', cfg, '--json')
+        res = json.loads(out)
+        assert rc == 0 and res['extractor'] == key and len(res[key]) == n, (name, res)
+        if name == 'apriltag_board.yaml':       # tag 1 starts outside the image
+            assert res['expected_ids'] == [0, 1, 2, 3] and res['missing_ids'] == [1]
+            truth = sim.renderer.ground_truth(sim.pose)[0].uv.reshape(4, 4, 2)
+            for t in res['tags']:
+                assert np.abs(np.array(t['corners']) - truth[t['id']]).max() < 0.2   # 45 px tags
+        rc, out, _ = _run(capsys, path, '--config', cfg)
+        assert rc == 0 and (('all found' in out) if name == 'apriltag.yaml' else True)
