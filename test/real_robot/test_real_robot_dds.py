@@ -105,7 +105,10 @@ def test_teach_perturb_and_servo_back_to_the_taught_image(rig, tmp_path):
     probe, nodes = rig
     saved = tmp_path / 'desired.yaml'
     # the robot starts away from the model's desired pose: it is taught where it stands
-    cfg = scenario(tmp_path, sim_robot={'initial_pose': [0.08, -0.05, 2.6, 0.05, -0.04, 0.3]},
+    # the test perturbs the robot itself, a second publisher on cmd_twist beside the
+    # controller's: the simulator is told to obey both (issue 17's command authority)
+    cfg = scenario(tmp_path, sim_robot={'initial_pose': [0.08, -0.05, 2.6, 0.05, -0.04, 0.3],
+                                        'allow_multiple_publishers': True},
                    controller={'dry_run': True, 'desired.source': 'taught',
                                'desired.save_path': str(saved),
                                'convergence_tolerance': 1e-4,
