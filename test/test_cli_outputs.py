@@ -75,3 +75,22 @@ def test_no_developer_machine_paths_in_docs_and_benchmarks():
 def test_bench_requirements_pin_what_machinevisiontoolbox_imports():
     reqs = (ROOT / 'requirements-bench.txt').read_text()
     assert re.search(r'^tqdm==[\d.]+$', reqs, re.M)
+
+
+def test_progress_frames_per_second_counts_a_slow_frame_and_reads_zero_without_one():
+    from vs_ros.launcher import _progress_line, RATE_WINDOW
+    state = {'status': 'running', 'err': 0.1, 'commands': 3}
+
+    def rate(times, now, first):
+        line = _progress_line(now, state, 0.0, 0.0, times, now, first)
+        return float(re.search(r'([0-9.]+) frames/s', line).group(1))
+
+    # one lockstep frame 1.4 s ago in a 2 s window: 0.5 frames/s, not 0
+    assert rate([8.6], 10.0, 0.0) == pytest.approx(1 / RATE_WINDOW, abs=0.05)
+    # steady 30 frames/s over the window
+    times = [10.0 - k / 30 for k in range(int(30 * RATE_WINDOW))][::-1]
+    assert rate(times, 10.0, 0.0) == pytest.approx(30.0, abs=0.1)
+    # 0.5 s after the first frame: 15 frames are 30 frames/s (not averaged over 2 s)
+    assert rate([9.5 + k / 30 for k in range(15)], 10.0, 9.5) == pytest.approx(30.0, abs=0.1)
+    # nothing in the window: 0
+    assert rate([5.0], 10.0, 0.0) == 0.0

@@ -60,13 +60,15 @@ def check_namespace(namespace: str) -> str:
     return ns
 
 
-def namespaced_parameter_file(config: str | Path, namespace: str, out_dir: Path) -> Path:
+def namespaced_parameter_file(config: str | Path, namespace: str, out_dir: Path,
+                              overrides: dict | None = None) -> Path:
     """
     Write ``config`` with its node sections under ``namespace``; return the new file.
 
     rcl matches a section ``sim_robot:`` against the node's fully qualified
     name, so it does not apply to ``/run1/sim_robot``; the copy names the
-    sections ``/run1/sim_robot`` (``/**`` stays as it is).
+    sections ``/run1/sim_robot`` (``/**`` stays as it is).  ``overrides``
+    ``{node: {name: value}}`` are set in the nodes' sections (added if absent).
     """
     import yaml
     doc = read_yaml(config)
@@ -74,6 +76,11 @@ def namespaced_parameter_file(config: str | Path, namespace: str, out_dir: Path)
     for section, body in doc.items():
         node = section_node(section)
         out['/**' if node == '**' else f'{namespace}/{node}'] = body
+    for node, values in (overrides or {}).items():
+        body = out.setdefault(f'{namespace}/{node}', {})
+        if not isinstance(body.get('ros__parameters'), dict):
+            body['ros__parameters'] = {}
+        body['ros__parameters'].update(values)
     path = out_dir / Path(config).name
     path.write_text(yaml.safe_dump(out, sort_keys=False), encoding='utf-8')
     return path
@@ -280,7 +287,12 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     oTc_star = inv(pose_param(params['controller']['desired_pose']))
     dof = _controlled_dof(params)
     tmp = Path(tempfile.mkdtemp(prefix='vs_ros_run_'))
-    params_file = namespaced_parameter_file(config, ns, tmp)
+    # the first frame waits for its listeners: the extractor (image, camera_info) and this
+    # monitor (pose), and the recorder's subscriptions with --record, so that a recording
+    # starts at iteration 0 even when discovery takes seconds
+    listeners = max(params['sim_robot']['wait_for_subscribers'], 2 if record else 1)
+    params_file = namespaced_parameter_file(
+        config, ns, tmp, {'sim_robot': {'wait_for_subscribers': listeners}})
     node_logs = log_dir if log_dir is not None else tmp / 'logs'   # kept only when asked
     procs = NodeProcesses(ns)
     # no rclpy signal handler: Ctrl-C is a KeyboardInterrupt here, the nodes are stopped
@@ -294,7 +306,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     print(f'[vs-ros] namespace {ns}: nodes {", ".join(f"{ns}/{n}" for n in NODES)}',
           flush=True)
     state = {'pose': None, 'status': None, 'err': float('nan'), 'frames': 0, 'commands': None,
-             'iterations': None, 'reason': ''}
+             'iterations': None, 'reason': '', 'first_frame': None}
     frame_times: deque = deque()
     messages = NodeMessages(ns, quiet)
 
@@ -302,6 +314,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
         state['pose'] = msg_to_pose(msg)
         state['frames'] += 1
         now = time.monotonic()
+        if state['first_frame'] is None:
+            state['first_frame'] = now
         frame_times.append(now)
         while frame_times and frame_times[0] < now - RATE_WINDOW:
             frame_times.popleft()
@@ -388,8 +402,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
             now = time.monotonic()
             if not quiet and now - last_print > 1.0:
                 last_print = now
-                print(_progress_line(now - t0, state, t_err, r_err, frame_times, now),
-                      flush=True)
+                print(_progress_line(now - t0, state, t_err, r_err, frame_times, now,
+                                     state['first_frame']), flush=True)
             # features that fix the whole pose (rank 6) must bring the camera to the desired
             # pose; fewer (a sphere's 3) only what they see: the controlled part of the error
             ct, cr = (t_err, r_err) if dof.full else dof.error(state['pose'], oTc_star)
@@ -446,13 +460,19 @@ def _log_tail(path: Path, lines: int = 12) -> str:
     return '\n'.join(text.rstrip().splitlines()[-lines:])
 
 
-def _progress_line(t: float, state: dict, t_err: float, r_err: float, frame_times, now) -> str:
-    """One progress line: the controller's commands, status and error, frames/s (window)."""
-    n = len(frame_times)
-    span = (frame_times[-1] - frame_times[0]) if n > 1 else 0.0
-    rate = (n - 1) / span if span > 0 else 0.0
-    if frame_times and now - frame_times[-1] > RATE_WINDOW:
-        rate = 0.0
+def _progress_line(t: float, state: dict, t_err: float, r_err: float, frame_times, now,
+                   first_frame: float | None = None) -> str:
+    """
+    One progress line: the controller's commands, status and error, frames/s.
+
+    frames/s: the frames of the last :data:`RATE_WINDOW` s over that window
+    (over the time since the first frame, while that is shorter): one slow
+    lockstep frame in the window reads 0.5 frames/s, not 0; no frame in the
+    window reads 0.
+    """
+    recent = sum(1 for f in frame_times if f > now - RATE_WINDOW)
+    since = RATE_WINDOW if first_frame is None else min(RATE_WINDOW, now - first_frame)
+    rate = recent / since if since > 0 else 0.0
     status = state['status'] or 'waiting for the controller'
     err = f'|e|={state["err"]:.3e}' if np.isfinite(state['err']) else '|e|=–'
     cmds = '–' if state['commands'] is None else str(state['commands'])

@@ -46,13 +46,18 @@ def wait_until(pred, timeout=TIMEOUT, what='condition', poll=0.005):
         time.sleep(poll)
 
 
-def _live_features(bag: Path) -> int:
-    """Features messages an unfinished bag holds right now (0 while nothing is flushed)."""
+def _live_counts(bag: Path) -> tuple[int, int, int]:
+    """(features, pose, cmd) messages an unfinished bag holds now (0 while none is flushed)."""
     try:
         data = read_bag(bag, images=False)
     except (BagError, FileNotFoundError):
-        return 0
-    return len(data.features) if data.features is not None else 0
+        return 0, 0, 0
+    return tuple(0 if s is None else len(s) for s in (data.features, data.pose, data.cmd))
+
+
+def _live_features(bag: Path) -> int:
+    """Features messages an unfinished bag holds right now (0 while nothing is flushed)."""
+    return _live_counts(bag)[0]
 
 
 @pytest.fixture(scope='module')
@@ -216,8 +221,9 @@ def test_sigkill_of_vs_ros_run_record(tmp_path):
                             start_new_session=True)
     nodes = []
     try:
-        wait_until(lambda: _live_features(bag) >= 15 or proc.poll() is not None,
-                   timeout=120.0, what='15 features messages on disk', poll=0.2)
+        wait_until(lambda: min(np.subtract(_live_counts(bag), (15, 10, 10))) >= 0
+                   or proc.poll() is not None,
+                   timeout=120.0, what='15 features, 10 poses, 10 commands on disk', poll=0.2)
         assert proc.poll() is None, proc.stderr.read()
         nodes = _children(proc.pid)
         os.killpg(proc.pid, signal.SIGKILL)

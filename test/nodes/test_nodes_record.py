@@ -36,6 +36,8 @@ def test_recorded_run_reads_back_and_plots(tmp_path):
     assert len(feats - meas) <= 2          # (messages in flight when recording started)
     assert len(cmds & feats) >= out.iterations - 2
     assert np.allclose(data.target_points[:, 2], 0.0) and len(data.target_points) == 4
+    # the controller says which law computes its commands (the plots shade switching laws)
+    assert set(data.status.text('active_law')) == {'current'}
     figures = plot_bag(bag, tmp_path / 'plots')
     assert len([f for f in figures if f.suffix == '.png']) >= 5
     for f in figures:

@@ -72,6 +72,17 @@ def _moving_after(probe, t0) -> bool:
 GOAL = inv(pose_param([0.0, 0.0, 3.0, 0.0, 0.0, 0.0]))
 
 
+def _set_gain(probe, nodes, value: float) -> None:
+    """Set the controller's ``lambda`` live (its parameter service) and check it took."""
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    client = probe.node.create_client(SetParameters, '/controller/set_parameters')
+    req = SetParameters.Request(parameters=[Parameter(name='lambda', value=ParameterValue(
+        type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
+    res = probe.call(client, req, 60.0, info=lambda: nodes.log('controller')[-2000:])
+    assert res.results[0].successful, res.results[0].reason
+
+
 def test_stalled_then_killed_extractor_stops_the_loop_and_it_resumes(tmp_path):
     # a slow gain: at ~200 lockstep frames/s the loop must still be far from the goal when
     # the extractor is killed a few seconds in
@@ -114,6 +125,9 @@ def test_stalled_then_killed_extractor_stops_the_loop_and_it_resumes(tmp_path):
         t_err, r_err = _pose_error(probe, GOAL)
         assert r_err > ROTATION_TOL, 'converged before the kill: nothing tested'
         nodes.up('feature_extractor')
+        # what is tested is the restart, not the slow gain (which kept the loop far from the
+        # goal until the kill): converge from here at the scenario's usual gain
+        _set_gain(probe, nodes, 0.2)
         assert probe.wait_for(lambda p: _converged(p, GOAL), 150.0 if FULL else 120.0), \
             (_pose_error(probe, GOAL), nodes.log('feature_extractor')[-2000:])
         t_err, r_err = _pose_error(probe, GOAL)

@@ -336,7 +336,8 @@ class ControllerNode(Node):
         # at most STATUS_PERIOD apart while nothing changes; at once when the status or
         # its reason does
         now = time.monotonic()
-        key = (out.status, out.reason)
+        active = self.stage.active_law
+        key = (out.status, out.reason, active)
         if key == self._last_status and now - self._last_status_time < STATUS_PERIOD:
             return
         self._last_status, self._last_status_time = key, now
@@ -355,6 +356,7 @@ class ControllerNode(Node):
                      KeyValue(key='condition_number', value=repr(out.cond)),
                      KeyValue(key='rank', value=str(out.rank)),
                      KeyValue(key='law', value=self.params['law']),
+                     KeyValue(key='active_law', value=active),
                      KeyValue(key='lambda', value=repr(self.params['lambda'])),
                      KeyValue(key='desired_source', value=str(self.desired_sel.origin)),
                      KeyValue(key='dry_run', value=str(self.params['dry_run'])),

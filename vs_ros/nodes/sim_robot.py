@@ -21,6 +21,9 @@ stamp of the current frame is obeyed, once;
 ``realtime`` renders at ``rate_hz`` and integrates the latest command over the
 elapsed wall time × ``time_scale``.  A command older than ``cmd_timeout``
 counts as zero velocity: the robot stops when its command stream stops.
+With ``wait_for_subscribers`` = n > 0 the first frame waits until the image,
+camera_info and pose topics each have n matched subscriptions (a recorder
+then records the run from its first frame).
 
 One robot obeys one controller: while ``cmd_twist`` has more than one
 publisher (and ``allow_multiple_publishers`` is false) every command is
@@ -253,8 +256,27 @@ class SimRobotNode(Node):
         self._cmd = twist
         self._cmd_wall = time.monotonic()
 
+    def _listened_to(self) -> bool:
+        """Return True once every frame topic has ``wait_for_subscribers`` subscriptions."""
+        need = self.params['wait_for_subscribers']
+        if self.frames or need <= 0:
+            return True
+        have = {t: pub.get_subscription_count() for t, pub in (
+            (TOPIC_IMAGE, self.pub_image), (TOPIC_CAMERA_INFO, self.pub_info),
+            (TOPIC_POSE, self.pub_pose))}
+        if min(have.values()) >= need:
+            self.get_logger().info(f'first frame: {need} subscriber(s) on every frame topic')
+            return True
+        self.get_logger().info(
+            f'waiting for {need} subscriber(s) before the first frame: '
+            + ', '.join(f'{t} {n}' for t, n in have.items()), throttle_duration_sec=5.0)
+        return False
+
     def _on_timer(self) -> None:
         now = time.monotonic()
+        if not self._listened_to():
+            self._last_tick = now
+            return
         if self._lockstep:
             if self._frame_stamp is None:
                 self.publish_frame()    # the first frame

@@ -14,7 +14,8 @@ from vs_ros.core.scenarios.typed import (CameraConfig, ExtractionConfig, Feature
 # learner tool): they tune a node, not the scenario, and stay node parameters
 RUNTIME_PREFIXES = ('mode', 'rate_hz', 'time_scale', 'cmd_timeout', 'cmd_type', 'rviz.',
                     'image.', 'overlay.', 'frames.', 'feature_timeout', 'watchdog_rate_hz',
-                    'desired.', 'dry_run', 'allow_multiple_publishers')
+                    'desired.', 'dry_run', 'allow_multiple_publishers',
+                    'wait_for_subscribers')
 
 
 def test_every_scenario_parameter_is_in_exactly_one_part():

@@ -316,3 +316,25 @@ def test_culling_and_single_ray_shortcuts_equal_brute_force_supersampling(name, 
     ref = best_v.reshape(-1, s2).mean(axis=1).reshape(img.shape)
     assert np.count_nonzero(ref != r.background) > 800
     assert np.abs(img - ref).max() < 1e-9
+
+
+@pytest.mark.parametrize('pattern', ['grid', 'rooks'])
+@pytest.mark.parametrize('s', [1, 3, 8])
+def test_pinhole_subsample_fast_path_equals_the_generic_lift_bit_for_bit(pattern, s):
+    from vs_ros.core.sim.render import _safe_lift, PixelRays
+    cam = PerspectiveCamera(Intrinsics(512.3, 498.7, 321.4, 236.9, 640, 480))
+    rays = PixelRays(cam)
+    pix = np.random.default_rng(s).integers(0, 640 * 480, 500)
+    fast, ok = rays.subsample(pix, s, pattern)
+    # the generic path: what every other camera model takes
+    i, j = np.meshgrid(np.arange(s), np.arange(s))
+    if pattern == 'rooks':
+        ox, oy = (i + (j + 0.5) / s) / s - 0.5, (j + (i + 0.5) / s) / s - 0.5
+    else:
+        ox, oy = (i + 0.5) / s - 0.5, (j + 0.5) / s - 0.5
+    row, col = np.divmod(pix, 640)
+    uv = np.stack([col[:, None] + ox.reshape(1, -1), row[:, None] + oy.reshape(1, -1)], -1)
+    slow, slow_ok = _safe_lift(cam, uv)
+    assert fast.shape == slow.shape == (500, s * s, 3)
+    assert np.array_equal(ok, slow_ok) and ok.all()
+    assert np.array_equal(fast, slow)

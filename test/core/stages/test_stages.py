@@ -190,6 +190,25 @@ def test_jplus_bank_with_other_features_commands_zero():
         stage.set_learned_bank([np.ones((6, 8))], [0.5, 0.1])
 
 
+def test_active_law_names_the_bank_entry_in_charge_and_follows_a_law_change():
+    stage = ServoStage(law='current')
+    assert stage.active_law == 'current'
+    d = _sample()
+    stage.set_desired(d)
+    k = d.s.size
+    stage.configure(law='jplus_bank')
+    stage.set_learned_bank([np.eye(6, k), 2 * np.eye(6, k)], [1.0, 0.01], labels=d.labels)
+    near = stage.step(FeatureSample(d.labels, d.s + 1e-3, d.L))
+    assert near.twist.any() and stage.active_law == 'jplus_bank |e|<=0.01'
+    far = stage.step(FeatureSample(d.labels, d.s + 0.1, d.L))
+    assert far.twist.any() and stage.active_law == 'jplus_bank |e|<=1'
+    # far beyond the largest scale: the largest entry still answers
+    stage.step(FeatureSample(d.labels, d.s + 10.0, d.L))
+    assert stage.active_law == 'jplus_bank |e|<=1'
+    stage.configure(law='mean')
+    assert stage.active_law == 'mean'
+
+
 def test_desired_depth_scale_scales_the_depths():
     params = scenario_parameters({})
     sim = SimulationStage(params['sim_robot'])

@@ -47,6 +47,17 @@ def _cone_rims(axis: np.ndarray, half: np.ndarray, n: int = _RIM) -> np.ndarray:
     return c * axis[:, None] + s * ring
 
 
+def _rows(n: int, elem: np.ndarray):
+    """
+    Index of the per-element arrays for the rays' elements ``elem``.
+
+    One element (a line, a polygon, a tag: the common case): the slice
+    ``0:1``, which broadcasts against the rays instead of gathering one
+    copy of the element per ray.
+    """
+    return slice(0, 1) if n == 1 else elem
+
+
 def _ball_t(u: np.ndarray, c: np.ndarray, r: np.ndarray) -> np.ndarray:
     """First positive intersection of rays ``u`` with balls (c, r); inf if none."""
     b = np.einsum('ij,ij->i', u, c)
@@ -123,7 +134,8 @@ class Capsules:
 
     def _ray_segment(self, u, elem):
         """Distance between each ray and its segment, and the distance from the camera."""
-        A, B = self.a[elem], self.b[elem]
+        k = _rows(len(self.r), elem)
+        A, B = self.a[k], self.b[k]
         v = B - A
         vv = np.maximum(np.einsum('ij,ij->i', v, v), 1e-300)
 
@@ -159,7 +171,8 @@ class Capsules:
 
     def hit(self, u, elem):
         """First intersection with the cylinder body or an end ball (inf on a miss)."""
-        A, B, r = self.a[elem], self.b[elem], self.r[elem]
+        k = _rows(len(self.r), elem)
+        A, B, r = self.a[k], self.b[k], self.r[k]
         ba = B - A
         oa = -A
         baba = np.einsum('ij,ij->i', ba, ba)
@@ -302,28 +315,35 @@ class Polygons:
         """Return the number of polygons."""
         return len(self.v)
 
-    def _plane(self, u, elem):
-        """Return ``n·u``, the plane's ray parameter, inside, and the boundary distance."""
-        nu = np.einsum('ij,ij->i', u, self.n[elem])
-        t = self.h[elem] / np.where(np.abs(nu) > 1e-300, nu, 1e-300)
-        X = t[:, None] * u - self.o[elem]
-        q = np.stack([np.einsum('ij,ij->i', X, self.e1[elem]),
-                      np.einsum('ij,ij->i', X, self.e2[elem])], axis=-1)
-        P = self.uv[elem]
+    def _plane(self, u, elem, boundary: bool = True):
+        """
+        Return ``n·u``, the plane's ray parameter, inside, and the boundary distance.
+
+        ``boundary=False`` skips the distance to the edges (returned as None):
+        :meth:`hit` only needs the crossing-number test.
+        """
+        k = _rows(len(self.v), elem)
+        nu = np.einsum('ij,ij->i', u, self.n[k])
+        t = self.h[k] / np.where(np.abs(nu) > 1e-300, nu, 1e-300)
+        X = t[:, None] * u - self.o[k]
+        q = np.stack([np.einsum('ij,ij->i', X, self.e1[k]),
+                      np.einsum('ij,ij->i', X, self.e2[k])], axis=-1)
+        P = self.uv[k]
         inside = np.zeros(len(u), bool)
-        dist = np.full(len(u), np.inf)
+        dist = np.full(len(u), np.inf) if boundary else None
         for k in range(P.shape[1]):
             a, b = P[:, k], P[:, (k + 1) % P.shape[1]]
             crosses = (a[:, 1] > q[:, 1]) != (b[:, 1] > q[:, 1])
             with np.errstate(divide='ignore', invalid='ignore'):
                 xc = a[:, 0] + (q[:, 1] - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
             inside ^= crosses & (q[:, 0] < xc)
-            dist = np.minimum(dist, _segment_distance(q, a, b))
+            if boundary:
+                dist = np.minimum(dist, _segment_distance(q, a, b))
         return nu, t, inside, dist
 
     def hit(self, u, elem):
         """Ray–plane intersection inside the polygon (inf on a miss)."""
-        _, t, inside, _ = self._plane(u, elem)
+        _, t, inside, _ = self._plane(u, elem, boundary=False)
         return np.where((t > 0) & np.isfinite(t) & inside, t, np.inf)
 
     def classify(self, u, delta, elem):

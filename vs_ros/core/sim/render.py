@@ -33,6 +33,7 @@ import cv2
 import numpy as np
 
 from vs_ros.core.cameras.base import CameraModel
+from vs_ros.core.cameras.perspective import PerspectiveCamera
 
 from .scene import PointSet, PointsTruth, Scene
 
@@ -111,6 +112,26 @@ class PixelRays:
         else:
             ox, oy = (i + 0.5) / s - 0.5, (j + 0.5) / s - 0.5
         row, col = np.divmod(pix, self.width)
+        if type(self.camera) is PerspectiveCamera:
+            # the pinhole's lift (x, y, 1)/‖·‖ (thesis A.1, ξ = 0) in place, with the same
+            # operations as pixel_to_metric + lift_metric (bit-identical rays), every ray
+            # imaged: ~3× faster than the generic path, which most edge pixels take
+            k = self.camera.intrinsics
+            x = col[:, None] + ox.reshape(1, -1)
+            x -= k.u0
+            x /= k.fu
+            y = row[:, None] + oy.reshape(1, -1)
+            y -= k.v0
+            y /= k.fv
+            n = x * x
+            n += y * y
+            n += 1.0
+            np.sqrt(n, out=n)
+            rays = np.empty(x.shape + (3,))
+            np.divide(x, n, out=rays[..., 0])
+            np.divide(y, n, out=rays[..., 1])
+            np.divide(1.0, n, out=rays[..., 2])
+            return rays, np.ones(x.shape, bool)
         uv = np.stack([col[:, None] + ox.reshape(1, -1), row[:, None] + oy.reshape(1, -1)],
                       axis=-1)
         return _safe_lift(self.camera, uv)
@@ -378,10 +399,13 @@ class Renderer:
             v_l.append(vals)
             k_l.append((w[:, None] * s2 + np.arange(s2)).reshape(-1))
         t, v, key = np.concatenate(t_l), np.concatenate(v_l), np.concatenate(k_l)
-        order = np.lexsort((t, key))
-        key, t, v = key[order], t[order], v[order]
-        first = np.r_[True, key[1:] != key[:-1]]
-        key, t, v = key[first], t[first], v[first]
+        if len(pix) > len(ss_pix):
+            # a pixel under several shapes: per sample, the nearest hit (depth order)
+            order = np.lexsort((t, key))
+            key, t, v = key[order], t[order], v[order]
+            first = np.r_[True, key[1:] != key[:-1]]
+            key, t, v = key[first], t[first], v[first]
+        # (else one shape per supersampled pixel: every sample key is already unique)
         samples = np.full(len(ss_pix) * s2, self.background)
         hit = np.isfinite(t)
         samples[key[hit]] = v[hit]

@@ -66,11 +66,12 @@ class TexturedSquares:
 
     def _plane(self, u, elem):
         """``n·u``, ray parameter ``t`` and the (col, row) cell coordinates of the hit."""
-        nu = np.einsum('ij,ij->i', u, self.n[elem])
-        t = self.h[elem] / np.where(np.abs(nu) > 1e-300, nu, 1e-300)
-        X = t[:, None] * u - self.o[elem]
-        c = np.einsum('ij,ij->i', X, self.ex[elem]) / self.cell[elem]
-        r = np.einsum('ij,ij->i', X, self.ey[elem]) / self.cell[elem]
+        k = slice(0, 1) if len(self.o) == 1 else elem    # one tag: broadcast, not gather
+        nu = np.einsum('ij,ij->i', u, self.n[k])
+        t = self.h[k] / np.where(np.abs(nu) > 1e-300, nu, 1e-300)
+        X = t[:, None] * u - self.o[k]
+        c = np.einsum('ij,ij->i', X, self.ex[k]) / self.cell[k]
+        r = np.einsum('ij,ij->i', X, self.ey[k]) / self.cell[k]
         return nu, t, c, r
 
     def _inside(self, c, r):

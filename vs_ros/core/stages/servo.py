@@ -156,6 +156,9 @@ class ServoStage:
         if getattr(self, '_law_in_force', law) != law:
             self._partitioned = None    # another law was in charge: forget the memory
         self._law_in_force = law
+        #: the law that computes the commands now (status ``active_law``): the law's name;
+        #: for ``jplus_bank`` the bank entry the last step chose (``jplus_bank |e|<=0.4``)
+        self.active_law = str(getattr(law, 'value', law))
 
     def reset_memory(self) -> None:
         """Forget the state a law keeps between steps (the partitioned law's unwrapped θ)."""
@@ -463,7 +466,9 @@ class ServoStage:
             if self._bank is None:
                 return self._zero(ServoStatus.FEATURES_LOST, 'no learned J⊕ bank loaded', err)
             scales, entries, labels = self._bank
-            A, rank, cond = entries[min(int(np.searchsorted(scales, err)), len(entries) - 1)]
+            i = min(int(np.searchsorted(scales, err)), len(entries) - 1)
+            A, rank, cond = entries[i]
+            self.active_law = f'{JPLUS_BANK} |e|<={scales[i]:.3g}'
             if A.shape[1] != e.size or (labels and tuple(labels) != d.labels):
                 return self._zero(ServoStatus.FEATURES_LOST,
                                   'the learned J⊕ bank does not match the features', err)

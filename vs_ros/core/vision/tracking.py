@@ -50,8 +50,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
+from .assignment import linear_sum_assignment
 from .dots import DotDetections
 from .similarity import apply_similarity, fit_similarity, IDENTITY, similarity_angle
 

@@ -27,9 +27,9 @@ lift them through the camera model like dots.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ...stages.measurement import Measurement
+from ...vision.assignment import linear_sum_assignment
 from ...vision.line_blobs import arc_point, detect_line_blobs
 
 #: an alternative assignment this close (× the best total cost, + px) makes a match ambiguous

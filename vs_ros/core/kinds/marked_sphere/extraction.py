@@ -11,10 +11,10 @@ followed frame to frame within a gate.  A missing mark is lost, not guessed.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..sphere.extraction import SphereExtractionStage
 from ...stages.measurement import Measurement
+from ...vision.assignment import linear_sum_assignment
 from ...vision.blobs import extract_region
 from ...vision.marks import detect_marks
 
