@@ -40,7 +40,7 @@ def _case(scale: int):
         sim[k] = sim[k] * scale
     sim['camera.u0'] = (sim['camera.width'] - 1) / 2
     sim['camera.v0'] = (sim['camera.height'] - 1) / 2
-    stage = SimulationStage(sim)
+    stage = SimulationStage.from_params(sim)
     img = stage.render()
     fe = params['feature_extractor']
     ext = make_extraction(fe, stage.target, stage.camera, pose_param(fe['desired_pose']))

@@ -242,7 +242,7 @@ def measure_work(scenario: Path, calls: int = 100) -> dict:
     p = load_scenario(scenario)
     sp, ep, fp, cp = (p['sim_robot'], p['feature_extractor'], p['spherical_features'],
                       p['controller'])
-    sim = SimulationStage(sp)
+    sim = SimulationStage.from_params(sp)
     img = sim.render()
     image_msg = numpy_to_image(img, 'mono8')
     info_msg = camera_info_from_model(sim.camera_estimate, 'camera_optical_frame')

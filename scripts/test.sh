@@ -4,6 +4,7 @@
 # The tests run on VS_ROS_TEST_WORKERS pytest-xdist workers (default: the number of cores, at
 # most 4), each in its own private network namespace (scripts/xdist_worker.sh), so parallel DDS
 # tests never meet; VS_ROS_TEST_WORKERS=1 (or -n/-s/--pdb in the arguments) runs serially.
+# VS_ROS_TEST_PATHS (default: test) narrows the run to some test folders (CI's 3.12 part).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="${VS_ROS_VENV:-$here/.venv}"
@@ -20,5 +21,6 @@ if [ "$workers" -gt 1 ] 2>/dev/null && "$venv/bin/python" -c 'import xdist' 2>/d
     case "$a" in -n|-n[0-9]*|--numprocesses*|--tx*|-s|--capture=no|--pdb|--trace) parallel=() ;; esac
   done
 fi
-exec bash "$here/scripts/netns.sh" "$venv/bin/python" -m pytest test -p no:cacheprovider -rs \
+read -r -a paths <<< "${VS_ROS_TEST_PATHS:-test}"
+exec bash "$here/scripts/netns.sh" "$venv/bin/python" -m pytest "${paths[@]}" -p no:cacheprovider -rs \
   "${parallel[@]}" "$@"

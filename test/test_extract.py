@@ -250,7 +250,7 @@ def test_with_a_scenario_config(tmp_path, capsys):
     for name, key, n in (('apriltag.yaml', 'tags', 1), ('apriltag_board.yaml', 'tags', 3),
                          ('four_points_45deg.yaml', 'dots', 4)):
         cfg = root / 'config' / name
-        sim = SimulationStage(load_scenario(cfg)['sim_robot'])
+        sim = SimulationStage.from_params(load_scenario(cfg)['sim_robot'])
         path = tmp_path / f'{name}.png'
         cv2.imwrite(str(path), sim.render())
         rc, out, _ = _run(capsys, path, '--config', cfg, '--json')

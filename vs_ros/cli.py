@@ -91,7 +91,7 @@ def _cmd_render(a) -> int:
 
     from .core.scenarios.schema import load_scenario
     from .core.stages.simulation import SimulationStage
-    sim = SimulationStage(load_scenario(a.config)['sim_robot'])
+    sim = SimulationStage.from_params(load_scenario(a.config)['sim_robot'])
     img = sim.render()
     if a.desired:
         if not hasattr(sim.robot, 'reset'):

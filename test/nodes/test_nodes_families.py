@@ -21,7 +21,11 @@ pytestmark = pytest.mark.dds
     ('point_pair_segment.yaml', False),     # two points, s4: 4 DOF fixed
 ])
 def test_scenario_family_converges_through_the_four_nodes(tmp_path, config, full_pose):
-    out = run_scenario(ROOT / 'config' / config, timeout=150.0, log_dir=tmp_path, quiet=True)
+    # single_process: the four nodes composed in one process (`vs-ros run --single-process`),
+    # over the same topics: what is tested is the family through the nodes' code; the
+    # four-process path is test_nodes_closed_loop's, test_nodes_lines' and the tags 45° test's
+    out = run_scenario(ROOT / 'config' / config, timeout=150.0, log_dir=tmp_path, quiet=True,
+                       single_process=True)
     logs = {p.name: p.read_text()[-1500:] for p in tmp_path.glob('*.log')}
     assert out.converged, (out.summary(), logs)
     if full_pose:

@@ -24,7 +24,7 @@ pytestmark = pytest.mark.dds
 
 
 def _tilted_start():
-    sim = SimulationStage(load_scenario(CONFIG)['sim_robot'])
+    sim = SimulationStage.from_params(load_scenario(CONFIG)['sim_robot'])
     starts = random_starts(pose_from_tu([0, 0, 3.0], [0, 0, 0]), sim.target.points_o,
                            sim.camera, 10, seed=0)
     return max(starts, key=lambda s: np.linalg.norm(s.pose[3:5])).pose   # the most tilted
@@ -45,9 +45,13 @@ def test_large_rotation_converges_through_the_nodes(tmp_path, name):
     doc['sim_robot']['ros__parameters']['initial_pose'] = [float(x) for x in pose]
     cfg = tmp_path / 'scenario.yaml'
     cfg.write_text(yaml.safe_dump(doc))
-    out = run_scenario(cfg, timeout=120.0, log_dir=tmp_path / 'logs', quiet=True)
+    # single_process: the four nodes composed in one process (`vs-ros run --single-process`),
+    # over the same topics: what is tested is the family through the nodes' code; the
+    # four-process path is test_nodes_closed_loop's, test_nodes_lines' and the tags 45° test's
+    out = run_scenario(cfg, timeout=120.0, log_dir=tmp_path / 'logs', quiet=True,
+                       single_process=True)
     logs = {p.name: p.read_text()[-2000:] for p in (tmp_path / 'logs').glob('*.log')}
     assert out.converged, (out.summary(), logs)
     assert out.translation_error < 1e-3 and np.rad2deg(out.rotation_error) < 0.1
     assert 30 <= out.iterations <= 120, out.summary()
-    assert 'tracking gates follow the commands' in logs['feature_extractor.log']
+    assert 'tracking gates follow the commands' in (tmp_path / 'logs' / 'compose.log').read_text()

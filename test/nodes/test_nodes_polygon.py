@@ -20,7 +20,10 @@ pytestmark = pytest.mark.dds
 def test_polygon_scenario_converges_in_six_dof_through_the_four_nodes(tmp_path, config):
     path = ROOT / 'config' / config
     assert load_scenario(path)['controller']['dof'] == [0, 1, 2, 3, 4, 5]
-    out = run_scenario(path, timeout=150.0, log_dir=tmp_path, quiet=True)
+    # single_process: the four nodes composed in one process (`vs-ros run --single-process`),
+    # over the same topics: what is tested is the family through the nodes' code; the
+    # four-process path is test_nodes_closed_loop's, test_nodes_lines' and the tags 45° test's
+    out = run_scenario(path, timeout=150.0, log_dir=tmp_path, quiet=True, single_process=True)
     logs = {p.name: p.read_text()[-1500:] for p in tmp_path.glob('*.log')}
     assert out.converged, (out.summary(), logs)
     # six DOF: the whole pose is reached, not only the image (1 mm, 0.1°)

@@ -22,7 +22,10 @@ pytestmark = pytest.mark.dds
 ])
 def test_circle_scenario_converges_through_the_four_nodes(tmp_path, config):
     path = ROOT / 'config' / config
-    out = run_scenario(path, timeout=150.0, log_dir=tmp_path, quiet=True)
+    # single_process: the four nodes composed in one process (`vs-ros run --single-process`),
+    # over the same topics: what is tested is the family through the nodes' code; the
+    # four-process path is test_nodes_closed_loop's, test_nodes_lines' and the tags 45° test's
+    out = run_scenario(path, timeout=150.0, log_dir=tmp_path, quiet=True, single_process=True)
     logs = {p.name: p.read_text()[-1500:] for p in tmp_path.glob('*.log')}
     assert out.converged, (out.summary(), logs)
     # five features: the rotation θ about the circle's axis stays free, so the camera ends

@@ -21,21 +21,25 @@ ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.dds
 
 
-def _run(tmp_path, config: str, **overrides):
+def _run(tmp_path, config: str, single_process: bool = True, **overrides):
     doc = yaml.safe_load((ROOT / 'config' / config).read_text())
     for key, value in overrides.items():
         node, name = key.split(':')
         doc[node]['ros__parameters'][name] = value
     cfg = tmp_path / 'scenario.yaml'
     cfg.write_text(yaml.safe_dump(doc))
-    out = run_scenario(cfg, timeout=240.0, log_dir=tmp_path / 'logs', quiet=True)
+    # single_process: the four nodes composed in one process (`vs-ros run --single-process`),
+    # over the same topics: what is tested is the family through the nodes' code; the
+    # four-process path is test_nodes_closed_loop's, test_nodes_lines' and the 45° test's
+    out = run_scenario(cfg, timeout=240.0, log_dir=tmp_path / 'logs', quiet=True,
+                       single_process=single_process)
     logs = {p.name: p.read_text()[-2000:] for p in (tmp_path / 'logs').glob('*.log')}
     return out, logs
 
 
 def test_apriltag_45deg_through_the_nodes(tmp_path):
     """The shipped config as it is: converged, to the runner's pose tolerance."""
-    out, logs = _run(tmp_path, 'apriltag.yaml')
+    out, logs = _run(tmp_path, 'apriltag.yaml', single_process=False)    # four processes
     assert out.converged, (out.summary(), logs)
     assert out.translation_error < 1e-3 and np.rad2deg(out.rotation_error) < 0.1
     assert 'tags extractor ready' in logs['feature_extractor.log']

@@ -47,7 +47,7 @@ class _Camera:
         from vs_ros.ros.camera_info import camera_info_from_model
         from vs_ros.ros.qos import SENSOR
         params = load_scenario(CONFIG)
-        self.stage = SimulationStage(params['sim_robot'])
+        self.stage = SimulationStage.from_params(params['sim_robot'])
         self.info = camera_info_from_model(self.stage.camera_estimate, 'camera_optical_frame')
         self.pub_img = probe.node.create_publisher(Image, f'{ns}/camera/image_raw', SENSOR)
         self.pub_info = probe.node.create_publisher(CameraInfo, f'{ns}/camera/camera_info',

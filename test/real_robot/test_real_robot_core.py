@@ -237,7 +237,7 @@ def test_twist_to_tool_frame_is_the_same_rigid_motion():
 
 def _sim_image():
     params = load_scenario(CONFIG)
-    sim = SimulationStage(params['sim_robot'])
+    sim = SimulationStage.from_params(params['sim_robot'])
     sim.step(np.array([0.05, -0.03, 0.1, 0.02, -0.01, 0.1]), 1.0)
     return params, sim, sim.render()
 

@@ -279,7 +279,7 @@ def test_compressed_image_input_gives_the_raw_image_features(rig, tmp_path):
                    shared={'frames.camera': 'driver_cam_link'})
     nodes.start('feature_extractor', cfg)
     params = load_scenario(cfg)
-    sim = SimulationStage(params['sim_robot'])
+    sim = SimulationStage.from_params(params['sim_robot'])
     img = sim.render()
     raw = make_extraction(params['feature_extractor'], sim.target, sim.camera_estimate,
                           pose_param(params['feature_extractor']['desired_pose'])).process(img)

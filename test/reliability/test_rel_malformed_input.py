@@ -46,7 +46,7 @@ class CameraRig:
         from vs_ros.ros.conversions import numpy_to_image, pose_to_msg
         from vs_ros.ros.qos import RELIABLE, SENSOR
         cfg = config_with(tmp_path, controller={'feature_timeout': feature_timeout})
-        sim = SimulationStage(load_scenario(cfg)['sim_robot'])
+        sim = SimulationStage.from_params(load_scenario(cfg)['sim_robot'])
         self.image = numpy_to_image(sim.render(), 'mono8')
         self.info = camera_info_from_model(sim.camera_estimate, 'camera_optical_frame')
         self.pose = pose_to_msg(sim.pose)

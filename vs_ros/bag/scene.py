@@ -70,7 +70,7 @@ class RunScene:
     def render(self, oTc: np.ndarray) -> np.ndarray:
         """Render the simulated camera's image with the camera at ``oTc``."""
         from ..core.stages.simulation import SimulationStage
-        sim = SimulationStage(self.params['sim_robot'])
+        sim = SimulationStage.from_params(self.params['sim_robot'])
         if not hasattr(sim.robot, 'reset'):
             raise ValueError('rendering at a recorded pose needs a free-flying camera')
         sim.robot.reset(np.asarray(oTc, dtype=float))

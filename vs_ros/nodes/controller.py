@@ -42,6 +42,7 @@ from .runtime import (main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_
 from ..core.control.status import ServoStatus
 from ..core.params import ParameterError
 from ..core.scenarios.schema import node_schema
+from ..core.scenarios.typed import LawConfig
 from ..core.stages.control_features import FeatureSample
 from ..core.stages.learned import learn_jplus_bank, load_or_learn_jplus
 from ..core.stages.servo import servo_options, ServoOutput, ServoStage
@@ -132,7 +133,8 @@ class ControllerNode(Node):
 
     # ----------------------------------------------------------------- params
     def _configure_stage(self) -> None:
-        self.stage.configure(**servo_options(self.params))     # the engine's options too
+        # the typed law part, as the engine builds it (one validation path: the specs)
+        self.stage.configure(**servo_options(LawConfig.from_params(self.params.values)))
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""
@@ -158,7 +160,7 @@ class ControllerNode(Node):
             self.get_logger().info(f'J⊕ {J.matrix.shape[0]}×{J.matrix.shape[1]} {how}, '
                                    f'rank(Δs) = {J.rank}')
         try:    # the stage's own rules too (the blend law needs blend_k < 1): reject, not crash
-            ServoStage(**servo_options(values))
+            ServoStage(**servo_options(LawConfig.from_params(values)))
         except ValueError as exc:
             return str(exc)
         return None

@@ -82,7 +82,7 @@ class SimRobotNode(Node):
         self.params = DeclaredParameters(self, node_schema('sim_robot'),
                                          on_change=self._on_params)
         p = self.params
-        self.stage = SimulationStage(p.values)
+        self.stage = SimulationStage.from_params(p.values)
         # what the other nodes are told: the estimated camera (camera_info.error applied)
         self.camera_info = camera_info_from_model(self.stage.camera_estimate,
                                                   p['frames.camera'])

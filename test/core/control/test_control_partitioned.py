@@ -176,7 +176,7 @@ def test_partitioned_law_converges_in_image_mode(scenario, name):
 
 
 def test_partitioned_law_converges_from_random_starts_in_image_mode(scenario):
-    sim = SimulationStage(scenario['sim_robot'])
+    sim = SimulationStage.from_params(scenario['sim_robot'])
     for start in random_starts(CTO_STAR, sim.target.points_o, sim.camera, 3, seed=7):
         _check(*_run(scenario, start.pose))
 

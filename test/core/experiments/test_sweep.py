@@ -55,7 +55,7 @@ def test_start_set_is_the_issue_set():
     assert {'roll 0', 'roll 179', 'roll 180', 'roll 181'} <= names
     assert all(f'roll {r:g} +1mm' in names and f'roll {r:g} tilt 0.2' in names
                for r in NEAR_180)
-    sim = SimulationStage(load_scenario(CONFIG)['sim_robot'])
+    sim = SimulationStage.from_params(load_scenario(CONFIG)['sim_robot'])
     rnd = random_starts(cTo_star, sim.target.points_o, sim.camera, 20, seed=1)
     assert rnd == random_starts(cTo_star, sim.target.points_o, sim.camera, 20, seed=1)
     for s in rnd:

@@ -104,7 +104,7 @@ def test_servo_stage_twist_is_minus_lambda_pinv_e_and_saturated():
 
 def test_control_feature_stage_reports_lost_points():
     params = scenario_parameters({})
-    sim = SimulationStage(params['sim_robot'])
+    sim = SimulationStage.from_params(params['sim_robot'])
     stage = ControlFeatureStage('point_xy', sim.target)
     uv = sim.camera.project(sim.target.camera_points(se3.inv(sim.pose)))
     valid = np.array([True, False, True, True])
@@ -117,7 +117,7 @@ def test_control_feature_stage_reports_lost_points():
 
 def test_control_feature_stage_depth_sources():
     params = scenario_parameters({})
-    sim = SimulationStage(params['sim_robot'])
+    sim = SimulationStage.from_params(params['sim_robot'])
     stage = ControlFeatureStage('point_xy', sim.target, 'constant', 0.8)
     stage.desired(se3.pose_from_tu([0, 0, 3.0], [0, 0, 0]))
     oTc = se3.inv(se3.pose_from_tu([0, 0, 2.5], [0, 0, 0]))
@@ -211,7 +211,7 @@ def test_active_law_names_the_bank_entry_in_charge_and_follows_a_law_change():
 
 def test_desired_depth_scale_scales_the_depths():
     params = scenario_parameters({})
-    sim = SimulationStage(params['sim_robot'])
+    sim = SimulationStage.from_params(params['sim_robot'])
     stage = ControlFeatureStage('point_xy', sim.target, 'desired', 1.0)
     stage.configure('desired', 1.0, 0.0, 0.5)
     stage.desired(se3.pose_from_tu([0, 0, 3.0], [0, 0, 0]))

@@ -77,7 +77,7 @@ def start_set(params: Mapping[str, Mapping[str, Any]], which: str = 'both', n_ra
     from ..stages.simulation import pose_param, SimulationStage
     if which not in STARTS:
         raise ValueError(f'starts must be one of {STARTS}, got {which!r}')
-    sim = SimulationStage(params['sim_robot'])
+    sim = SimulationStage.from_params(params['sim_robot'])
     if sim.target.kind != 'points':
         raise ValueError(f'the sweep needs a points target, the scenario has {sim.target.kind}')
     cTo_star = pose_param(params['spherical_features']['desired_pose'])

@@ -25,6 +25,7 @@ from ..features.base import FeatureError
 from ..geometry.se3 import inv, log_so3
 from ..kinds import KINDS
 from ..scenarios.controlled_dof import controlled_dof
+from ..scenarios.typed import LawConfig
 from ..stages.control_features import ControlFeatureStage
 from ..stages.extraction import make_extraction
 from ..stages.learned import configure_learned
@@ -38,11 +39,11 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
     """Return the four stages configured from validated scenario parameters ``{node: {…}}``."""
     sp, ep = params['sim_robot'], params['feature_extractor']
     fp, cp = params['spherical_features'], params['controller']
-    sim = SimulationStage(sp)
+    sim = SimulationStage.from_params(sp)
     cTo_star = pose_param(fp['desired_pose'])
     feats = ControlFeatureStage.from_params(fp, sim.target, sim.camera_estimate)
     extract = make_extraction(ep, sim.target, sim.camera_estimate, cTo_star)
-    servo = ServoStage(**servo_options(cp))
+    servo = ServoStage(**servo_options(LawConfig.from_params(cp)))
     servo.set_desired(feats.desired(cTo_star))
     configure_learned(servo, cp)
     return sim, extract, feats, servo
@@ -144,7 +145,7 @@ class _ControlledDofResult(Observer):
 def desired_interaction(params: Mapping[str, Mapping[str, Any]]) -> np.ndarray:
     """``L*`` of the scenario's features at the desired pose (no J⊕ learned, no image)."""
     sp, fp = params['sim_robot'], params['spherical_features']
-    sim = SimulationStage(sp)
+    sim = SimulationStage.from_params(sp)
     feats = ControlFeatureStage.from_params(fp, sim.target, sim.camera_estimate)
     return feats.desired(pose_param(fp['desired_pose'])).L
 

@@ -260,7 +260,7 @@ def run_batch(exp: Experiment, v: Variant, base: dict, stages=None) -> Outcome:
     from ..stages.simulation import SimulationStage
     n = int(v.options.get('poses', exp.settings.get('batch.poses', 100)))
     seed = int(v.options.get('seed', exp.settings.get('batch.seed', 0)))
-    sim = SimulationStage(base['sim_robot'])
+    sim = SimulationStage.from_params(base['sim_robot'])
     poses = random_poses(exp.settings, n, seed, sim.target, sim.camera)
     per = []
     for cTo in poses:

@@ -29,7 +29,7 @@ deficient.  The ``jplus`` law reports the condition of ``J⊕`` as before.
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -39,6 +39,7 @@ from ..control.laws import (cond_from_singular_values, damped_pinv, InteractionC
 from ..control.partitioned import PartitionedLaw, VARIANTS
 from ..control.saturation import saturate_twist
 from ..control.status import ServoStatus
+from ..scenarios.typed import LawConfig
 
 ZERO = np.zeros(6)
 #: the law that applies a learned inverse Jacobian J⊕ as a twist, v = −λ J⊕ e (paper eq. 3)
@@ -87,14 +88,13 @@ def _fast_output(twist, status, error_norm, cond, rank, reason) -> ServoOutput:
     return _tuple_new(ServoOutput, (twist, status, error_norm, cond, rank, reason))
 
 
-def servo_options(cp: Mapping[str, Any]) -> dict:
-    """Return the :class:`ServoStage` options of ``controller`` parameters (node and engine)."""
-    return {'law': cp['law'], 'lam': cp['lambda'], 'blend_k': cp['blend_k'],
-            'sv_threshold': cp['sv_threshold'], 'max_linear': cp['max_linear'],
-            'max_angular': cp['max_angular'], 'convergence_tolerance': cp['convergence_tolerance'],
-            'stop_on_convergence': cp['stop_on_convergence'], 'dof': cp['dof'],
-            'partitioned_variant': cp['partitioned.variant'],
-            'partial': cp['partial_features']}
+def servo_options(law: LawConfig) -> dict:
+    """Return the :class:`ServoStage` options of the typed law part (node and engine)."""
+    return {'law': law.law, 'lam': law.gain, 'blend_k': law.blend_k,
+            'sv_threshold': law.sv_threshold, 'max_linear': law.max_linear,
+            'max_angular': law.max_angular, 'convergence_tolerance': law.convergence_tolerance,
+            'stop_on_convergence': law.stop_on_convergence, 'dof': law.dof,
+            'partitioned_variant': law.partitioned_variant, 'partial': law.partial_features}
 
 
 class ServoStage:

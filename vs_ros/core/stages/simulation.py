@@ -21,6 +21,8 @@ from ..cameras.calibration_error import with_calibration_error
 from ..cameras.factory import make_camera
 from ..geometry.se3 import inv, pose_error, pose_from_tu
 from ..kinds import make_target
+from ..scenarios.typed import (CameraConfig, FeaturesConfig, RenderConfig, RobotConfig,
+                               TargetConfig)
 from ..sim.render import Renderer
 from ..sim.robots import FreeFlyingCamera, UnicycleRobot
 from ..sim.scene import PointSet
@@ -28,29 +30,33 @@ from ..sim.scene import PointSet
 _UNIFIED = ('unified', 'paracatadioptric', 'hyperbolic')
 
 
-def camera_spec_from_params(p: Mapping[str, Any]) -> dict:
-    """Return the :func:`~vs_ros.core.cameras.factory.make_camera` spec of ``camera.*``."""
-    model = p['camera.model']
-    spec = {'model': model, 'fu': p['camera.fu'], 'fv': p['camera.fv'],
-            'width': p['camera.width'], 'height': p['camera.height']}
-    if p['camera.u0'] >= 0:
-        spec['u0'] = p['camera.u0']
-    if p['camera.v0'] >= 0:
-        spec['v0'] = p['camera.v0']
+def camera_spec(c: CameraConfig) -> dict:
+    """Return the :func:`~vs_ros.core.cameras.factory.make_camera` spec of a camera part."""
+    model = c.model
+    spec = {'model': model, 'fu': c.fu, 'fv': c.fv, 'width': c.width, 'height': c.height}
+    if c.u0 >= 0:
+        spec['u0'] = c.u0
+    if c.v0 >= 0:
+        spec['v0'] = c.v0
     if model in _UNIFIED:
-        if p['camera.xi'] >= 0 and model != 'paracatadioptric':
-            spec['xi'] = p['camera.xi']
-        if p['camera.phi'] > 0:
-            spec['phi'] = p['camera.phi']
-        if p['camera.dead_zone_px'] > 0:
-            spec['dead_zone_px'] = p['camera.dead_zone_px']
+        if c.xi >= 0 and model != 'paracatadioptric':
+            spec['xi'] = c.xi
+        if c.phi > 0:
+            spec['phi'] = c.phi
+        if c.dead_zone_px > 0:
+            spec['dead_zone_px'] = c.dead_zone_px
     if model in ('fisheye', 'equidistant'):
-        k = [float(x) for x in p['camera.k']]
+        k = [float(x) for x in c.k]
         if any(k):
             spec['k'] = k
-    if p['camera.max_angle'] > 0 and model != 'perspective':
-        spec['max_angle'] = p['camera.max_angle']
+    if c.max_angle > 0 and model != 'perspective':
+        spec['max_angle'] = c.max_angle
     return spec
+
+
+def camera_spec_from_params(p: Mapping[str, Any]) -> dict:
+    """Return the camera spec of ``camera.*`` parameters (parsed into :class:`CameraConfig`)."""
+    return camera_spec(CameraConfig.from_params(p))
 
 
 def camera_from_params(p: Mapping[str, Any]) -> CameraModel:
@@ -58,9 +64,9 @@ def camera_from_params(p: Mapping[str, Any]) -> CameraModel:
     return make_camera(camera_spec_from_params(p))
 
 
-def estimated_camera(true_camera: CameraModel, p: Mapping[str, Any]) -> CameraModel:
-    """Return the camera the nodes are told about: ``camera_info.error`` applied."""
-    e = [float(x) for x in p['camera_info.error']]
+def estimated_camera(true_camera: CameraModel, c: CameraConfig) -> CameraModel:
+    """Return the camera the nodes are told about: the part's ``info_error`` applied."""
+    e = [float(x) for x in c.info_error]
     if not any(e):
         return true_camera
     return with_calibration_error(true_camera, fu=e[0], fv=e[1], u0=e[2], v0=e[3])
@@ -73,45 +79,61 @@ def pose_param(values) -> np.ndarray:
 
 
 class SimulationStage:
-    """Robot + renderer; the world frame is the target (object) frame."""
+    """
+    Robot + renderer; the world frame is the target (object) frame.
 
-    def __init__(self, params: Mapping[str, Any]):
-        p = params
-        self.camera = camera_from_params(p)
-        self.camera_estimate = estimated_camera(self.camera, p)
-        self.target = make_target(p)
-        self.oTc_desired = inv(pose_param(p['desired_pose']))
-        limits = {'max_linear': p['limits.max_linear'] or None,
-                  'max_angular': p['limits.max_angular'] or None}
-        if p['robot.type'] == 'unicycle':
-            x, y, yaw = p['robot.base_pose']
-            h, tilt, azimuth = p['robot.mount']
+    Built from the typed scenario parts (:mod:`~vs_ros.core.scenarios.typed`):
+    the camera, the target, the robot and the rendering, and the desired pose
+    ``cTo*`` (``[t, θu]``); :meth:`from_params` parses a ``sim_robot``
+    parameter mapping into them at the boundary.
+    """
+
+    def __init__(self, camera: CameraConfig, target: TargetConfig, robot: RobotConfig,
+                 render: RenderConfig, desired_pose):
+        """Build the camera models, the target, the robot and the renderer(s)."""
+        self.config = (camera, target, robot, render)
+        self.camera = make_camera(camera_spec(camera))
+        self.camera_estimate = estimated_camera(self.camera, camera)
+        self.target = make_target(target.to_params())
+        self.oTc_desired = inv(pose_param(desired_pose))
+        limits = {'max_linear': robot.limits_max_linear or None,
+                  'max_angular': robot.limits_max_angular or None}
+        if robot.type == 'unicycle':
+            x, y, yaw = robot.base_pose
+            h, tilt, azimuth = robot.mount
             self.robot = UnicycleRobot(x, y, yaw, bTc=UnicycleRobot.mount(h, tilt, azimuth),
                                        **limits)
-            self.robot_dof = tuple(int(i) for i in p['robot.dof'])
+            self.robot_dof = tuple(int(i) for i in robot.dof)
         else:
-            self.robot = FreeFlyingCamera(inv(pose_param(p['initial_pose'])), **limits)
+            self.robot = FreeFlyingCamera(inv(pose_param(robot.initial_pose)), **limits)
             self.robot_dof = None
-        opts = {'supersample': p['render.supersample']}
+        opts = {'supersample': render.supersample}
         if self.target.kind == 'tags':      # axis-aligned tag edges resolved to 1/s² px
             opts['sample_pattern'] = 'rooks'
-        mark = p['render.mark_radius_px']
+        mark = render.mark_radius_px
         self._mark_renderer = None
         scene = self.target.scene_object
         if self.target.kind == 'points' and mark > 0 and self.target.n_points > 1:
             # point 0 is drawn larger (the target's mark): two renderers, composited
             pts = self.target.points_o
             self.renderer = Renderer(self.camera, PointSet(pts[1:], scene.radius),
-                                     dot_radius_px=p['render.dot_radius_px'], **opts)
+                                     dot_radius_px=render.dot_radius_px, **opts)
             self._mark_renderer = Renderer(self.camera, PointSet(pts[:1], scene.radius),
                                            dot_radius_px=mark, rays=self.renderer.rays, **opts)
         else:
             self.renderer = Renderer(self.camera, scene,
-                                     dot_radius_px=p['render.dot_radius_px'], **opts)
-        self.noise_sigma = p['render.noise_sigma']
-        self.blur_sigma = p['render.blur_sigma']
-        self._rng = np.random.default_rng(p['render.seed'])
+                                     dot_radius_px=render.dot_radius_px, **opts)
+        self.noise_sigma = render.noise_sigma
+        self.blur_sigma = render.blur_sigma
+        self._rng = np.random.default_rng(render.seed)
         self.steps = 0
+
+    @classmethod
+    def from_params(cls, p: Mapping[str, Any]) -> 'SimulationStage':
+        """Parse ``sim_robot`` parameters into the typed parts (validated once) and build."""
+        return cls(CameraConfig.from_params(p), TargetConfig.from_params(p),
+                   RobotConfig.from_params(p), RenderConfig.from_params(p),
+                   FeaturesConfig.from_params(p).desired_pose)
 
     @property
     def pose(self) -> np.ndarray:
