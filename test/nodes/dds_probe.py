@@ -60,11 +60,24 @@ class Probe:
         self._cv = threading.Condition(self._lock)
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._running = True
+        #: what stopped the spinning thread, if anything did (raised by the waits)
+        self.error: BaseException | None = None
         self._thread.start()
 
     def _spin(self):
-        while self._running and self.context.ok():
-            self.executor.spin_once(timeout_sec=0.05)
+        try:
+            while self._running and self.context.ok():
+                self.executor.spin_once(timeout_sec=0.05)
+        except BaseException as exc:  # noqa: B036 - reported by the waits, not lost
+            if self._running:
+                self.error = exc
+                with self._cv:
+                    self._cv.notify_all()
+
+    def _check(self):
+        if self.error is not None:
+            raise AssertionError(f'the probe stopped receiving: its executor raised '
+                                 f'{self.error!r}')
 
     def subscribe(self, msg_type, topic: str, qos):
         """Record every message on ``topic``."""
@@ -88,6 +101,7 @@ class Probe:
         deadline = time.monotonic() + timeout
         with self._cv:
             while not predicate(self):
+                self._check()
                 left = deadline - time.monotonic()
                 if left <= 0:
                     return False

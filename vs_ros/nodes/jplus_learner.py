@@ -17,6 +17,8 @@ still sees how the learning ended).
 Services: ``~/start`` (when ``learn.autostart`` is false) and ``~/abort``
 (std_srvs/Trigger).
 
+Learning begins at the first valid features once ``cmd_twist`` has a matched
+subscriber (the robot), so no displacement is commanded into the void.
 Safety: lost features, no features for ``learn.feature_timeout``, or a
 displacement beyond the bound stop the learning at once with a zero twist;
 after the end (done or aborted) every frame is answered with a zero twist.
@@ -150,6 +152,13 @@ class JPlusLearnerNode(Node):
             return
         if self.learner is None:
             if s.size == 0 or not np.isfinite(s).all():
+                return
+            if self.pub_cmd.get_subscription_count() == 0:
+                # no robot hears cmd_twist yet (discovery can take seconds): a displacement
+                # commanded now would be lost, and the lockstep frame it answers would wait
+                # longer than learn.feature_timeout; begin once the command is matched
+                self.get_logger().info('waiting for a subscriber on cmd_twist before learning',
+                                       throttle_duration_sec=5.0)
                 return
             angular = None
             if self._angular is not None and tuple(self._angular[0]) == tuple(labels):
