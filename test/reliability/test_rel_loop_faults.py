@@ -211,7 +211,9 @@ def test_killed_controller_robot_stops_and_no_leftover_twist(tmp_path):
 def test_lossy_feature_link_converges_and_never_goes_back_in_time(tmp_path):
     from sensor_msgs.msg import JointState
     from vs_ros.ros.qos import RELIABLE
-    cfg = config_with(tmp_path, controller={'feature_timeout': 2.0})
+    # λ = 0.5: ~20 frames to the goal instead of ~60; each dropped frame waits for the
+    # simulator's re-stamp (1 s), so the gain sets the test's length, not what it checks
+    cfg = config_with(tmp_path, controller={'feature_timeout': 2.0, 'lambda': 0.5})
     probe = _probe('rel_lossy_probe')
     probe.subscribe(JointState, 'features_raw', RELIABLE)
     spec = FaultSpec(drop=0.3, jitter=0.03, reorder=0.1, duplicate=0.15, nan=0.05, seed=9)
