@@ -77,3 +77,72 @@ def pytest_configure(config):
     config.addinivalue_line('markers', 'linter: style checks')
     config.addinivalue_line('markers', 'flake8: flake8 check')
     config.addinivalue_line('markers', 'pep257: pep257 check')
+
+
+#: command-line marks of the processes a DDS test starts (nodes, `vs-ros run`, compose)
+_NODE_MARKS = ('vs_ros.nodes.', 'vs_ros.cli', '/bin/vs-ros', 'vs_ros/nodes/')
+
+
+def _leftover_node_processes() -> list[tuple[int, str]]:
+    """Node processes alive in this private PID namespace, other than this process's parents."""
+    mine = {os.getpid()}
+    pid = os.getpid()
+    while pid > 1:          # this process's ancestors (the worker's shell, unshare)
+        try:
+            with open(f'/proc/{pid}/stat') as f:
+                pid = int(f.read().rsplit(')', 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            break
+        mine.add(pid)
+    out = []
+    for entry in os.listdir('/proc'):
+        if not entry.isdigit() or int(entry) in mine:
+            continue
+        try:
+            with open(f'/proc/{entry}/cmdline', 'rb') as f:
+                cmd = f.read().replace(b'\0', b' ').decode(errors='replace').strip()
+            with open(f'/proc/{entry}/stat') as f:
+                state = f.read().rsplit(')', 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != 'Z' and any(m in cmd for m in _NODE_MARKS):
+            out.append((int(entry), cmd))
+    return out
+
+
+@pytest.fixture(autouse=True, scope='module')
+def _no_node_outlives_its_module(request):
+    """
+    After a test module (and its rigs), no node process of it may still run in this namespace.
+
+    A node left running (a teardown that lost track of it) would publish into every later
+    test of the worker: a second publisher on ``features`` or ``cmd_twist`` makes the next
+    controller or robot refuse to move.  Inside the private PID namespace every process is
+    this worker's, so a leftover is killed here and reported as a warning naming the module.
+    (Module scope: a module's shared rig keeps its nodes between its tests.)
+    """
+    yield
+    if os.environ.get('VS_ROS_IN_NETNS') != '1':
+        return
+    import signal
+    import time
+    import warnings
+    left = _leftover_node_processes()
+    if not left:
+        return
+    for pid, _ in left:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    deadline = time.monotonic() + 5.0
+    for pid, _ in left:             # reap our own children (others are reaped by their parent)
+        while time.monotonic() < deadline:
+            try:
+                if os.waitpid(pid, os.WNOHANG)[0]:
+                    break
+            except ChildProcessError:
+                break
+            time.sleep(0.01)
+    warnings.warn(f'{request.node.nodeid} left {len(left)} node process(es) running, killed: '
+                  + '; '.join(cmd[:120] for _, cmd in left))
