@@ -75,9 +75,12 @@ def test_zero_twist_within_the_timeout_after_the_image_stream_stops(tmp_path):
         # the watchdog fires once the last valid features are older than the timeout:
         # within timeout + one watchdog period (+ scheduling slack) of the stream stopping
         assert t_zero - t_stop <= timeout + 1.0
-        # and from then on only zero twists
-        probe.wait_for(lambda p: len(p.messages('cmd_twist')) > n_before + 20, 5.0)
-        after = [m for t, m in probe.messages('cmd_twist') if t >= t_zero]
+        # and then only zero twists, once the frames taken before the stop have drained from
+        # the pipeline (on a loaded machine one can reach the controller after the watchdog's
+        # first zero: it is answered, as any valid frame; none can come later than the slack)
+        drained = t_stop + timeout + 1.5
+        probe.wait_for(lambda p: sum(t > drained for t, _ in p.messages('cmd_twist')) > 20, 10.0)
+        after = [m for t, m in probe.messages('cmd_twist') if t >= drained]
         assert after and all(_is_zero(m) for m in after)
     finally:
         procs.stop_all()

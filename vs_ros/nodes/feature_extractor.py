@@ -38,6 +38,7 @@ from ..core.stages.extraction import (configure_extraction, extractor_kind, lost
                                       make_extraction)
 from ..core.stages.measurement import Measurement
 from ..core.stages.simulation import pose_param
+from ..core.vision import assignment
 from ..core.vision.image_input import as_gray
 from ..core.vision.target_outline import distorted, target_shapes
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
@@ -61,6 +62,7 @@ class FeatureExtractorNode(Node):
                                          on_change=self._on_params)
         self.target = make_target(self.params)
         self.kind = extractor_kind(self.params['extractor'], self.target.kind)
+        assignment.warm_up()    # the trackers' Hungarian solver: at start, not at a frame
         self.stage = None
         self._camera_info_key = None
         self._warn_once = WarnOnce(self.get_logger())

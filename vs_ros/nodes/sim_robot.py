@@ -23,7 +23,8 @@ elapsed wall time × ``time_scale``.  A command older than ``cmd_timeout``
 counts as zero velocity: the robot stops when its command stream stops.
 With ``wait_for_subscribers`` = n > 0 the first frame waits until the image,
 camera_info and pose topics each have n matched subscriptions (a recorder
-then records the run from its first frame).
+then records the run from its first frame) and ``cmd_twist`` a matched
+publisher (the first command is not lost).
 
 One robot obeys one controller: while ``cmd_twist`` has more than one
 publisher (and ``allow_multiple_publishers`` is false) every command is
@@ -90,8 +91,8 @@ class SimRobotNode(Node):
         self.pub_info = self.create_publisher(CameraInfo, TOPIC_CAMERA_INFO, SENSOR)
         self.pub_pose = self.create_publisher(PoseStamped, TOPIC_POSE, RELIABLE_OUT)
         stamped = p['cmd_type'] == 'twist_stamped'
-        self.create_subscription(TwistStamped if stamped else Twist, TOPIC_CMD, self._on_cmd,
-                                 LATEST)
+        self.sub_cmd = self.create_subscription(TwistStamped if stamped else Twist, TOPIC_CMD,
+                                                self._on_cmd, LATEST)
         self._lockstep = p['mode'] == 'lockstep'
         self._frame_stamp = None      # builtin_interfaces/Time of the current frame
         self._frame_wall = 0.0        # when its image was last sent
@@ -264,12 +265,17 @@ class SimRobotNode(Node):
         have = {t: pub.get_subscription_count() for t, pub in (
             (TOPIC_IMAGE, self.pub_image), (TOPIC_CAMERA_INFO, self.pub_info),
             (TOPIC_POSE, self.pub_pose))}
-        if min(have.values()) >= need:
-            self.get_logger().info(f'first frame: {need} subscriber(s) on every frame topic')
+        # and someone to answer: a command sent before its publisher is matched is lost, and
+        # the frame it answers then waits a whole re-stamp (the controller's watchdog fires)
+        commanders = self.sub_cmd.get_publisher_count()
+        if min(have.values()) >= need and commanders >= 1:
+            self.get_logger().info(f'first frame: {need} subscriber(s) on every frame topic, '
+                                   f'{commanders} publisher(s) on {TOPIC_CMD}')
             return True
         self.get_logger().info(
-            f'waiting for {need} subscriber(s) before the first frame: '
-            + ', '.join(f'{t} {n}' for t, n in have.items()), throttle_duration_sec=5.0)
+            f'waiting for {need} subscriber(s) and a {TOPIC_CMD} publisher before the first '
+            'frame: ' + ', '.join(f'{t} {n}' for t, n in have.items())
+            + f', {TOPIC_CMD} {commanders}', throttle_duration_sec=5.0)
         return False
 
     def _on_timer(self) -> None:

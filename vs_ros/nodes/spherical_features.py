@@ -28,6 +28,7 @@ from ..core.features.base import FeatureError
 from ..core.geometry.se3 import pose_from_tu
 from ..core.kinds import make_target
 from ..core.scenarios.schema import node_schema
+from ..core.scenarios.typed import FeaturesConfig
 from ..core.stages.control_features import ControlFeatureStage
 from ..core.stages.measurement import Measurement
 from ..ros.camera_info import model_from_camera_info
@@ -49,7 +50,7 @@ class SphericalFeaturesNode(Node):
                                          on_change=self._on_params)
         p = self.params
         # built as the engine builds it (core/loop/scenario.py: build_stages)
-        self.stage = ControlFeatureStage.from_params(p, make_target(p))
+        self.stage = ControlFeatureStage.from_params(p.values, make_target(p))
         self.camera = None
         self._camera_info_key = None
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()
@@ -64,8 +65,8 @@ class SphericalFeaturesNode(Node):
         self._publish_desired()
 
     def _on_params(self, changed: dict) -> None:
-        self.stage.configure(self.params['depth.source'], self.params['depth.constant'],
-                             self.params['radius.estimate'], self.params['depth.scale'])
+        # the typed part, validated by the same specs as the declared parameters
+        self.stage.configure_from(FeaturesConfig.from_params(self.params.values))
 
     def _publish_desired(self) -> None:
         d = self.stage.desired(pose_from_tu(self.params['desired_pose'][:3],

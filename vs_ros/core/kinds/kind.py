@@ -20,7 +20,7 @@ from .family import ControlFamily
 from .target import Target
 
 
-def no_family_options(feature_params: Mapping[str, Any], camera) -> dict:
+def no_family_options(features, camera) -> dict:
     """Return no family options (the default of :attr:`TargetKind.family_options`)."""
     return {}
 
@@ -48,7 +48,8 @@ class TargetKind:
     #: ``(target, cTo) → float``: the camera's distance to the target (≤ 0: reached it)
     target_distance: Callable[[Target, np.ndarray], float]
     #: ``(spherical_features parameters, camera or None) → dict``: extra options of make_family
-    family_options: Callable[[Mapping[str, Any], Any], dict] = no_family_options
+    #: the families' options from the typed features part (FeaturesConfig) and the camera
+    family_options: Callable[[Any, Any], dict] = no_family_options
     #: ``(target, camera, cTo) → bool``: the target's features are all inside the image
     #: (geometry-mode field of view); None: the kind has no such check
     in_view: Callable[[Target, Any, np.ndarray], bool] | None = None

@@ -134,9 +134,9 @@ SIM_ROBOT = ParamSchema([
               choices=('twist_stamped', 'twist')),
     ParamSpec('wait_for_subscribers', 0, 'publish no frame until camera/image_raw, '
               'camera/camera_info and camera/pose each have at least this many matched '
-              'subscriptions (0 = start at once; vs-ros run: 1, its monitor and the extractor, '
-              '2 with --record, so that a recorded run starts at its first frame)',
-              min=0, max=64),
+              'subscriptions and cmd_twist a publisher (0 = start at once; vs-ros run: 1, its '
+              'monitor and the extractor, 2 with --record, so that a recorded run starts at '
+              'its first frame)', min=0, max=64),
     ParamSpec('render.dot_radius_px', 4.0, 'radius of a rendered dot (px)', min=0.5, max=100.0),
     ParamSpec('render.mark_radius_px', 6.0, 'radius of target point 0, drawn larger as a mark '
               'that makes the first assignment unambiguous (px); 0 = not marked', min=0.0,

@@ -18,6 +18,7 @@ from .measurement import Measurement
 from ..cameras.base import CameraModel
 from ..geometry.se3 import inv
 from ..kinds import ControlFamily, DEPTH_SOURCES, family_kind, make_family, Target
+from ..scenarios.typed import FeaturesConfig
 
 __all__ = ['ControlFeatureStage', 'DEPTH_SOURCES', 'FeatureSample']
 
@@ -44,20 +45,29 @@ class ControlFeatureStage:
             radius_estimate=radius_estimate, **family_options)
 
     @classmethod
-    def from_params(cls, fp: Mapping[str, Any], target: Target,
+    def from_config(cls, f: FeaturesConfig, target: Target,
                     camera: CameraModel | None = None) -> 'ControlFeatureStage':
         """
-        Build the stage from ``spherical_features`` parameters (what the node and the engine do).
+        Build the stage from the typed features part (what the node and the engine do).
 
         ``camera`` (when known) gives the family's camera options (the mirror ξ); the
-        ``depth.*`` and ``radius.estimate`` estimates are applied.
+        depth and radius estimates of ``f`` are applied.
         """
-        options = family_kind(fp['feature']).family_options(fp, camera)
-        stage = cls(fp['feature'], target, fp['depth.source'], fp['depth.constant'],
-                    fp['radius.estimate'], **options)
-        stage.configure(fp['depth.source'], fp['depth.constant'], fp['radius.estimate'],
-                        fp['depth.scale'])
+        options = family_kind(f.feature).family_options(f, camera)
+        stage = cls(f.feature, target, f.depth_source, f.depth_constant, f.radius_estimate,
+                    **options)
+        stage.configure_from(f)
         return stage
+
+    @classmethod
+    def from_params(cls, fp: Mapping[str, Any], target: Target,
+                    camera: CameraModel | None = None) -> 'ControlFeatureStage':
+        """Parse ``spherical_features`` parameters into :class:`FeaturesConfig`, then build."""
+        return cls.from_config(FeaturesConfig.from_params(fp), target, camera)
+
+    def configure_from(self, f: FeaturesConfig) -> None:
+        """Apply the depth and radius estimates of a features part (live updates too)."""
+        self.configure(f.depth_source, f.depth_constant, f.radius_estimate, f.depth_scale)
 
     def configure(self, depth_source: str, depth_constant: float,
                   radius_estimate: float = 0.0, depth_scale: float = 1.0) -> None:

@@ -68,12 +68,16 @@ def target_distance(target: Target, cTo: np.ndarray) -> float:
     return float(target.camera_points(cTo)[:, 2].min())
 
 
-def family_options(fp: Mapping[str, Any], camera) -> dict:
-    """Return the point families' options: the mirror ξ (0 until the camera is known), pairs."""
-    pr = fp['point_cloud.pairs']
+def family_options(f, camera) -> dict:
+    """
+    Return the point families' options: the mirror ξ (0 until the camera is known), pairs.
+
+    ``f``: the typed features part (:class:`~vs_ros.core.scenarios.typed.FeaturesConfig`).
+    """
+    pr = f.point_cloud_pairs
     xi = (camera.xi or 0.0) if camera is not None else 0.0
     return {'xi': xi, 'cloud_pairs': ((pr[0], pr[1]), (pr[2], pr[3])),
-            'cloud_frame': tuple(fp['point_cloud.frame'])}
+            'cloud_frame': tuple(f.point_cloud_frame)}
 
 
 def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
