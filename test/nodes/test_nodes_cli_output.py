@@ -27,6 +27,10 @@ pytestmark = pytest.mark.dds
 def test_a_healthy_run_prints_progress_and_no_warning(tmp_path, capfd):
     doc = yaml.safe_load(CONFIG.read_text())
     doc['controller']['ros__parameters']['lambda'] = 0.05     # a few seconds of progress
+    # what is checked is the CLI's output; on a loaded 2-core machine one lockstep frame can
+    # take longer than the default 0.5 s (the watchdog's own tests are test_nodes_closed_loop's
+    # and the reliability suite's)
+    doc['controller']['ros__parameters']['feature_timeout'] = 2.0
     cfg = tmp_path / 'slower.yaml'
     cfg.write_text(yaml.safe_dump(doc))
     out = run_scenario(cfg, timeout=180.0, log_dir=tmp_path / 'logs', quiet=False)

@@ -156,7 +156,10 @@ def test_teach_perturb_and_servo_back_to_the_taught_image(rig, tmp_path):
 def _learner_cfg(tmp_path, out, **learn):
     values = {'learn.samples': 40, 'learn.max_translation': 0.05, 'learn.max_rotation': 0.05,
               'learn.seed': 3, 'learn.odometry': 'pose', 'learn.command_dt': 1.0,
-              'learn.max_linear': 0.05, 'learn.max_angular': 0.04, 'learn.output': str(out)}
+              'learn.max_linear': 0.05, 'learn.max_angular': 0.04, 'learn.output': str(out),
+              # a message lost while discovery completes stalls the lockstep simulator until
+              # its 1 s re-stamp: on a loaded machine that equals the default 1 s timeout
+              'learn.feature_timeout': 3.0}
     values.update(learn)
     # rate_hz: the lockstep sim re-sends an unanswered frame after 0.9/rate_hz s; keep that
     # rare so every command is applied (the commanded-twist integration assumes it)

@@ -242,11 +242,16 @@ def test_a_live_parameter_change_takes_effect(rig):
     assert noisy_fraction(rig.probe.messages('camera/image_raw')[-1][1]) < 0.1
     res = rig.set_many('sim_robot', [('render.noise_sigma', 40.0)])
     assert res[0].successful
-    t_set = time.monotonic()
+    t_set = time.time()         # the simulator stamps a frame when it renders it (ROS time)
+
+    def rendered_after(p):      # (not a re-send of a frame rendered before the change)
+        return [m for _, m in p.messages('camera/image_raw')
+                if m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec > t_set]
     try:
-        assert rig.probe.wait_for(lambda p: any(t > t_set + 0.2 for t, _ in
-                                                p.messages('camera/image_raw')), 30.0)
-        late = [m for t, m in rig.probe.messages('camera/image_raw') if t > t_set + 0.2]
-        assert noisy_fraction(late[-1]) > 0.3, 'render.noise_sigma changed, images did not'
+        # (a re-stamped frame, re-sent when an answer is late, keeps its old pixels: wait
+        # for a newly rendered one; without the change no image at all is noisy)
+        assert rig.probe.wait_for(lambda p: any(noisy_fraction(m) > 0.3
+                                                for m in rendered_after(p)), 30.0), \
+            'render.noise_sigma changed, images did not'
     finally:
         rig.set_many('sim_robot', [('render.noise_sigma', 0.0)])

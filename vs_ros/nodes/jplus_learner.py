@@ -18,7 +18,8 @@ Services: ``~/start`` (when ``learn.autostart`` is false) and ``~/abort``
 (std_srvs/Trigger).
 
 Learning begins at the first valid features once ``cmd_twist`` has a matched
-subscriber (the robot), so no displacement is commanded into the void.
+subscriber (the robot) and, with pose odometry, ``camera/pose`` a matched
+publisher, so no displacement is commanded into the void.
 Safety: lost features, no features for ``learn.feature_timeout``, or a
 displacement beyond the bound stop the learning at once with a zero twist;
 after the end (done or aborted) every frame is answered with a zero twist.
@@ -88,7 +89,8 @@ class JPlusLearnerNode(Node):
         self.create_subscription(JointState, TOPIC_FEATURES, self._on_features, RELIABLE)
         self.create_subscription(JointState, TOPIC_DESIRED, self._on_desired, LATCHED)
         if not self._commanded:
-            self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose, RELIABLE)
+            self.sub_pose = self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose,
+                                                     RELIABLE)
         self.create_service(Trigger, '~/start', self._srv_start)
         self.create_service(Trigger, '~/abort', self._srv_abort)
         self.create_timer(0.1, self._watchdog)
@@ -153,12 +155,14 @@ class JPlusLearnerNode(Node):
         if self.learner is None:
             if s.size == 0 or not np.isfinite(s).all():
                 return
-            if self.pub_cmd.get_subscription_count() == 0:
-                # no robot hears cmd_twist yet (discovery can take seconds): a displacement
-                # commanded now would be lost, and the lockstep frame it answers would wait
-                # longer than learn.feature_timeout; begin once the command is matched
-                self.get_logger().info('waiting for a subscriber on cmd_twist before learning',
-                                       throttle_duration_sec=5.0)
+            if self.pub_cmd.get_subscription_count() == 0 or (
+                    not self._commanded and self.sub_pose.get_publisher_count() == 0):
+                # no robot hears cmd_twist yet, or no odometry reaches us (discovery can take
+                # seconds): a displacement commanded now would be lost, or wait for a pose
+                # that never comes, and the lockstep frame would wait longer than
+                # learn.feature_timeout; begin once both are matched
+                self.get_logger().info('waiting for a subscriber on cmd_twist (and the '
+                                       'odometry) before learning', throttle_duration_sec=5.0)
                 return
             angular = None
             if self._angular is not None and tuple(self._angular[0]) == tuple(labels):

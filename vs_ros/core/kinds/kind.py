@@ -47,8 +47,8 @@ class TargetKind:
     lost_measurement: Callable[[Target], Any]
     #: ``(target, cTo) → float``: the camera's distance to the target (≤ 0: reached it)
     target_distance: Callable[[Target, np.ndarray], float]
-    #: ``(spherical_features parameters, camera or None) → dict``: extra options of make_family
-    #: the families' options from the typed features part (FeaturesConfig) and the camera
+    #: ``(FeaturesConfig, camera or None) → dict``: extra options of make_family (the typed
+    #: features part of :mod:`~vs_ros.core.scenarios.typed`)
     family_options: Callable[[Any, Any], dict] = no_family_options
     #: ``(target, camera, cTo) → bool``: the target's features are all inside the image
     #: (geometry-mode field of view); None: the kind has no such check

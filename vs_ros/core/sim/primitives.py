@@ -322,13 +322,13 @@ class Polygons:
         ``boundary=False`` skips the distance to the edges (returned as None):
         :meth:`hit` only needs the crossing-number test.
         """
-        k = _rows(len(self.v), elem)
-        nu = np.einsum('ij,ij->i', u, self.n[k])
-        t = self.h[k] / np.where(np.abs(nu) > 1e-300, nu, 1e-300)
-        X = t[:, None] * u - self.o[k]
-        q = np.stack([np.einsum('ij,ij->i', X, self.e1[k]),
-                      np.einsum('ij,ij->i', X, self.e2[k])], axis=-1)
-        P = self.uv[k]
+        sel = _rows(len(self.v), elem)
+        nu = np.einsum('ij,ij->i', u, self.n[sel])
+        t = self.h[sel] / np.where(np.abs(nu) > 1e-300, nu, 1e-300)
+        X = t[:, None] * u - self.o[sel]
+        q = np.stack([np.einsum('ij,ij->i', X, self.e1[sel]),
+                      np.einsum('ij,ij->i', X, self.e2[sel])], axis=-1)
+        P = self.uv[sel]
         inside = np.zeros(len(u), bool)
         dist = np.full(len(u), np.inf) if boundary else None
         for k in range(P.shape[1]):
