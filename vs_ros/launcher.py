@@ -27,6 +27,7 @@ import time
 import numpy as np
 
 from .core.geometry.se3 import inv, pose_error
+from .core.loop.engine import summary_line
 from .core.loop.stops import ROTATION_TOL, TRANSLATION_TOL
 from .core.scenarios.controlled_dof import controlled_dof, ControlledDof
 from .core.scenarios.schema import load_scenario, NODES, read_yaml, section_node
@@ -188,17 +189,8 @@ class RunOutcome:
 
     def summary(self) -> str:
         """One line: converged yes/no, iterations, final pose error (in the controlled DOF)."""
-        if self.dof is None or self.dof.full or self.controlled_error is None:
-            err = (f'final pose error: {self.translation_error * 1e3:.3f} mm, '
-                   f'{np.rad2deg(self.rotation_error):.4f} deg')
-        else:
-            tc, rc = self.controlled_error
-            err = (f'pose error in the controlled DOF: {tc * 1e3:.3f} mm, '
-                   f'{np.rad2deg(rc):.4f} deg ({self.dof.describe()}; full pose error '
-                   f'{self.translation_error * 1e3:.1f} mm, '
-                   f'{np.rad2deg(self.rotation_error):.2f} deg, not controlled)')
-        return (f'converged: {"yes" if self.converged else "no"}, iterations: {self.iterations}, '
-                f'{err} ({self.reason})')
+        return summary_line(self.converged, self.iterations, self.translation_error,
+                            self.rotation_error, self.reason, self.dof, self.controlled_error)
 
 
 #: topics published by the nodes other than the simulator (what a recorder must see first)

@@ -156,18 +156,30 @@ class Result:
 
     def summary(self) -> str:
         """One line: converged yes/no, iterations, final pose error (controlled DOF)."""
-        dof = self.dof
-        if dof is None or dof.full or self.controlled_error is None:
-            err = (f'final pose error: {self.translation_error * 1e3:.3f} mm, '
-                   f'{self.rotation_error_deg:.4f} deg')
-        else:
-            tc, rc = self.controlled_error
-            err = (f'pose error in the controlled DOF: {tc * 1e3:.3f} mm, '
-                   f'{math.degrees(rc):.4f} deg ({dof.describe()}; full pose error '
-                   f'{self.translation_error * 1e3:.1f} mm, '
-                   f'{self.rotation_error_deg:.2f} deg, not controlled)')
-        return (f'converged: {"yes" if self.converged else "no"}, iterations: {self.iterations}, '
-                f'{err} ({self.status.value})')
+        return summary_line(self.converged, self.iterations, self.translation_error,
+                            self.rotation_error, self.status.value, self.dof,
+                            self.controlled_error)
+
+
+def summary_line(converged: bool, iterations, translation_error: float,
+                 rotation_error: float, reason: str, dof=None, controlled_error=None) -> str:
+    """
+    Return the one-line result of a run (``vs-ros sim`` and ``vs-ros run`` print it).
+
+    Errors in m and rad; with a :class:`~..scenarios.controlled_dof.ControlledDof` that is
+    not full and ``controlled_error`` ``(m, rad)``, the error in the controlled DOF first.
+    """
+    if dof is None or dof.full or controlled_error is None:
+        err = (f'final pose error: {translation_error * 1e3:.3f} mm, '
+               f'{math.degrees(rotation_error):.4f} deg')
+    else:
+        tc, rc = controlled_error
+        err = (f'pose error in the controlled DOF: {tc * 1e3:.3f} mm, '
+               f'{math.degrees(rc):.4f} deg ({dof.describe()}; full pose error '
+               f'{translation_error * 1e3:.1f} mm, '
+               f'{math.degrees(rotation_error):.2f} deg, not controlled)')
+    return (f'converged: {"yes" if converged else "no"}, iterations: {iterations}, '
+            f'{err} ({reason})')
 
 
 def run_loop(loop: ClosedLoop, stops: Sequence[StopRule], observers: Iterable[Observer] = (),

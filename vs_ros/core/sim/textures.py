@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .primitives import _rows
+
 __all__ = ['TexturedSquares']
 
 
@@ -66,7 +68,7 @@ class TexturedSquares:
 
     def _plane(self, u, elem):
         """``n·u``, ray parameter ``t`` and the (col, row) cell coordinates of the hit."""
-        k = slice(0, 1) if len(self.o) == 1 else elem    # one tag: broadcast, not gather
+        k = _rows(len(self.o), elem)      # one tag: broadcast, not gather
         nu = np.einsum('ij,ij->i', u, self.n[k])
         t = self.h[k] / np.where(np.abs(nu) > 1e-300, nu, 1e-300)
         X = t[:, None] * u - self.o[k]

@@ -91,7 +91,6 @@ class SimulationStage:
     def __init__(self, camera: CameraConfig, target: TargetConfig, robot: RobotConfig,
                  render: RenderConfig, desired_pose):
         """Build the camera models, the target, the robot and the renderer(s)."""
-        self.config = (camera, target, robot, render)
         self.camera = make_camera(camera_spec(camera))
         self.camera_estimate = estimated_camera(self.camera, camera)
         self.target = make_target(target.to_params())
