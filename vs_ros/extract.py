@@ -140,9 +140,11 @@ def _config_settings(a, params) -> dict:
         out['extractor'] = 'tags' if target in ('tag', 'tag_board') else 'dots'
     if target in ('tag', 'tag_board'):
         from .core.kinds.tags import detector_settings, target_tag_ids
-        out['dictionary'] = fe['target.tag_dictionary']
-        out['expected_ids'] = target_tag_ids(fe)
-        out['detector'] = detector_settings(fe)
+        from .core.scenarios.typed import ExtractionConfig, TargetConfig
+        t = TargetConfig.from_params(fe)
+        out['dictionary'] = t.tag_dictionary
+        out['expected_ids'] = target_tag_ids(t)
+        out['detector'] = detector_settings(ExtractionConfig.from_params(fe))
     out['dots'] = {'threshold': None if fe['dots.threshold'] < 0 else fe['dots.threshold'],
                    'min_area': fe['dots.min_area'], 'max_area': fe['dots.max_area'] or None}
     return out

@@ -34,6 +34,7 @@ from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distort
                                         undistort_pixels)
 from ..core.kinds import make_target
 from ..core.scenarios.schema import node_schema
+from ..core.scenarios.typed import ExtractionConfig, TargetConfig
 from ..core.stages.extraction import (configure_extraction, extractor_kind, lost_measurement,
                                       make_extraction)
 from ..core.stages.measurement import Measurement
@@ -60,8 +61,10 @@ class FeatureExtractorNode(Node):
         super().__init__('feature_extractor', **kwargs)
         self.params = DeclaredParameters(self, node_schema('feature_extractor'),
                                          on_change=self._on_params)
-        self.target = make_target(self.params)
-        self.kind = extractor_kind(self.params['extractor'], self.target.kind)
+        # the typed parts of stage 1 (validated once; live updates re-parse them)
+        self.target = make_target(TargetConfig.from_params(self.params.values))
+        self.extraction = ExtractionConfig.from_params(self.params.values)
+        self.kind = extractor_kind(self.extraction.extractor, self.target.kind)
         assignment.warm_up()    # the trackers' Hungarian solver: at start, not at a frame
         self.stage = None
         self._camera_info_key = None
@@ -130,8 +133,9 @@ class FeatureExtractorNode(Node):
                                    self.params['overlay.trail_length'])
         if 'overlay.goal' in changed:
             self.overlay.feed.set_desired(self._desired_shapes(self._camera))
+        self.extraction = ExtractionConfig.from_params(self.params.values)
         if self.stage is not None:
-            configure_extraction(self.stage, self.target, self.params)
+            configure_extraction(self.stage, self.target, self.extraction)
 
     def _on_camera_info(self, msg: CameraInfo) -> None:
         key = (msg.width, msg.height, msg.distortion_model, tuple(msg.d), tuple(msg.k))
@@ -142,7 +146,7 @@ class FeatureExtractorNode(Node):
                                              list(msg.d), list(msg.k), list(msg.p),
                                              undistort_points=True)
             dist = pinhole_distortion(msg.distortion_model, list(msg.d))
-            self.stage = make_extraction(self.params, self.target, camera,
+            self.stage = make_extraction(self.extraction, self.target, camera,
                                          pose_param(self.params['desired_pose']))
         except ValueError as exc:
             self._warn_once('ci:' + str(exc)[:40], f'rejected camera_info: {exc}')

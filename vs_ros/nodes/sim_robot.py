@@ -55,6 +55,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
 from ..core.scenarios.schema import node_schema
+from ..core.scenarios.typed import RenderConfig, RobotConfig
 from ..core.sim.markers import DESIRED_FRUSTUM_RGBA, frustum_marker, target_markers
 from ..core.stages.simulation import SimulationStage
 from ..core.vision.overlay_feed import RateLimit
@@ -162,11 +163,10 @@ class SimRobotNode(Node):
         if 'rate_hz' in changed:
             self._timer.cancel()
             self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
-        if 'render.noise_sigma' in changed:
-            self.stage.noise_sigma = p['render.noise_sigma']   # the stage adds the noise
-        if {'limits.max_linear', 'limits.max_angular'} & set(changed):
-            self.stage.robot.max_linear = p['limits.max_linear'] or None
-            self.stage.robot.max_angular = p['limits.max_angular'] or None
+        if {'render.noise_sigma', 'limits.max_linear', 'limits.max_angular'} & set(changed):
+            # through the typed parts, the one validation path (the stage adds the noise)
+            self.stage.configure(RenderConfig.from_params(p.values),
+                                 RobotConfig.from_params(p.values))
 
     # ---------------------------------------------------------------- frames
     def publish_frame(self) -> None:

@@ -50,7 +50,7 @@ class SphericalFeaturesNode(Node):
                                          on_change=self._on_params)
         p = self.params
         # built as the engine builds it (core/loop/scenario.py: build_stages)
-        self.stage = ControlFeatureStage.from_params(p.values, make_target(p))
+        self.stage = ControlFeatureStage.from_params(p.values, make_target(p.values))
         self.camera = None
         self._camera_info_key = None
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()

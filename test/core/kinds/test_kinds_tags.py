@@ -15,6 +15,7 @@ from vs_ros.core.kinds.tags import BOARD, TAG_FAMILIES
 from vs_ros.core.loop.scenario import run
 from vs_ros.core.params import ParameterError
 from vs_ros.core.scenarios.schema import load_parameter_file, scenario_parameters
+from vs_ros.core.scenarios.typed import ExtractionConfig
 from vs_ros.core.sim.render import Renderer
 from vs_ros.core.stages.control_features import ControlFeatureStage, FeatureSample
 from vs_ros.core.stages.measurement import Measurement
@@ -101,7 +102,8 @@ def test_image_path_equals_geometry(cam_name):
     name = 'tag_point_xy' if cam_name == 'perspective' else 'tag_point_sphere'
     stage = ControlFeatureStage(name, target)
     stage.desired(DESIRED)
-    extract = KINDS['tags'].make_extraction(SETTINGS, target, cam, DESIRED)
+    extract = KINDS['tags'].make_extraction(ExtractionConfig.from_params(SETTINGS), target, cam,
+                                            DESIRED)
     r = Renderer(cam, target.scene_object, supersample=4, background=30)
     rng = np.random.default_rng(11)
     done = 0

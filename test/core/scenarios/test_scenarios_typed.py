@@ -69,3 +69,71 @@ def test_a_scenario_file_parses_into_its_parts_and_back():
             assert nodes[node][name] == value
     assert RobotConfig.from_params(nodes['sim_robot']) == sc.robot
     assert FeaturesConfig.from_params(sc.features.to_params()) == sc.features
+
+
+def test_the_kinds_and_stages_never_read_a_yaml_key():
+    """Stage code takes typed parts: no ``params['target.…']``-style lookups left in it."""
+    import pathlib
+    import re
+
+    import vs_ros.core as core
+    root = pathlib.Path(core.__file__).parent
+    key = re.compile(r"\[\s*'(target|dots|sphere|lines|tracker|tags|render|limits|camera|"
+                     r"robot|depth|point_cloud|partitioned)\.[a-z_]+'\s*\]")
+    offenders = []
+    for sub in ('kinds', 'stages/extraction.py', 'stages/simulation.py',
+                'stages/control_features.py', 'stages/servo.py'):
+        paths = [root / sub] if sub.endswith('.py') else sorted((root / sub).rglob('*.py'))
+        for path in paths:
+            for n, line in enumerate(path.read_text().splitlines(), 1):
+                if key.search(line):
+                    offenders.append(f'{path.relative_to(root)}:{n}: {line.strip()}')
+    assert not offenders, '\n'.join(offenders)
+
+
+@pytest.mark.parametrize('config', ['config/four_points_45deg.yaml',
+                                    'config/circle_spherical.yaml',
+                                    'config/lines_spherical.yaml',
+                                    'config/polygon_spherical.yaml',
+                                    'config/apriltag_board.yaml',
+                                    'config/cc_sphere_sn.yaml'])
+def test_targets_and_extractors_from_typed_parts_equal_those_from_mappings(config):
+    """make_target / make_extraction: a parameter mapping is parsed into the same typed part."""
+    import numpy as np
+
+    from vs_ros.core.kinds import make_target
+    from vs_ros.core.stages.extraction import make_extraction
+    from vs_ros.core.stages.simulation import pose_param, SimulationStage
+    nodes = load_scenario(config)
+    sc = Scenario.from_nodes(nodes)
+    typed, mapped = make_target(sc.target), make_target(nodes['feature_extractor'])
+    assert (typed.kind, typed.type, typed.n_points, typed.n_lines) == \
+        (mapped.kind, mapped.type, mapped.n_points, mapped.n_lines)
+    sim = SimulationStage.from_params(nodes['sim_robot'])
+    cTo = pose_param(sc.features.desired_pose)
+    img = sim.render()
+    a = make_extraction(sc.extraction, typed, sim.camera_estimate, cTo).process(img)
+    b = make_extraction(nodes['feature_extractor'], mapped, sim.camera_estimate,
+                        cTo).process(img)
+    assert a.labels == b.labels
+    np.testing.assert_array_equal(a.values, b.values)
+    with pytest.raises(TypeError, match='TargetConfig or a parameter mapping'):
+        make_target(['square'])
+    with pytest.raises(ParameterError):          # a mapping is validated on its way in
+        make_target({**nodes['feature_extractor'], 'target.radius': -1.0})
+
+
+def test_live_simulation_settings_go_through_the_typed_parts():
+    """SimulationStage.configure: noise and limits from the parts; a bad value changes nothing."""
+    from vs_ros.core.scenarios.typed import RenderConfig
+    from vs_ros.core.stages.simulation import SimulationStage
+    nodes = load_scenario('config/four_points_45deg.yaml')
+    sim = SimulationStage.from_params(nodes['sim_robot'])
+    p = dict(nodes['sim_robot'], **{'render.noise_sigma': 3.0, 'limits.max_linear': 0.2,
+                                    'limits.max_angular': 0.0})
+    sim.configure(RenderConfig.from_params(p), RobotConfig.from_params(p))
+    assert (sim.noise_sigma, sim.robot.max_linear, sim.robot.max_angular) == (3.0, 0.2, None)
+    with pytest.raises(ParameterError):
+        sim.configure(RenderConfig.from_params({**p, 'render.noise_sigma': -1.0}),
+                      RobotConfig.from_params(p))
+    assert sim.noise_sigma == 3.0

@@ -15,7 +15,7 @@ Adding a kind: write ``kinds/<name>/`` with its ``KIND``, add it to
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Mapping
 
 from . import circle, lines, marked_sphere, points, polygon, sphere, tags
 from .family import ControlFamily, DEPTH_SOURCES
@@ -72,10 +72,27 @@ def kind_of_extractor(name: str) -> TargetKind:
         raise ValueError(f'unknown extractor {name!r}; expected one of {EXTRACTORS}') from None
 
 
-def make_target(params: Mapping[str, Any]) -> Target:
-    """Build the target named by the ``target.*`` parameters."""
-    kind = params['target.type']
-    return kind_of_type(kind).build_target(kind, params)
+def make_target(target) -> Target:
+    """
+    Build the target of a :class:`~vs_ros.core.scenarios.typed.TargetConfig`.
+
+    A parameter mapping (``{'target.type': …}``: a notebook, a test, a node's
+    parameters) is parsed into one first, validated by the schema: the kinds
+    only ever see the typed part.
+    """
+    t = as_target_config(target)
+    return kind_of_type(t.type).build_target(t.type, t)
+
+
+def as_target_config(target):
+    """Return ``target`` as a TargetConfig (a mapping of ``target.*`` parameters is parsed)."""
+    from ..scenarios.typed import TargetConfig     # the schema imports this package
+    if isinstance(target, TargetConfig):
+        return target
+    if not isinstance(target, Mapping):
+        raise TypeError(f'expected a TargetConfig or a parameter mapping, got '
+                        f'{type(target).__name__}')
+    return TargetConfig.from_params(target)
 
 
 def make_family(name: str, target: Target, **options) -> ControlFamily:

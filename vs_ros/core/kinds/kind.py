@@ -3,16 +3,20 @@ What a target kind provides: one :class:`TargetKind` entry of the registry.
 
 A target kind (points, sphere, marked sphere, circle, lines, polygon, …) is
 one package under :mod:`vs_ros.core.kinds` that builds its
-:class:`~.target.Target` from the ``target.*`` parameters, binds its
-extractor (stage 1), says what an all-lost measurement looks like, and holds
-its control families (stage 2).  Its ``__init__`` exports one ``KIND``; the
-table :data:`vs_ros.core.kinds.KINDS` lists them.
+:class:`~.target.Target` from the typed ``target.*`` part
+(:class:`~vs_ros.core.scenarios.typed.TargetConfig`), binds its extractor
+(stage 1, configured by the typed
+:class:`~vs_ros.core.scenarios.typed.ExtractionConfig`), says what an
+all-lost measurement looks like, and holds its control families (stage 2).
+A kind never sees a YAML key name: the parts are parsed at the boundary.
+Its ``__init__`` exports one ``KIND``; the table
+:data:`vs_ros.core.kinds.KINDS` lists them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping
+from typing import Any, Callable
 
 import numpy as np
 
@@ -33,16 +37,16 @@ class TargetKind:
     name: str
     #: the ``target.type`` values of the kind, e.g. ``('square', 'cs', …)``
     types: tuple[str, ...]
-    #: ``(target.type, target.* parameters) → Target``
-    build_target: Callable[[str, Mapping[str, Any]], Target]
+    #: ``(target.type, TargetConfig) → Target`` (the typed ``target.*`` part)
+    build_target: Callable[[str, Any], Target]
     #: the :class:`ControlFamily` classes of the kind (their ``names`` are the families)
     family_classes: tuple[type[ControlFamily], ...]
     #: the extractor's name (``extractor: auto`` resolves to it)
     extractor: str
-    #: ``(feature_extractor parameters, target, camera, cTo_desired) → extraction stage``
+    #: ``(ExtractionConfig, target, camera, cTo_desired) → extraction stage``
     make_extraction: Callable[..., Any]
-    #: ``(stage, feature_extractor parameters) → None``: apply the live-changeable ones
-    configure_extraction: Callable[[Any, Mapping[str, Any]], None]
+    #: ``(stage, ExtractionConfig) → None``: apply the live-changeable settings
+    configure_extraction: Callable[[Any, Any], None]
     #: ``target → Measurement``: what the extractor publishes when it sees nothing
     lost_measurement: Callable[[Target], Any]
     #: ``(target, cTo) → float``: the camera's distance to the target (≤ 0: reached it)

@@ -25,7 +25,7 @@ from ..features.base import FeatureError
 from ..geometry.se3 import inv, log_so3
 from ..kinds import KINDS
 from ..scenarios.controlled_dof import controlled_dof
-from ..scenarios.typed import LawConfig
+from ..scenarios.typed import FeaturesConfig, Scenario
 from ..stages.control_features import ControlFeatureStage
 from ..stages.extraction import make_extraction
 from ..stages.learned import configure_learned
@@ -37,15 +37,16 @@ MEASUREMENTS = ('image', 'geometry')
 
 def build_stages(params: Mapping[str, Mapping[str, Any]]):
     """Return the four stages configured from validated scenario parameters ``{node: {…}}``."""
-    sp, ep = params['sim_robot'], params['feature_extractor']
-    fp, cp = params['spherical_features'], params['controller']
-    sim = SimulationStage.from_params(sp)
-    cTo_star = pose_param(fp['desired_pose'])
-    feats = ControlFeatureStage.from_params(fp, sim.target, sim.camera_estimate)
-    extract = make_extraction(ep, sim.target, sim.camera_estimate, cTo_star)
-    servo = ServoStage(**servo_options(LawConfig.from_params(cp)))
+    s = Scenario.from_nodes(params)      # the typed parts, validated once
+    sim = SimulationStage(s.camera, s.target, s.robot, s.render,
+                          FeaturesConfig.from_params(params['sim_robot']).desired_pose)
+    cTo_star = pose_param(s.features.desired_pose)
+    feats = ControlFeatureStage.from_config(s.features, sim.target, sim.camera_estimate)
+    extract = make_extraction(s.extraction, sim.target, sim.camera_estimate, cTo_star)
+    servo = ServoStage(**servo_options(s.law))
     servo.set_desired(feats.desired(cTo_star))
-    configure_learned(servo, cp)
+    # J⊕ learning runs a scenario of its own: it takes the controller's whole parameter set
+    configure_learned(servo, params['controller'])
     return sim, extract, feats, servo
 
 

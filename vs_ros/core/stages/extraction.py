@@ -5,7 +5,10 @@ The extractor is the target kind's (:data:`vs_ros.core.kinds.KINDS`): dots
 for point targets, ellipse moments for spheres, moments and marks for
 marked spheres, region moments for circles and polygons, two image points
 per line for lines.  This module resolves ``extractor: auto``, builds and
-reconfigures the kind's stage, and gives its all-lost measurement.
+reconfigures the kind's stage, and gives its all-lost measurement.  The
+settings are the typed :class:`~vs_ros.core.scenarios.typed.ExtractionConfig`
+(a ``feature_extractor`` parameter mapping is parsed into one here, at the
+boundary).
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from typing import Any, Mapping
 
 from .measurement import Measurement
 from ..kinds import KINDS, Target
+from ..scenarios.typed import ExtractionConfig
 
 
 def extractor_kind(name: str, target_kind: str) -> str:
@@ -27,15 +31,28 @@ def extractor_kind(name: str, target_kind: str) -> str:
     return name
 
 
-def make_extraction(params: Mapping[str, Any], target: Target, camera, cTo_desired):
-    """Build the extraction stage for the target from ``feature_extractor`` parameters."""
-    extractor_kind(params['extractor'], target.kind)
-    return KINDS[target.kind].make_extraction(params, target, camera, cTo_desired)
+def as_extraction_config(settings: ExtractionConfig | Mapping[str, Any]) -> ExtractionConfig:
+    """Return ``settings`` as an ExtractionConfig (a parameter mapping is parsed)."""
+    if isinstance(settings, ExtractionConfig):
+        return settings
+    if not isinstance(settings, Mapping):
+        raise TypeError(f'expected an ExtractionConfig or a parameter mapping, got '
+                        f'{type(settings).__name__}')
+    return ExtractionConfig.from_params(settings)
 
 
-def configure_extraction(stage, target: Target, params: Mapping[str, Any]) -> None:
-    """Apply live-changeable ``feature_extractor`` parameters to the target's stage."""
-    KINDS[target.kind].configure_extraction(stage, params)
+def make_extraction(settings: ExtractionConfig | Mapping[str, Any], target: Target, camera,
+                    cTo_desired):
+    """Build the target's extraction stage (``settings``: the typed stage-1 part)."""
+    e = as_extraction_config(settings)
+    extractor_kind(e.extractor, target.kind)
+    return KINDS[target.kind].make_extraction(e, target, camera, cTo_desired)
+
+
+def configure_extraction(stage, target: Target,
+                         settings: ExtractionConfig | Mapping[str, Any]) -> None:
+    """Apply the live-changeable settings to the target's stage."""
+    KINDS[target.kind].configure_extraction(stage, as_extraction_config(settings))
 
 
 def lost_measurement(target: Target) -> Measurement:

@@ -93,7 +93,7 @@ class SimulationStage:
         """Build the camera models, the target, the robot and the renderer(s)."""
         self.camera = make_camera(camera_spec(camera))
         self.camera_estimate = estimated_camera(self.camera, camera)
-        self.target = make_target(target.to_params())
+        self.target = make_target(target)
         self.oTc_desired = inv(pose_param(desired_pose))
         limits = {'max_linear': robot.limits_max_linear or None,
                   'max_angular': robot.limits_max_angular or None}
@@ -133,6 +133,18 @@ class SimulationStage:
         return cls(CameraConfig.from_params(p), TargetConfig.from_params(p),
                    RobotConfig.from_params(p), RenderConfig.from_params(p),
                    FeaturesConfig.from_params(p).desired_pose)
+
+    def configure(self, render: RenderConfig, robot: RobotConfig) -> None:
+        """
+        Apply the live-changeable settings of typed parts (the node's live updates).
+
+        The image noise (``render.noise_sigma``) and the velocity limits
+        (``limits.*``; 0 = unlimited); the other fields shape the camera,
+        the scene or the robot and are fixed at construction.
+        """
+        self.noise_sigma = render.noise_sigma
+        self.robot.max_linear = robot.limits_max_linear or None
+        self.robot.max_angular = robot.limits_max_angular or None
 
     @property
     def pose(self) -> np.ndarray:

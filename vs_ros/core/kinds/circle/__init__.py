@@ -11,7 +11,7 @@ moments of the region); families :data:`.families.CIRCLE_FAMILIES`.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,15 +24,18 @@ from ...features.circles import Circle3D as CircleGeometry
 from ...params import ParameterError
 from ...sim.scene import Circle3D
 
+if TYPE_CHECKING:
+    from ...scenarios.typed import ExtractionConfig, TargetConfig
+
 __all__ = ['CIRCLE_FAMILIES', 'CircleControlFamily', 'CircleExtractionStage', 'KIND']
 
 
-def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+def build_target(kind: str, t: TargetConfig) -> Target:
     """Return a filled disc (``target.width`` = 0) or a ring whose outer edge has radius R."""
-    R = float(params['target.radius'])
-    centre = np.asarray(params['target.center'], dtype=float)
-    normal = np.asarray(params['target.normal'], dtype=float)
-    w = float(params['target.width'])
+    R = float(t.radius)
+    centre = np.asarray(t.center, dtype=float)
+    normal = np.asarray(t.normal, dtype=float)
+    w = float(t.width)
     if centre.shape != (3,) or not np.isfinite(centre).all():
         raise ParameterError(f'target.center needs 3 finite values, got {centre.tolist()}')
     if normal.shape != (3,) or not np.isfinite(normal).all() or not np.linalg.norm(normal) > 0:
@@ -48,18 +51,18 @@ def build_target(kind: str, params: Mapping[str, Any]) -> Target:
     return Target('circle', 'circle', scene, radius=R, circle=CircleGeometry(centre, normal, R))
 
 
-def make_region_extraction(p: Mapping[str, Any], target: Target, camera, cTo_desired,
+def make_region_extraction(e: ExtractionConfig, target: Target, camera, cTo_desired,
                            stage=CircleExtractionStage, what: str = 'circle'):
     """Return a planar-region extractor (a region cut by the border is always lost)."""
-    if p['sphere.truncated'] != 'lost':
+    if e.sphere_truncated != 'lost':
         raise ValueError(f'the {target.kind} extractor reports a cut {what} lost: '
                          "sphere.truncated must be 'lost'")
-    return stage(camera, threshold=p['dots.threshold'], min_area=p['sphere.min_area'])
+    return stage(camera, threshold=e.dots_threshold, min_area=e.sphere_min_area)
 
 
-def configure_extraction(stage: CircleExtractionStage, p: Mapping[str, Any]) -> None:
+def configure_extraction(stage: CircleExtractionStage, e: ExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
-    stage.configure(threshold=p['dots.threshold'], min_area=p['sphere.min_area'])
+    stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area)
 
 
 def lost_measurement(target: Target):

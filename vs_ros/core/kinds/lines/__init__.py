@@ -10,7 +10,7 @@ points per line, stable identities); families :data:`.families.LINE_FAMILIES`.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +23,9 @@ from ...features.lines import line_planes
 from ...params import ParameterError
 from ...sim.scene import Line3D, Scene
 
+if TYPE_CHECKING:
+    from ...scenarios.typed import ExtractionConfig, TargetConfig
+
 #: default ``target.lines``: the sides of a 0.4 m × 0.3 m rectangle in z = 0, anticlockwise
 RECTANGLE_LINES = (0.0, -0.15, 0.0, 1.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0, 1.0, 0.0,
                    0.0, 0.15, 0.0, -1.0, 0.0, 0.0, -0.2, 0.0, 0.0, 0.0, -1.0, 0.0)
@@ -31,13 +34,13 @@ __all__ = ['KIND', 'LINE_FAMILIES', 'LineControlFamily', 'LineExtractionStage',
            'RECTANGLE_LINES']
 
 
-def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+def build_target(kind: str, t: TargetConfig) -> Target:
     """Return the :class:`Line3D` objects of ``target.lines`` (6 values per line)."""
-    flat = np.asarray(params['target.lines'], dtype=float)
+    flat = np.asarray(t.lines, dtype=float)
     if flat.size < 6 or flat.size % 6 or not np.isfinite(flat).all():
         raise ParameterError('target.lines needs 6 finite values per line (point, direction), '
                              f'got {flat.size}')
-    length, width = float(params['target.line_length']), float(params['target.line_width'])
+    length, width = float(t.line_length), float(t.line_width)
     if not (length > 0 and width > 0):
         raise ParameterError('target.line_length and target.line_width must be > 0')
     try:
@@ -48,7 +51,7 @@ def build_target(kind: str, params: Mapping[str, Any]) -> Target:
     return Target('lines', kind, scene)
 
 
-def make_extraction(p: Mapping[str, Any], target: Target, camera,
+def make_extraction(e: ExtractionConfig, target: Target, camera,
                     cTo_desired) -> LineExtractionStage:
     """Return the line extractor, its reference the desired image of the target's lines."""
     P = target.line_points(cTo_desired)
@@ -56,17 +59,17 @@ def make_extraction(p: Mapping[str, Any], target: Target, camera,
         raise ValueError('the desired pose does not image every target line')
     ends = camera.project(P.reshape(-1, 3)).reshape(-1, 2, 2)
     normals = np.stack([line_planes(Pi)[0] for Pi in P])
-    return LineExtractionStage(camera, ends, normals, threshold=p['dots.threshold'],
-                               min_area=p['lines.min_area'],
-                               max_width_ratio=p['lines.max_width_ratio'],
-                               max_jump_px=p['tracker.max_jump_px'])
+    return LineExtractionStage(camera, ends, normals, threshold=e.dots_threshold,
+                               min_area=e.lines_min_area,
+                               max_width_ratio=e.lines_max_width_ratio,
+                               max_jump_px=e.tracker_max_jump_px)
 
 
-def configure_extraction(stage: LineExtractionStage, p: Mapping[str, Any]) -> None:
+def configure_extraction(stage: LineExtractionStage, e: ExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
-    stage.configure(threshold=p['dots.threshold'], min_area=p['lines.min_area'],
-                    max_width_ratio=p['lines.max_width_ratio'],
-                    max_jump_px=p['tracker.max_jump_px'])
+    stage.configure(threshold=e.dots_threshold, min_area=e.lines_min_area,
+                    max_width_ratio=e.lines_max_width_ratio,
+                    max_jump_px=e.tracker_max_jump_px)
 
 
 def lost_measurement(target: Target):

@@ -11,7 +11,7 @@ same frame (a test checks it).  Extractor ``marked_sphere``
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,37 +26,40 @@ from ...features.marked_spheres import MarkedSphere
 from ...sim.scene import CCSphere, SpecialSphere
 from ...stages.measurement import Measurement
 
+if TYPE_CHECKING:
+    from ...scenarios.typed import ExtractionConfig, TargetConfig
+
 __all__ = ['KIND', 'MARKED_FAMILIES', 'MarkedSphereControlFamily', 'MarkedSphereExtractionStage']
 
 
-def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+def build_target(kind: str, t: TargetConfig) -> Target:
     """Return the CC or special marked sphere of ``target.*``."""
-    R = float(params['target.radius'])
+    R = float(t.radius)
     if kind == 'cc_sphere':
-        d = float(params['target.mark_distance']) or R / 2.0
+        d = float(t.mark_distance) or R / 2.0
         return Target('marked_sphere', kind, CCSphere(R, tangent_length=d), radius=R,
                       marked=MarkedSphere.cc(R, d))
-    beta = float(params['target.mark_angle'])
+    beta = float(t.mark_angle)
     return Target('marked_sphere', kind, SpecialSphere(R, angle=beta), radius=R,
                   marked=MarkedSphere.special(R, beta))
 
 
-def make_extraction(p: Mapping[str, Any], target: Target, camera,
+def make_extraction(e: ExtractionConfig, target: Target, camera,
                     cTo_desired) -> MarkedSphereExtractionStage:
     """Return the marked-sphere extractor, its reference the desired image of the marks."""
     ref = camera.project(target.camera_points(cTo_desired))
     if not np.isfinite(ref).all():
         raise ValueError('the desired pose does not image every target point')
-    return MarkedSphereExtractionStage(ref, max_jump_px=p['tracker.max_jump_px'],
-                                       threshold=p['dots.threshold'],
-                                       min_area=p['sphere.min_area'],
-                                       truncated=p['sphere.truncated'])
+    return MarkedSphereExtractionStage(ref, max_jump_px=e.tracker_max_jump_px,
+                                       threshold=e.dots_threshold,
+                                       min_area=e.sphere_min_area,
+                                       truncated=e.sphere_truncated)
 
 
-def configure_extraction(stage: MarkedSphereExtractionStage, p: Mapping[str, Any]) -> None:
+def configure_extraction(stage: MarkedSphereExtractionStage, e: ExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
-    stage.configure(threshold=p['dots.threshold'], min_area=p['sphere.min_area'],
-                    truncated=p['sphere.truncated'])
+    stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area,
+                    truncated=e.sphere_truncated)
 
 
 def lost_measurement(target: Target) -> Measurement:

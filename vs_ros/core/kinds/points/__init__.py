@@ -9,7 +9,7 @@ identity tracking); families :data:`.families.POINT_FAMILIES`.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,39 +22,42 @@ from ...params import ParameterError
 from ...sim.scene import PointSet
 from ...stages.measurement import Measurement
 
+if TYPE_CHECKING:
+    from ...scenarios.typed import ExtractionConfig, TargetConfig
+
 POINT_KINDS = ('square', 'points', 'cs', 'ca', 'ns', 'na')
 
 __all__ = ['ExtractionStage', 'KIND', 'POINT_FAMILIES', 'POINT_KINDS', 'PointControlFamily']
 
 
-def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+def build_target(kind: str, t: TargetConfig) -> Target:
     """Return the point target of ``target.type`` = ``kind``."""
     if kind == 'square':
-        return Target('points', kind, PointSet.square(params['target.side']))
+        return Target('points', kind, PointSet.square(t.side))
     if kind == 'points':
-        flat = np.asarray(params['target.points'], dtype=float)
+        flat = np.asarray(t.points, dtype=float)
         if flat.size < 3 or flat.size % 3:
             raise ParameterError(f'target.points needs 3 values per point, got {flat.size}')
         return Target('points', kind, PointSet(flat.reshape(-1, 3)))
     return Target('points', kind, PointSet.table_3_1(kind.upper()))
 
 
-def make_extraction(p: Mapping[str, Any], target: Target, camera, cTo_desired) -> ExtractionStage:
+def make_extraction(e: ExtractionConfig, target: Target, camera, cTo_desired) -> ExtractionStage:
     """Return the dot extractor, its reference the desired image of the points."""
     ref = camera.project(target.camera_points(cTo_desired))
     if not np.isfinite(ref).all():
         raise ValueError('the desired pose does not image every target point')
     dist = np.linalg.norm(target.camera_points(cTo_desired), axis=1)
-    return ExtractionStage(target.n_points, ref, p['tracker.initial'],
-                           threshold=p['dots.threshold'], min_area=p['dots.min_area'],
-                           max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'],
+    return ExtractionStage(target.n_points, ref, e.tracker_initial,
+                           threshold=e.dots_threshold, min_area=e.dots_min_area,
+                           max_area=e.dots_max_area, max_jump_px=e.tracker_max_jump_px,
                            camera=camera, reference_distances=dist)
 
 
-def configure_extraction(stage: ExtractionStage, p: Mapping[str, Any]) -> None:
+def configure_extraction(stage: ExtractionStage, e: ExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
-    stage.configure(threshold=p['dots.threshold'], min_area=p['dots.min_area'],
-                    max_area=p['dots.max_area'], max_jump_px=p['tracker.max_jump_px'])
+    stage.configure(threshold=e.dots_threshold, min_area=e.dots_min_area,
+                    max_area=e.dots_max_area, max_jump_px=e.tracker_max_jump_px)
 
 
 def lost_measurement(target: Target) -> Measurement:

@@ -11,7 +11,7 @@ image moments in :mod:`.image_moment_families`).
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,6 +26,9 @@ from ...features.planar_regions import polygon_plane
 from ...params import ParameterError
 from ...sim.scene import Polygon3D
 
+if TYPE_CHECKING:
+    from ...scenarios.typed import ExtractionConfig, TargetConfig
+
 #: default ``target.polygon``: an irregular non-convex pentagon in z = 0 (m), about 26 × 21 cm
 PENTAGON = (-0.12, -0.08, 0.0, 0.10, -0.10, 0.0, 0.14, 0.06, 0.0, -0.02, 0.0, 0.0,
             -0.06, 0.11, 0.0)
@@ -34,9 +37,9 @@ __all__ = ['KIND', 'PENTAGON', 'POLYGON_FAMILIES', 'PolygonControlFamily',
            'PolygonExtractionStage', 'PolygonImageMomentFamily']
 
 
-def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+def build_target(kind: str, t: TargetConfig) -> Target:
     """Return the filled planar polygon of ``target.polygon`` (3 values per vertex)."""
-    flat = np.asarray(params['target.polygon'], dtype=float)
+    flat = np.asarray(t.polygon, dtype=float)
     if flat.size < 9 or flat.size % 3 or not np.isfinite(flat).all():
         raise ParameterError('target.polygon needs >= 3 vertices of 3 finite values each, '
                              f'got {flat.size} values')
@@ -48,10 +51,10 @@ def build_target(kind: str, params: Mapping[str, Any]) -> Target:
     return Target('polygon', 'polygon', scene, polygon=V)
 
 
-def make_extraction(p: Mapping[str, Any], target: Target, camera,
+def make_extraction(e: ExtractionConfig, target: Target, camera,
                     cTo_desired) -> PolygonExtractionStage:
     """Return the polygon-region extractor."""
-    return make_region_extraction(p, target, camera, cTo_desired, PolygonExtractionStage,
+    return make_region_extraction(e, target, camera, cTo_desired, PolygonExtractionStage,
                                   'region')
 
 

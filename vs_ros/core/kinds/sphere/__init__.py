@@ -7,7 +7,7 @@ families :data:`.families.SPHERE_FAMILIES`.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,27 +18,30 @@ from ..kind import TargetKind
 from ..target import Target
 from ...sim.scene import Sphere
 
+if TYPE_CHECKING:
+    from ...scenarios.typed import ExtractionConfig, TargetConfig
+
 __all__ = ['KIND', 'SPHERE_FAMILIES', 'SPHERE_LABELS', 'SphereControlFamily',
            'SphereExtractionStage']
 
 
-def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+def build_target(kind: str, t: TargetConfig) -> Target:
     """Return the sphere of radius ``target.radius`` at the origin."""
-    R = float(params['target.radius'])
+    R = float(t.radius)
     return Target('sphere', kind, Sphere(np.zeros(3), R), radius=R)
 
 
-def make_extraction(p: Mapping[str, Any], target: Target, camera,
+def make_extraction(e: ExtractionConfig, target: Target, camera,
                     cTo_desired) -> SphereExtractionStage:
     """Return the sphere extractor."""
-    return SphereExtractionStage(threshold=p['dots.threshold'], min_area=p['sphere.min_area'],
-                                 truncated=p['sphere.truncated'])
+    return SphereExtractionStage(threshold=e.dots_threshold, min_area=e.sphere_min_area,
+                                 truncated=e.sphere_truncated)
 
 
-def configure_extraction(stage: SphereExtractionStage, p: Mapping[str, Any]) -> None:
+def configure_extraction(stage: SphereExtractionStage, e: ExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
-    stage.configure(threshold=p['dots.threshold'], min_area=p['sphere.min_area'],
-                    truncated=p['sphere.truncated'])
+    stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area,
+                    truncated=e.sphere_truncated)
 
 
 def lost_measurement(target: Target):

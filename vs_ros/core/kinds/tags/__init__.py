@@ -21,7 +21,7 @@ Extractor ``tags`` (:mod:`.extraction`); families :data:`.families.TAG_FAMILIES`
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,6 +34,9 @@ from ...params import ParameterError
 from ...sim.tag_scene import TagBoard
 from ...stages.measurement import Measurement
 
+if TYPE_CHECKING:
+    from ...scenarios.typed import ExtractionConfig, TargetConfig
+
 TAG_TYPES = ('tag', 'tag_board')
 #: default ``target.tags``: four 36h11 tags of 10 cm at the corners of a 30 cm square
 #: (all floats: a ROS double array, the ids written 0.0, 1.0, …)
@@ -44,16 +47,16 @@ __all__ = ['BOARD', 'KIND', 'TAG_FAMILIES', 'TAG_TYPES', 'TagExtractionStage', '
            'detector_settings', 'target_tag_ids']
 
 
-def build_target(kind: str, params: Mapping[str, Any]) -> Target:
+def build_target(kind: str, t: TargetConfig) -> Target:
     """Return the tag or tag-board target of the ``target.*`` parameters."""
-    name = params['target.tag_dictionary']
-    margin = int(params['target.tag_margin'])
+    name = t.tag_dictionary
+    margin = int(t.tag_margin)
     try:
         if kind == 'tag':
-            board = TagBoard.single(name, int(params['target.tag_id']),
-                                    float(params['target.tag_side']), margin=margin)
+            board = TagBoard.single(name, int(t.tag_id),
+                                    float(t.tag_side), margin=margin)
         else:
-            flat = np.asarray(params['target.tags'], dtype=float)
+            flat = np.asarray(t.tags, dtype=float)
             if flat.size < 5 or flat.size % 5 or not np.isfinite(flat).all():
                 raise ParameterError('target.tags needs 5 finite values per tag '
                                      f'(id, x, y, side, angle), got {flat.size}')
@@ -68,24 +71,24 @@ def build_target(kind: str, params: Mapping[str, Any]) -> Target:
     return Target('tags', kind, board)
 
 
-def target_tag_ids(params: Mapping[str, Any]) -> list[int]:
+def target_tag_ids(t: TargetConfig) -> list[int]:
     """Return the tag ids of the ``target.*`` parameters, in target order."""
-    if params['target.type'] == 'tag':
-        return [int(params['target.tag_id'])]
-    flat = np.asarray(params['target.tags'], dtype=float).reshape(-1, 5)
+    if t.type == 'tag':
+        return [int(t.tag_id)]
+    flat = np.asarray(t.tags, dtype=float).reshape(-1, 5)
     return [int(i) for i in flat[:, 0]]
 
 
-def make_extraction(p: Mapping[str, Any], target: Target, camera,
+def make_extraction(e: ExtractionConfig, target: Target, camera,
                     cTo_desired) -> TagExtractionStage:
     """Return the tag extractor of the target's dictionary and ids, refining through ``camera``."""
     board = target.scene_object
-    return TagExtractionStage(board.dictionary_name, board.ids, camera, **detector_settings(p))
+    return TagExtractionStage(board.dictionary_name, board.ids, camera, **detector_settings(e))
 
 
-def configure_extraction(stage: TagExtractionStage, p: Mapping[str, Any]) -> None:
+def configure_extraction(stage: TagExtractionStage, e: ExtractionConfig) -> None:
     """Apply the live-changeable ``tags.*`` parameters."""
-    stage.configure(**detector_settings(p))
+    stage.configure(**detector_settings(e))
 
 
 def lost_measurement(target: Target) -> Measurement:

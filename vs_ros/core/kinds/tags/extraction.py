@@ -14,24 +14,27 @@ the same camera model as dots.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ...stages.measurement import Measurement
 from ...vision.tags import REFINEMENTS, TagDetection, TagDetector
 
+if TYPE_CHECKING:
+    from ...scenarios.typed import ExtractionConfig
+
 __all__ = ['TagExtractionStage', 'detector_settings', 'REFINEMENTS']
 
 
-def detector_settings(p: Mapping[str, Any]) -> dict:
-    """Return the :class:`TagDetector` keyword settings of ``feature_extractor`` parameters."""
-    rate = float(p['tags.min_marker_distance_rate'])
-    return {'refine': p['tags.refine'], 'adaptive_win': tuple(p['tags.adaptive_win']),
-            'min_perimeter_rate': p['tags.min_perimeter_rate'],
-            'max_perimeter_rate': p['tags.max_perimeter_rate'],
-            'error_correction_rate': p['tags.error_correction_rate'],
-            'edge_window': p['tags.edge_window'],
+def detector_settings(e: ExtractionConfig) -> dict:
+    """Return the :class:`TagDetector` keyword settings of the typed ``tags.*`` settings."""
+    rate = float(e.tags_min_marker_distance_rate)
+    return {'refine': e.tags_refine, 'adaptive_win': tuple(e.tags_adaptive_win),
+            'min_perimeter_rate': e.tags_min_perimeter_rate,
+            'max_perimeter_rate': e.tags_max_perimeter_rate,
+            'error_correction_rate': e.tags_error_correction_rate,
+            'edge_window': e.tags_edge_window,
             'min_marker_distance_rate': None if rate < 0 else rate}
 
 
