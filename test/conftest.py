@@ -8,7 +8,14 @@ import pytest
 
 settings.register_profile('ci', derandomize=True, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow])
-if os.environ.get('CI'):
+# CI's second interpreter (.ci/run's Python 3.12 part): the same properties on fewer examples
+# (derandomized: the same ones every run). It checks the code on that interpreter; the
+# search for counter-examples is the first interpreter's, which runs the full count.
+settings.register_profile('ci-second-python', parent=settings.get_profile('ci'),
+                          max_examples=15)
+if os.environ.get('VS_ROS_HYPOTHESIS_PROFILE'):
+    settings.load_profile(os.environ['VS_ROS_HYPOTHESIS_PROFILE'])
+elif os.environ.get('CI'):
     settings.load_profile('ci')
 
 

@@ -57,10 +57,10 @@ def test_a_run_that_cannot_see_its_target_says_why(tmp_path, capfd):
     doc['sim_robot']['ros__parameters']['initial_pose'] = [4.0, 0.0, 3.0, 0.0, 0.0, 0.0]
     cfg = tmp_path / 'away.yaml'
     cfg.write_text(yaml.safe_dump(doc))
-    out = run_scenario(cfg, timeout=20.0, quiet=False)
+    out = run_scenario(cfg, timeout=10.0, quiet=False)
     printed = capfd.readouterr()
     assert not out.converged
-    assert 'no convergence within 20 s; controller: features_lost' in out.reason, out.reason
+    assert 'no convergence within 10 s; controller: features_lost' in out.reason, out.reason
     assert '; last warning: WARN [' in out.reason, out.reason     # the upstream cause
     surfaced = [ln for ln in printed.err.splitlines() if ln.startswith('[vs-ros] WARN [')]
     assert surfaced, printed.err
