@@ -44,8 +44,16 @@ link_ros_layout() {
   touch "$venv/AMENT_IGNORE" "$venv/COLCON_IGNORE"
 }
 
+compile_package() {
+  # byte-compile vs_ros (only what changed): with PYTHONDONTWRITEBYTECODE set (as on this kind
+  # of machine) nothing writes __pycache__, and every node process of a run or of the DDS
+  # tests compiled all ~170 modules again (0.1-0.3 s of CPU per process)
+  "$venv/bin/python" -m compileall -q "$here/vs_ros" > /dev/null || true
+}
+
 if [ -f "$stamp" ] && [ -x "$venv/bin/python" ]; then
   link_ros_layout
+  compile_package
   exit 0   # already set up for exactly these requirements
 fi
 
@@ -71,6 +79,7 @@ done
 "${pip[@]}" --no-deps --no-build-isolation -e "$here"
 
 link_ros_layout
+compile_package
 rm -f "$venv"/.vs_ros_setup_*
 touch "$stamp"
 echo "[vs_ros setup] done"

@@ -2,6 +2,7 @@
 
 import csv
 from pathlib import Path
+import threading
 
 import numpy as np
 import pytest
@@ -73,3 +74,36 @@ def test_pose_sensitivity_runs_the_reproduce_batch():
     label, overrides = DISTRIBUTIONS[3]
     out = run_distribution((label, overrides, 's_n', 2))
     assert out[:2] == (label, 's_n') and out[3] == 2 and 0 <= out[2] <= 2
+
+
+_HELD = threading.Lock()
+
+
+def _lock_is_free() -> bool:
+    """In a pool worker: can this module's lock be taken (False: it was copied held)?"""
+    if _HELD.acquire(timeout=1.0):
+        _HELD.release()
+        return True
+    return False
+
+
+def test_pool_workers_are_not_forks_of_a_process_with_threads():
+    """A lock another thread holds is not copied held into a worker (a fork would hang CI)."""
+    from vs_ros.core.experiments.pool import pool_context
+    held, done = threading.Event(), threading.Event()
+
+    def hold():
+        with _HELD:
+            held.set()
+            done.wait(30.0)
+    t = threading.Thread(target=hold, daemon=True)
+    t.start()
+    try:
+        assert held.wait(5.0)
+        ctx = pool_context([__name__])
+        assert ctx.get_start_method() in ('forkserver', 'spawn')
+        with ctx.Pool(1) as pool:
+            assert pool.apply(_lock_is_free), 'the worker inherited a held lock'
+    finally:
+        done.set()
+        t.join(5.0)

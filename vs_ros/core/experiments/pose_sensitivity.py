@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import multiprocessing as mp
 from pathlib import Path
+
+from .pool import pool_context
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'scenarios' / 'thesis_cc_sphere.yaml'
 FEATURES = {'s_cc': 'marked_sphere_cowan', 's_n': 'marked_sphere_sn'}
@@ -86,7 +87,7 @@ def main(argv=None) -> int:
     dists = DISTRIBUTIONS[:a.only] if a.only else DISTRIBUTIONS
     jobs = [(lbl, ov, name, a.poses) for lbl, ov in dists for name in FEATURES]
     if a.workers > 1:
-        with mp.get_context('fork').Pool(a.workers) as pool:
+        with pool_context([__name__]).Pool(a.workers) as pool:
             res = pool.map(run_distribution, jobs, chunksize=1)
     else:
         res = [run_distribution(j) for j in jobs]

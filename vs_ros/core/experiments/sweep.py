@@ -30,6 +30,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .pool import pool_context
 from .starts import random_starts, roll_starts, Start
 from ..geometry.se3 import inv
 
@@ -185,7 +186,7 @@ def sweep(params: Mapping[str, Mapping[str, Any]], laws: Sequence[str] = DEFAULT
     if workers <= 1 or len(jobs) <= 1:
         _init_worker(params)
         return [_job(j) for j in jobs]
-    ctx = mp.get_context('fork' if 'fork' in mp.get_all_start_methods() else 'spawn')
+    ctx = pool_context([__name__])       # never a fork of a process that may have threads
     with ctx.Pool(workers, initializer=_init_worker, initargs=(params,)) as pool:
         # one law per chunk keeps each worker's stage cache warm
         return pool.map(_job, jobs, chunksize=max(1, len(starts) // workers))
