@@ -80,7 +80,7 @@ _HELD = threading.Lock()
 
 
 def _lock_is_free() -> bool:
-    """In a pool worker: can this module's lock be taken (False: it was copied held)?"""
+    """In a pool worker: return whether this module's lock can be taken (False: copied held)."""
     if _HELD.acquire(timeout=1.0):
         _HELD.release()
         return True
