@@ -8,15 +8,22 @@ import pytest
 
 settings.register_profile('ci', derandomize=True, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow])
-# CI's second interpreter (.ci/run's Python 3.12 part): the same properties on fewer examples
-# (derandomized: the same ones every run). It checks the code on that interpreter; the
-# search for counter-examples is the first interpreter's, which runs the full count.
-settings.register_profile('ci-second-python', parent=settings.get_profile('ci'),
-                          max_examples=15)
-if os.environ.get('VS_ROS_HYPOTHESIS_PROFILE'):
-    settings.load_profile(os.environ['VS_ROS_HYPOTHESIS_PROFILE'])
-elif os.environ.get('CI'):
+if os.environ.get('CI'):
     settings.load_profile('ci')
+
+#: VS_ROS_CI_PART (.ci/run, with two interpreters): ``core`` = the core unit tests (test/core
+#: without the DDS tests, the closed-loop convergence runs and the reproduction suite) and the
+#: linters; ``rest`` = everything else. Each test then runs once in CI, on one interpreter.
+CI_PARTS = ('core', 'rest')
+
+
+def in_core_part(item) -> bool:
+    """Return True for a test of CI's ``core`` part (see :data:`CI_PARTS`)."""
+    if 'linter' in item.keywords:
+        return True
+    path = item.nodeid.split('::')[0]
+    return (path.startswith('test/core/') and 'dds' not in item.keywords
+            and 'converge' not in item.name and 'reproduce_suite' not in path)
 
 
 def network_is_private() -> bool:
@@ -29,7 +36,14 @@ def network_is_private() -> bool:
 
 @pytest.hookimpl(tryfirst=True)     # before xdist reads the xdist_group marks
 def pytest_collection_modifyitems(config, items):
-    """Skip DDS tests outside a loopback-only namespace, so DDS never leaves the machine."""
+    """Select CI's part; skip DDS tests outside a loopback-only namespace (DDS stays here)."""
+    part = os.environ.get('VS_ROS_CI_PART', '')
+    if part:
+        if part not in CI_PARTS:
+            raise pytest.UsageError(f'VS_ROS_CI_PART must be one of {CI_PARTS}, got {part!r}')
+        mine = [in_core_part(i) == (part == 'core') for i in items]
+        config.hook.pytest_deselected(items=[i for i, m in zip(items, mine) if not m])
+        items[:] = [i for i, m in zip(items, mine) if m]
     if config.pluginmanager.hasplugin('xdist'):
         _group_shared_fixtures(items)
     if hasattr(config, 'workerinput'):          # a pytest-xdist worker: long tests first

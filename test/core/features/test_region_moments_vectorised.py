@@ -183,3 +183,37 @@ def test_missing_moments_and_bad_planes_raise_as_before():
         f.from_moments(moments.spherical_moments(ps, None, 2))
     with pytest.raises(FeatureError):
         planar_regions.polygon_spherical_moments(np.zeros((3, 3)))
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2 ** 32 - 1), n_vertices=st.integers(3, 9), convex=st.booleans())
+def test_rigid_polygon_moments_equal_those_of_the_moved_vertices(seed, n_vertices, convex):
+    """The quadrature built once in the object frame, moved by the pose: same moments, plane."""
+    rng = np.random.default_rng(seed)
+    poly = _polygon(rng, n_vertices, convex)
+    cTo = _pose(rng)
+    cP = poly @ cTo[:3, :3].T + cTo[:3, 3]
+    rigid = planar_regions.RigidPolygonMoments(poly)
+    m_ref, m = ref.polygon_spherical_moments(cP, 5), rigid.moments(cTo, 5)
+    assert list(m_ref) == list(m)
+    assert _close([m_ref[e] for e in m_ref], [m[e] for e in m_ref])
+    assert _close(ref.polygon_plane(cP), rigid.plane(cTo))
+    assert np.allclose(rigid.plane(cTo) @ cP.T, 1.0, rtol=0, atol=1e-12)
+
+
+def test_rigid_polygon_moments_of_the_pentagon_and_a_camera_in_its_plane():
+    poly = np.asarray(PENTAGON, dtype=float).reshape(-1, 3)
+    rigid = planar_regions.RigidPolygonMoments(poly)
+    cTo = se3.pose_from_tu([0.03, -0.02, 0.55], [0.1, -0.05, 0.2])
+    cP = poly @ cTo[:3, :3].T + cTo[:3, 3]
+    m0, m1 = ref.polygon_spherical_moments(cP, 5), rigid.moments(cTo)
+    assert _close([m0[e] for e in m0], [m1[e] for e in m0])
+    # the camera in the polygon's plane (z = 0 of the object): no image, no plane
+    edge_on = se3.pose_from_tu([0.0, 0.0, 0.0], [0.0, np.pi / 2, 0.0])
+    edge_on[:3, 3] = -edge_on[:3, :3] @ np.array([0.5, 0.0, 0.0])   # centre (0.5, 0, 0)_o
+    with pytest.raises(SingularConfiguration):
+        rigid.moments(edge_on)
+    with pytest.raises(SingularConfiguration):
+        rigid.plane(edge_on)
+    with pytest.raises(FeatureError):
+        planar_regions.RigidPolygonMoments(np.zeros((3, 3)))

@@ -97,6 +97,53 @@ def polygon_spherical_moments(cP, order: int = MOMENT_ORDER, n: int = 16) -> Mom
     return {e: D[(e[0] * o1 + e[1]) * o1 + e[2]] for e in _exponents(order)}
 
 
+class RigidPolygonMoments:
+    """
+    Spherical moments and plane of one rigid planar polygon at any camera pose (issue 18).
+
+    :func:`polygon_spherical_moments` builds the polygon's in-plane frame and
+    its quadrature for each pose; for a rigid polygon they are the same in the
+    object frame at every pose, so here they are built once (``vertices_o``,
+    the object-frame vertices) and a pose only moves the nodes:
+    ``P = R Q + t``, ``h = |ν_c·t + ν·o|`` (``ν`` the unit normal, ``o`` a
+    point of the plane).  Same sums as :func:`polygon_spherical_moments` of
+    the camera-frame vertices, to rounding (``test_region_moments_vectorised``).
+    """
+
+    def __init__(self, vertices_o, n: int = 16):
+        o, e1, e2, uv = polygon_in_plane(vertices_o)
+        pts, w = polygon_quadrature(uv, n)
+        self.nodes = o + pts[:, :1] * e1 + pts[:, 1:] * e2        # (N, 3), object frame
+        self.weights = w
+        (a0, a1, a2), (b0, b1, b2) = e1.tolist(), e2.tolist()
+        self.normal = np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+        self.offset = float(self.normal @ o)                       # ν·X = offset on the plane
+
+    def _distance(self, cTo: np.ndarray) -> tuple[np.ndarray, float]:
+        """Return ``(ν_c, d)``: the camera-frame unit normal and ``ν_c·P = d`` on the plane."""
+        nu = cTo[:3, :3] @ self.normal
+        return nu, self.offset + float(nu @ cTo[:3, 3])
+
+    def moments(self, cTo: np.ndarray, order: int = MOMENT_ORDER) -> Moments:
+        """Spherical moments (thesis 2.61) of the polygon's image at pose ``cTo``."""
+        _, d = self._distance(cTo)
+        h = abs(d)
+        if not h > 1e-9:
+            raise SingularConfiguration("the camera is in the polygon's plane")
+        P = self.nodes @ cTo[:3, :3].T + cTo[:3, 3]
+        r = np.sqrt(np.einsum('ij,ij->i', P, P))
+        D = power_sum_array(P / r[:, None], self.weights * h / r ** 3, order).ravel().tolist()
+        o1 = order + 1
+        return {e: D[(e[0] * o1 + e[1]) * o1 + e[2]] for e in _exponents(order)}
+
+    def plane(self, cTo: np.ndarray) -> np.ndarray:
+        """``n`` with ``n·P = 1`` of the polygon's plane at pose ``cTo`` (:func:`polygon_plane`)."""
+        nu, d = self._distance(cTo)
+        if not abs(d) > 1e-12:
+            raise SingularConfiguration("the camera is in the polygon's plane")
+        return nu / d
+
+
 def _raw(m: Moments, *axes: int) -> float:
     e = [0, 0, 0]
     for a in axes:

@@ -26,8 +26,8 @@ import numpy as np
 from .extraction import polygon_moments_from_measurement
 from ..family import ControlFamily
 from ...features.base import Feature, FeatureError
-from ...features.planar_regions import (MOMENT_ORDER, PlanarRegionSphericalMoments, polygon_plane,
-                                        polygon_spherical_moments)
+from ...features.planar_regions import (MOMENT_ORDER, PlanarRegionSphericalMoments,
+                                        RigidPolygonMoments)
 
 #: planar-region (polygon) families (thesis §2.4; this module and :mod:`.image_moment_families`)
 POLYGON_FAMILIES = ('polygon_spherical_moments', 'polygon_image_moments')
@@ -46,6 +46,8 @@ class PolygonControlFamily(ControlFamily):
         super().__init__(name, target, depth_source, depth_constant, radius_estimate)
         self._feature = PlanarRegionSphericalMoments()
         self._n_star: np.ndarray | None = None
+        # the polygon's quadrature, built once in the object frame (a pose moves its nodes)
+        self._region = RigidPolygonMoments(target.polygon)
 
     @property
     def feature(self) -> Feature:
@@ -57,7 +59,7 @@ class PolygonControlFamily(ControlFamily):
         if self.depth_source == 'ground_truth':
             if cTo_true is None:
                 raise FeatureError('ground-truth plane requested but no camera pose is known')
-            return polygon_plane(self.target.polygon_in_camera(cTo_true))
+            return self._region.plane(cTo_true)
         if self.depth_source == 'desired':
             if self._n_star is None:
                 raise FeatureError('the desired plane is unknown before set_desired()')
@@ -66,12 +68,12 @@ class PolygonControlFamily(ControlFamily):
 
     def _truth(self, cTo: np.ndarray):
         """Return ``(s, moments up to order 5)`` of the true region."""
-        m = polygon_spherical_moments(self.target.polygon_in_camera(cTo), MOMENT_ORDER)
+        m = self._region.moments(cTo, MOMENT_ORDER)
         return self._feature.from_moments(m), m
 
     def set_desired(self, cTo_star):
         """Fix the desired pose; return ``(s*, L*)`` with the true desired plane."""
-        self._n_star = polygon_plane(self.target.polygon_in_camera(cTo_star))
+        self._n_star = self._region.plane(cTo_star)
         s, m = self._truth(cTo_star)
         return s, self._feature.interaction_matrix(s, (m, self._n_star))
 
