@@ -125,7 +125,7 @@ class RigidPolygonMoments:
         return nu, self.offset + float(nu @ cTo[:3, 3])
 
     def moments(self, cTo: np.ndarray, order: int = MOMENT_ORDER) -> Moments:
-        """Spherical moments (thesis 2.61) of the polygon's image at pose ``cTo``."""
+        """Return the spherical moments of the polygon's image at pose ``cTo`` (thesis 2.61)."""
         _, d = self._distance(cTo)
         h = abs(d)
         if not h > 1e-9:
@@ -137,7 +137,7 @@ class RigidPolygonMoments:
         return {e: D[(e[0] * o1 + e[1]) * o1 + e[2]] for e in _exponents(order)}
 
     def plane(self, cTo: np.ndarray) -> np.ndarray:
-        """``n`` with ``n·P = 1`` of the polygon's plane at pose ``cTo`` (:func:`polygon_plane`)."""
+        """Return ``n`` (``n·P = 1``) of the polygon's plane at pose ``cTo``, as polygon_plane."""
         nu, d = self._distance(cTo)
         if not abs(d) > 1e-12:
             raise SingularConfiguration("the camera is in the polygon's plane")
