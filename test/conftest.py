@@ -11,9 +11,10 @@ settings.register_profile('ci', derandomize=True, print_blob=True,
 if os.environ.get('CI'):
     settings.load_profile('ci')
 
-#: VS_ROS_CI_PART (.ci/run, with two interpreters): ``core`` = the core unit tests (test/core
-#: without the DDS tests, the closed-loop convergence runs and the reproduction suite) and the
-#: linters; ``rest`` = everything else. Each test then runs once in CI, on one interpreter.
+#: VS_ROS_CI_PART (.ci/run, with two interpreters): ``core`` = the tests without DDS (the core
+#: unit tests, the bag, plot and CLI tests) except the closed-loop convergence runs and the
+#: reproduction suite, and the linters; ``rest`` = everything else (the DDS tests, the
+#: convergence runs, the reproduction suite). Each test then runs once in CI.
 CI_PARTS = ('core', 'rest')
 
 
@@ -21,9 +22,8 @@ def in_core_part(item) -> bool:
     """Return True for a test of CI's ``core`` part (see :data:`CI_PARTS`)."""
     if 'linter' in item.keywords:
         return True
-    path = item.nodeid.split('::')[0]
-    return (path.startswith('test/core/') and 'dds' not in item.keywords
-            and 'converge' not in item.name and 'reproduce_suite' not in path)
+    return ('dds' not in item.keywords and 'converge' not in item.name
+            and 'reproduce_suite' not in item.nodeid.split('::')[0])
 
 
 def network_is_private() -> bool:
