@@ -40,9 +40,10 @@ from std_srvs.srv import Trigger
 from .runtime import (main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_STATUS,
                       WarnOnce)
 from ..core.control.status import ServoStatus
+from ..core.kinds import make_target
 from ..core.params import ParameterError
 from ..core.scenarios.schema import node_schema
-from ..core.scenarios.typed import LawConfig
+from ..core.scenarios.typed import FeaturesConfig, LawConfig, TargetConfig
 from ..core.stages.control_features import FeatureSample
 from ..core.stages.learned import learn_jplus_bank, load_or_learn_jplus
 from ..core.stages.servo import servo_options, ServoOutput, ServoStage
@@ -138,9 +139,18 @@ class ControllerNode(Node):
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""
-        if values['law'] == 'jplus_bank' and not self._bank_ready:
+        try:
+            law = LawConfig.from_params(values)      # the typed parts, as the engine's
+        except ValueError as exc:
+            return str(exc)
+
+        def learning_on():
+            """Return the target and desired pose a J⊕ is learned on (built when needed)."""
+            return (make_target(TargetConfig.from_params(values)),
+                    FeaturesConfig.from_params(values).desired_pose)
+        if law.law == 'jplus_bank' and not self._bank_ready:
             try:
-                bank = learn_jplus_bank(values)
+                bank = learn_jplus_bank(law, *learning_on())
                 self.stage.set_learned_bank([j.matrix for j in bank.inverses],
                                             bank.error_scales, bank.inverses[0].feature_labels)
             except ValueError as exc:
@@ -148,19 +158,19 @@ class ControllerNode(Node):
             self._bank_ready = True
             self.get_logger().info(f'J⊕ bank of {len(bank.inverses)} learned '
                                    f'(error scales {bank.error_scales.round(4).tolist()})')
-        if (values['law'] == 'jplus' or values['jplus.file']) and not self._jplus_ready:
+        if (law.law == 'jplus' or law.jplus_file) and not self._jplus_ready:
             try:
-                J = load_or_learn_jplus(values)
+                J = load_or_learn_jplus(law, *learning_on())
                 self.stage.set_learned_inverse(J.matrix, J.feature_labels)
             except (OSError, ValueError) as exc:
                 return f'cannot get J⊕: {exc}'
             self._jplus_ready = True
-            how = f'loaded from {values["jplus.file"]}' if values['jplus.file'] else (
+            how = f'loaded from {law.jplus_file}' if law.jplus_file else (
                 f'learned from {J.n_samples} perturbations')
             self.get_logger().info(f'J⊕ {J.matrix.shape[0]}×{J.matrix.shape[1]} {how}, '
                                    f'rank(Δs) = {J.rank}')
         try:    # the stage's own rules too (the blend law needs blend_k < 1): reject, not crash
-            ServoStage(**servo_options(LawConfig.from_params(values)))
+            ServoStage(**servo_options(law))
         except ValueError as exc:
             return str(exc)
         return None

@@ -82,7 +82,8 @@ def test_the_kinds_and_stages_never_read_a_yaml_key():
                      r"robot|depth|point_cloud|partitioned)\.[a-z_]+'\s*\]")
     offenders = []
     for sub in ('kinds', 'stages/extraction.py', 'stages/simulation.py',
-                'stages/control_features.py', 'stages/servo.py'):
+                'stages/control_features.py', 'stages/servo.py', 'stages/learned.py',
+                'loop/scenario.py'):
         paths = [root / sub] if sub.endswith('.py') else sorted((root / sub).rglob('*.py'))
         for path in paths:
             for n, line in enumerate(path.read_text().splitlines(), 1):

@@ -23,7 +23,7 @@ from .stops import ErrorGrowth, PoseTolerance, StopRule, ThroughPlane
 from ..control.status import ServoStatus
 from ..features.base import FeatureError
 from ..geometry.se3 import inv, log_so3
-from ..kinds import KINDS
+from ..kinds import KINDS, make_target
 from ..scenarios.controlled_dof import controlled_dof
 from ..scenarios.typed import FeaturesConfig, Scenario
 from ..stages.control_features import ControlFeatureStage
@@ -45,8 +45,8 @@ def build_stages(params: Mapping[str, Mapping[str, Any]]):
     extract = make_extraction(s.extraction, sim.target, sim.camera_estimate, cTo_star)
     servo = ServoStage(**servo_options(s.law))
     servo.set_desired(feats.desired(cTo_star))
-    # J⊕ learning runs a scenario of its own: it takes the controller's whole parameter set
-    configure_learned(servo, params['controller'])
+    # J⊕ is learned on the controller's own view of the target (its target.* parameters)
+    configure_learned(servo, s.law, make_target(params['controller']), s.features.desired_pose)
     return sim, extract, feats, servo
 
 
@@ -67,14 +67,15 @@ class ScenarioLoop:
         self.measurement = measurement
         self.sim, self.extract, self.feats, self.servo = (
             build_stages(params) if stages is None else stages)
-        self.dt = params['sim_robot']['dt']
+        sc = Scenario.from_nodes(params)
+        self.dt = sc.robot.dt
         # the extractor's tracking gate follows the command (tracker.command_dt, issue 15)
-        cdt = params['feature_extractor']['tracker.command_dt']
+        cdt = sc.extraction.tracker_command_dt
         self.predict_dt = cdt if cdt > 0 else (self.dt if cdt < 0 else 0.0)
-        self.name = str(params['controller']['law'])
+        self.name = str(sc.law.law)
         self.kind = KINDS[self.sim.target.kind]
         #: the DOF the features control (the pose error that must vanish) and the free ones
-        self.dof = controlled_dof(self.servo.desired.L, params['controller']['dof'])
+        self.dof = controlled_dof(self.servo.desired.L, list(sc.law.dof))
         self.full_rank = self.dof.full
 
     @property
