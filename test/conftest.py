@@ -143,11 +143,12 @@ def _no_node_outlives_its_module(request):
     (Module scope: a module's shared rig keeps its nodes between its tests.)
     """
     yield
+    import warnings
+    _close_open_probes(request.node.nodeid)
     if os.environ.get('VS_ROS_IN_NETNS') != '1':
         return
     import signal
     import time
-    import warnings
     left = _leftover_node_processes()
     if not left:
         return
@@ -167,3 +168,27 @@ def _no_node_outlives_its_module(request):
             time.sleep(0.01)
     warnings.warn(f'{request.node.nodeid} left {len(left)} node process(es) running, killed: '
                   + '; '.join(cmd[:120] for _, cmd in left))
+
+
+def _close_open_probes(module: str) -> None:
+    """
+    Close the DDS probes a test module left open (a rig whose setup failed before its teardown).
+
+    An open probe is a DDS participant of this worker process: its publishers (``features``,
+    ``cmd_twist``) would stay in every later test's graph, and the next controller or robot
+    would refuse to move — one failed rig setup once cost five later tests of a soak run.
+    """
+    import sys
+    import warnings
+    mod = sys.modules.get('dds_probe')
+    if mod is None:
+        return
+    left = list(mod.OPEN_PROBES)
+    for probe in left:
+        try:
+            probe.close()
+        except Exception as exc:  # noqa: B902 - report, and go on closing the others
+            warnings.warn(f'closing probe {probe.name} left by {module}: {exc!r}')
+    if left:
+        warnings.warn(f'{module} left {len(left)} DDS probe(s) open, closed: '
+                      + ', '.join(p.name for p in left))

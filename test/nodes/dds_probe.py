@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import threading
 import time
+import weakref
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -45,10 +46,16 @@ def wait_until(pred, timeout: float, what: str | None = None) -> bool:
     return True
 
 
+#: the probes not closed yet (test/conftest.py closes those a test module leaves open)
+OPEN_PROBES: 'weakref.WeakSet[Probe]' = weakref.WeakSet()
+
+
 class Probe:
     """Subscribes to topics and keeps ``(receive_time, msg)`` lists; waits on conditions."""
 
     def __init__(self, name: str = 'vs_ros_test_probe'):
+        OPEN_PROBES.add(self)
+        self.name = name
         self.context = rclpy.context.Context()
         rclpy.init(args=[], context=self.context)
         self.node = rclpy.create_node(name, context=self.context)
@@ -137,7 +144,10 @@ class Probe:
             raise AssertionError(f'{exc}' + (f'\n{info()}' if info else '')) from None
 
     def close(self):
-        """Stop spinning and shut the context down."""
+        """Stop spinning and shut the context down (once)."""
+        if self not in OPEN_PROBES:
+            return
+        OPEN_PROBES.discard(self)
         self._running = False
         self._thread.join(timeout=5)
         self.node.destroy_node()

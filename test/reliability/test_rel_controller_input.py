@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from rel_support import (config_with, is_finite, is_zero, make_stamp, Nodes, record_case,
-                         RelProbe, stamp_key, status_at)
+                         RelProbe, stamp_key, status_at, wait_until)
 
 from vs_ros.core.geometry.se3 import pose_from_tu
 from vs_ros.core.kinds import make_target
@@ -53,18 +53,29 @@ class ControllerRig:
         self.pub_desired.publish(features_to_msg(d.labels, d.s, velocity=d.angular.astype(float),
                                                  effort=d.L))
         self.nodes = Nodes(cfg, tmp_path)
-        self.nodes.up('controller')
         self._t = itertools.count()
         self.t0 = time.time()
+        try:
+            self.nodes.up('controller')
+            self._wait_ready()
+        except BaseException:
+            self.close()        # a failed setup skips the fixture's teardown: no leftovers
+            raise
+
+    def _wait_ready(self) -> None:
         assert self.probe.wait_matched(self.pub, 1, 60.0), 'controller never subscribed'
-        # the desired features are latched: wait until a valid sample is answered by a motion
-        for _ in range(20):
+        # the desired features are latched and may be heard well after the features are (a
+        # loaded machine: 20 quick zero answers once ended the setup after 3.7 s): wait for
+        # the controller to have them, then for a valid sample answered by a motion
+        wait_until(lambda: 'desired features set' in self.nodes.log('controller'), 60.0,
+                   'the controller to hear the latched desired features')
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline:
             stamp = self.publish(self.valid_msg())
             if self.wait_twist(stamp, 5.0) is not None and not is_zero(self.twist(stamp)):
-                break
-        else:
-            raise AssertionError('controller never commanded a motion: '
-                                 + self.nodes.log('controller')[-2000:])
+                return
+        raise AssertionError('controller never commanded a motion: '
+                             + self.nodes.log('controller')[-2000:])
 
     def next_stamp(self):
         """Return a stamp 1 ms after the previous one."""
