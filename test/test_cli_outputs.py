@@ -94,3 +94,7 @@ def test_progress_frames_per_second_counts_a_slow_frame_and_reads_zero_without_o
     assert rate([9.5 + k / 30 for k in range(15)], 10.0, 9.5) == pytest.approx(30.0, abs=0.1)
     # nothing in the window: 0
     assert rate([5.0], 10.0, 0.0) == 0.0
+    # the first frame, just arrived: not thousands of frames/s (it read 2498.4 once)
+    assert rate([9.9996], 10.0, 9.9996) <= 1.0
+    # two frames 1/30 s apart at the start: 30 frames/s
+    assert rate([9.9, 9.9 + 1 / 30], 10.0, 9.9) == pytest.approx(30.0, abs=0.1)

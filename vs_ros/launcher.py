@@ -198,6 +198,8 @@ _NODE_TOPICS = ('measurements', 'features', 'features/desired', 'cmd_twist', 'st
 
 #: frames/s is averaged over this many seconds of the newest frames
 RATE_WINDOW = 2.0
+#: the name of this launcher's own node (the progress monitor and the recorder)
+MONITOR_NODE = 'vs_ros_monitor'
 
 
 def _wait_for_publishers(executor, node, topics, timeout: float) -> bool:
@@ -283,8 +285,12 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     # monitor (pose), and the recorder's subscriptions with --record, so that a recording
     # starts at iteration 0 even when discovery takes seconds
     listeners = max(params['sim_robot']['wait_for_subscribers'], 2 if record else 1)
+    # ... and this very monitor on camera/pose: with true depths spherical_features
+    # subscribes to it too, and would count as its one listener (the progress lines then
+    # began seconds late, the first one after a burst of queued poses)
     params_file = namespaced_parameter_file(
-        config, ns, tmp, {'sim_robot': {'wait_for_subscribers': listeners}})
+        config, ns, tmp, {'sim_robot': {'wait_for_subscribers': listeners,
+                                        'wait_for_node': MONITOR_NODE}})
     node_logs = log_dir if log_dir is not None else tmp / 'logs'   # kept only when asked
     procs = NodeProcesses(ns)
     # no rclpy signal handler: Ctrl-C is a KeyboardInterrupt here, the nodes are stopped
@@ -294,7 +300,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     # background job of a script); the handlers in force before come back at the end
     old_handlers = {sig: signal.signal(sig, _interrupt)
                     for sig in (signal.SIGINT, signal.SIGTERM)}
-    node = rclpy.create_node('vs_ros_monitor', namespace=ns)
+    node = rclpy.create_node(MONITOR_NODE, namespace=ns)
     print(f'[vs-ros] namespace {ns}: nodes {", ".join(f"{ns}/{n}" for n in NODES)}',
           flush=True)
     state = {'pose': None, 'status': None, 'err': float('nan'), 'frames': 0, 'commands': None,
@@ -457,14 +463,21 @@ def _progress_line(t: float, state: dict, t_err: float, r_err: float, frame_time
     """
     One progress line: the controller's commands, status and error, frames/s.
 
-    frames/s: the frames of the last :data:`RATE_WINDOW` s over that window
-    (over the time since the first frame, while that is shorter): one slow
-    lockstep frame in the window reads 0.5 frames/s, not 0; no frame in the
-    window reads 0.
+    frames/s: the frames of the last :data:`RATE_WINDOW` s over that window: one
+    slow lockstep frame in the window reads 0.5 frames/s, not 0; no frame in the
+    window reads 0.  While the first frame is younger than the window: the rate
+    of the intervals between the frames seen (one frame alone: at most 1).
     """
-    recent = sum(1 for f in frame_times if f > now - RATE_WINDOW)
-    since = RATE_WINDOW if first_frame is None else min(RATE_WINDOW, now - first_frame)
-    rate = recent / since if since > 0 else 0.0
+    window = [f for f in frame_times if f > now - RATE_WINDOW]
+    since = RATE_WINDOW if first_frame is None else now - first_frame
+    if since >= RATE_WINDOW:
+        rate = len(window) / RATE_WINDOW
+    elif len(window) >= 2 and window[-1] > window[0] and now - window[-1] < 1.0:
+        # starting: the intervals between the frames seen so far (a frame that has just
+        # arrived over its own arrival time would read thousands of frames/s)
+        rate = (len(window) - 1) / (window[-1] - window[0])
+    else:
+        rate = len(window) / max(since, 1.0)
     status = state['status'] or 'waiting for the controller'
     err = f'|e|={state["err"]:.3e}' if np.isfinite(state['err']) else '|e|=–'
     cmds = '–' if state['commands'] is None else str(state['commands'])

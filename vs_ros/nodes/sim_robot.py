@@ -23,8 +23,9 @@ elapsed wall time × ``time_scale``.  A command older than ``cmd_timeout``
 counts as zero velocity: the robot stops when its command stream stops.
 With ``wait_for_subscribers`` = n > 0 the first frame waits until the image,
 camera_info and pose topics each have n matched subscriptions (a recorder
-then records the run from its first frame) and ``cmd_twist`` a matched
-publisher (the first command is not lost).
+then records the run from its first frame), ``cmd_twist`` a matched
+publisher (the first command is not lost) and, when ``wait_for_node`` names
+one, that node a subscription on the pose (``vs-ros run``'s monitor).
 
 One robot obeys one controller: while ``cmd_twist`` has more than one
 publisher (and ``allow_multiple_publishers`` is false) every command is
@@ -268,6 +269,12 @@ class SimRobotNode(Node):
         # and someone to answer: a command sent before its publisher is matched is lost, and
         # the frame it answers then waits a whole re-stamp (the controller's watchdog fires)
         commanders = self.sub_cmd.get_publisher_count()
+        watcher = self.params['wait_for_node']
+        watched = not watcher or any(
+            i.node_name == watcher and i.node_namespace == self.get_namespace()
+            for i in self.get_subscriptions_info_by_topic(self.pub_pose.topic_name))
+        if not watched:
+            have[f'{TOPIC_POSE} by {watcher}'] = 0
         if min(have.values()) >= need and commanders >= 1:
             self.get_logger().info(f'first frame: {need} subscriber(s) on every frame topic, '
                                    f'{commanders} publisher(s) on {TOPIC_CMD}')

@@ -137,6 +137,11 @@ SIM_ROBOT = ParamSchema([
               'subscriptions and cmd_twist a publisher (0 = start at once; vs-ros run: 1, its '
               'monitor and the extractor, 2 with --record, so that a recorded run starts at '
               'its first frame)', min=0, max=64),
+    ParamSpec('wait_for_node', '', 'with wait_for_subscribers > 0: the first frame also waits '
+              'until this node (a name in the same namespace) subscribes to camera/pose, so '
+              'that it sees the run from its first frame ("" = no such node; vs-ros run: its '
+              'monitor, whose progress lines would otherwise start late when another node '
+              'already counts as a subscriber of camera/pose)'),
     ParamSpec('render.dot_radius_px', 4.0, 'radius of a rendered dot (px)', min=0.5, max=100.0),
     ParamSpec('render.mark_radius_px', 6.0, 'radius of target point 0, drawn larger as a mark '
               'that makes the first assignment unambiguous (px); 0 = not marked', min=0.0,
