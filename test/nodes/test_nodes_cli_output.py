@@ -26,7 +26,9 @@ pytestmark = pytest.mark.dds
 
 def test_a_healthy_run_prints_progress_and_no_warning(tmp_path, capfd):
     doc = yaml.safe_load(CONFIG.read_text())
-    doc['controller']['ros__parameters']['lambda'] = 0.05     # a few seconds of progress
+    # a few seconds of progress (at 0.05 a lockstep run once converged 0.1 s after the first
+    # progress line was due: ~240 commands at ~70 frames/s)
+    doc['controller']['ros__parameters']['lambda'] = 0.03
     # what is checked is the CLI's output; on a loaded 2-core machine one lockstep frame can
     # take longer than the default 0.5 s (the watchdog's own tests are test_nodes_closed_loop's
     # and the reliability suite's)
