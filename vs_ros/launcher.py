@@ -274,7 +274,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     from rclpy.signals import SignalHandlerOptions
 
     from .ros.conversions import msg_to_pose
-    from .ros.qos import RELIABLE
+    from .ros.qos import RELIABLE, STATUS_IN
 
     params = load_scenario(config)  # validate before starting anything
     ns = check_namespace(namespace) if namespace else unique_namespace()
@@ -333,7 +333,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
                 state['iterations'] = int(vals['iterations'] or 0)
 
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
-    node.create_subscription(DiagnosticArray, 'status', on_status, RELIABLE)
+    node.create_subscription(DiagnosticArray, 'status', on_status, STATUS_IN)   # latest too
     rosout_qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
     node.create_subscription(Log, '/rosout', messages.on_log, rosout_qos)

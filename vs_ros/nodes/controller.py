@@ -51,7 +51,7 @@ from ..core.stages.teach import DesiredSelector, save_desired
 from ..ros.authority import SinglePublisher
 from ..ros.conversions import msg_to_features, stamp_to_sec, twist_to_msg
 from ..ros.params import DeclaredParameters
-from ..ros.qos import LATCHED, RELIABLE, RELIABLE_OUT
+from ..ros.qos import LATCHED, RELIABLE, RELIABLE_OUT, STATUS_OUT
 
 #: where the twist goes in dry run (same type as ``cmd_twist``)
 TOPIC_CMD_DRY_RUN = TOPIC_CMD + '_dry_run'
@@ -101,7 +101,7 @@ class ControllerNode(Node):
         self._stamped = stamped
         self.pub_cmd = self.create_publisher(TwistStamped if stamped else Twist, TOPIC_CMD,
                                              RELIABLE_OUT)
-        self.pub_status = self.create_publisher(DiagnosticArray, TOPIC_STATUS, RELIABLE_OUT)
+        self.pub_status = self.create_publisher(DiagnosticArray, TOPIC_STATUS, STATUS_OUT)
         self.pub_dry = self.create_publisher(TwistStamped if stamped else Twist,
                                              TOPIC_CMD_DRY_RUN, RELIABLE_OUT)
         try:

@@ -46,3 +46,16 @@ LATEST_SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+#: the controller's ``status`` (published on change): reliable with a deep history, as
+#: RELIABLE_OUT, and kept for late joiners — a monitor or ``ros2 topic echo`` that matches after
+#: the controller said ``running`` still learns it (vs-ros run once printed "waiting for the
+#: controller" through a whole run); volatile subscribers match it unchanged
+STATUS_OUT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+#: subscription side of ``status`` for a late joiner that wants the current status
+STATUS_IN = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
