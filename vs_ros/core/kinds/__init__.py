@@ -15,8 +15,6 @@ Adding a kind: write ``kinds/<name>/`` with its ``KIND``, add it to
 
 from __future__ import annotations
 
-from typing import Mapping
-
 from . import circle, lines, marked_sphere, points, polygon, sphere, tags
 from .family import ControlFamily, DEPTH_SOURCES
 from .kind import TargetKind
@@ -87,12 +85,7 @@ def make_target(target) -> Target:
 def as_target_config(target):
     """Return ``target`` as a TargetConfig (a mapping of ``target.*`` parameters is parsed)."""
     from ..scenarios.typed import TargetConfig     # the schema imports this package
-    if isinstance(target, TargetConfig):
-        return target
-    if not isinstance(target, Mapping):
-        raise TypeError(f'expected a TargetConfig or a parameter mapping, got '
-                        f'{type(target).__name__}')
-    return TargetConfig.from_params(target)
+    return TargetConfig.parse(target)
 
 
 def make_family(name: str, target: Target, **options) -> ControlFamily:

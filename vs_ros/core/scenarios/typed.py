@@ -60,6 +60,16 @@ class _Part:
             kw[f] = _frozen(spec.validate(values[name]) if name in values else spec.default)
         return cls(**kw)
 
+    @classmethod
+    def parse(cls, value):
+        """Return ``value`` if it is this part, else parse it (a parameter mapping) into one."""
+        if isinstance(value, cls):
+            return value
+        if not isinstance(value, Mapping):
+            raise TypeError(f'expected a {cls.__name__} or a parameter mapping, got '
+                            f'{type(value).__name__}')
+        return cls.from_params(value)
+
     def to_params(self) -> dict[str, Any]:
         """Return ``{parameter name: value}`` (lists for array parameters)."""
         return {name: _thawed(getattr(self, f)) for f, name in self.PARAMS.items()}

@@ -33,12 +33,7 @@ def extractor_kind(name: str, target_kind: str) -> str:
 
 def as_extraction_config(settings: ExtractionConfig | Mapping[str, Any]) -> ExtractionConfig:
     """Return ``settings`` as an ExtractionConfig (a parameter mapping is parsed)."""
-    if isinstance(settings, ExtractionConfig):
-        return settings
-    if not isinstance(settings, Mapping):
-        raise TypeError(f'expected an ExtractionConfig or a parameter mapping, got '
-                        f'{type(settings).__name__}')
-    return ExtractionConfig.from_params(settings)
+    return ExtractionConfig.parse(settings)
 
 
 def make_extraction(settings: ExtractionConfig | Mapping[str, Any], target: Target, camera,
