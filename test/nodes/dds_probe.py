@@ -69,17 +69,39 @@ class Probe:
         self._running = True
         #: what stopped the spinning thread, if anything did (raised by the waits)
         self.error: BaseException | None = None
+        #: publishers to destroy between two spins: ``(publisher, done event)``
+        self._to_destroy: list = []
         self._thread.start()
 
     def _spin(self):
         try:
             while self._running and self.context.ok():
                 self.executor.spin_once(timeout_sec=0.05)
+                with self._lock:
+                    doomed, self._to_destroy = self._to_destroy, []
+                for pub, done in doomed:
+                    self.node.destroy_publisher(pub)
+                    done.set()
         except BaseException as exc:  # noqa: B036 - reported by the waits, not lost
             if self._running:
                 self.error = exc
                 with self._cv:
                     self._cv.notify_all()
+
+    def destroy_publisher(self, pub, timeout: float = 10.0) -> None:
+        """
+        Destroy one of the probe's publishers in the spinning thread, between two spins.
+
+        Destroyed from the test's thread while the executor waited on the publisher's
+        matched-event handler, it made the executor raise ``InvalidHandle`` ("destruction was
+        requested") and the probe stopped receiving (a soak failure of the isolation test).
+        """
+        done = threading.Event()
+        with self._lock:
+            self._to_destroy.append((pub, done))
+        if not done.wait(timeout):
+            self._check()
+            raise AssertionError(f'the probe did not destroy its publisher within {timeout:g} s')
 
     def _check(self):
         if self.error is not None:

@@ -116,7 +116,7 @@ def test_a_second_publisher_on_cmd_twist_or_features_stops_the_robot(tmp_path):
         after = [m for _, m in probe.messages(poses) if stamp_to_sec(m.header.stamp) > t_err]
         assert after == [], f'{len(after)} steps with two publishers on cmd_twist'
         n0 = len(probe.messages(poses))
-        probe.node.destroy_publisher(rogue)
+        probe.destroy_publisher(rogue)
         assert probe.wait_for(lambda p: _moving_since(p, poses, n0), 60.0), \
             'the loop did not resume once the rogue was gone'
 
@@ -140,7 +140,7 @@ def test_a_second_publisher_on_cmd_twist_or_features_stops_the_robot(tmp_path):
         later = [m.pose for _, m in probe.messages(poses)
                  if stamp_to_sec(m.header.stamp) > t_conf]
         assert later and all(p == later[0] for p in later)
-        probe.node.destroy_publisher(rogue)
+        probe.destroy_publisher(rogue)
         assert probe.wait_for(lambda p: any(not _is_zero(m) for _, m in
                                             p.messages(f'{ns}/cmd_twist')[n_cmd:]), 60.0)
         # a simulator is in the graph: no warning about the missing speed limits

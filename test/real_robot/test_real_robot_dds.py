@@ -97,7 +97,7 @@ def _perturb(probe, twist, steps):
         pub.publish(msg)
     from rclpy.duration import Duration
     assert pub.wait_for_all_acked(Duration(seconds=30))   # delivered before it is destroyed
-    probe.node.destroy_publisher(pub)
+    probe.destroy_publisher(pub)
 
 
 def test_teach_perturb_and_servo_back_to_the_taught_image(rig, tmp_path):
