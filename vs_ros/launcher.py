@@ -270,11 +270,10 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     from geometry_msgs.msg import PoseStamped
     from rcl_interfaces.msg import Log
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rclpy.signals import SignalHandlerOptions
 
     from .ros.conversions import msg_to_pose
-    from .ros.qos import RELIABLE, STATUS_IN
+    from .ros.qos import keep_last, RELIABLE, STATUS_IN
 
     params = load_scenario(config)  # validate before starting anything
     ns = check_namespace(namespace) if namespace else unique_namespace()
@@ -334,8 +333,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
 
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
     node.create_subscription(DiagnosticArray, 'status', on_status, STATUS_IN)   # latest too
-    rosout_qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    rosout_qos = keep_last(1000, latched=True)
     node.create_subscription(Log, '/rosout', messages.on_log, rosout_qos)
     recorder = None
     if record:

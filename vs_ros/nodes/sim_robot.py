@@ -269,20 +269,22 @@ class SimRobotNode(Node):
         # and someone to answer: a command sent before its publisher is matched is lost, and
         # the frame it answers then waits a whole re-stamp (the controller's watchdog fires)
         commanders = self.sub_cmd.get_publisher_count()
+        # and that node's own subscription to the pose, when one is named (another node's may
+        # be what the count above saw)
         watcher = self.params['wait_for_node']
-        watched = not watcher or any(
+        watched = 1 if not watcher else sum(
             i.node_name == watcher and i.node_namespace == self.get_namespace()
             for i in self.get_subscriptions_info_by_topic(self.pub_pose.topic_name))
-        if not watched:
-            have[f'{TOPIC_POSE} by {watcher}'] = 0
-        if min(have.values()) >= need and commanders >= 1:
+        if min(have.values()) >= need and commanders >= 1 and watched >= 1:
             self.get_logger().info(f'first frame: {need} subscriber(s) on every frame topic, '
                                    f'{commanders} publisher(s) on {TOPIC_CMD}')
             return True
         self.get_logger().info(
             f'waiting for {need} subscriber(s) and a {TOPIC_CMD} publisher before the first '
             'frame: ' + ', '.join(f'{t} {n}' for t, n in have.items())
-            + f', {TOPIC_CMD} {commanders}', throttle_duration_sec=5.0)
+            + f', {TOPIC_CMD} {commanders}'
+            + (f', {TOPIC_POSE} by {watcher} {watched}' if watcher else ''),
+            throttle_duration_sec=5.0)
         return False
 
     def _on_timer(self) -> None:

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 
 from .conversions import numpy_to_image, stamp_to_sec
+from .qos import keep_last, LATEST
 from ..core.vision.overlay_feed import OverlayFeed
 
 #: the overlay topic, private to the extractor (``/feature_extractor/overlay``)
@@ -25,12 +25,9 @@ TOPIC_OVERLAY = '~/overlay'
 #: the controller's status topic (relative, as the loop's other topics)
 TOPIC_STATUS = 'status'
 
-OVERLAY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
-STATUS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
+OVERLAY_QOS = keep_last(2)
+#: the newest status is all the overlay draws
+STATUS_QOS = LATEST
 
 
 #: channel order that turns a colour encoding into RGB (views, no copy)

@@ -22,40 +22,36 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data,
 
 SENSOR = qos_profile_sensor_data
 
-RELIABLE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
+
+def keep_last(depth: int, reliable: bool = True, latched: bool = False) -> QoSProfile:
+    """Return a KEEP_LAST profile of ``depth``: reliable or best effort, transient-local or not."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=(ReliabilityPolicy.RELIABLE if reliable
+                                   else ReliabilityPolicy.BEST_EFFORT),
+                      durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
+                                  else DurabilityPolicy.VOLATILE))
+
+
+RELIABLE = keep_last(10)
 
 #: publisher side of the loop's reliable topics: a deep history, so that a reader that stalls
 #: for a moment (e.g. a recorder writing its bag) is re-sent what it missed instead of losing
 #: it (half a second at 200 Hz); it costs memory, not latency
-RELIABLE_OUT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
+RELIABLE_OUT = keep_last(100)
 
 #: subscription side of the loop's topics: the newest sample only (see the module docstring)
-LATEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                    reliability=ReliabilityPolicy.RELIABLE,
-                    durability=DurabilityPolicy.VOLATILE)
+LATEST = keep_last(1)
 
 #: subscription side of the images: sensor-data QoS, the newest image only
-LATEST_SENSOR = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                           reliability=ReliabilityPolicy.BEST_EFFORT,
-                           durability=DurabilityPolicy.VOLATILE)
+LATEST_SENSOR = keep_last(1, reliable=False)
 
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = keep_last(1, latched=True)
 
 #: the controller's ``status`` (published on change): reliable with a deep history, as
 #: RELIABLE_OUT, and kept for late joiners — a monitor or ``ros2 topic echo`` that matches after
 #: the controller said ``running`` still learns it (vs-ros run once printed "waiting for the
 #: controller" through a whole run); volatile subscribers match it unchanged
-STATUS_OUT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+STATUS_OUT = keep_last(100, latched=True)
 
 #: subscription side of ``status`` for a late joiner that wants the current status
-STATUS_IN = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+STATUS_IN = keep_last(10, latched=True)

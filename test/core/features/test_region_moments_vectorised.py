@@ -38,13 +38,18 @@ def _pose(rng):
                             rng.uniform(-0.5, 0.5, 3))
 
 
-@settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2 ** 32 - 1), n_vertices=st.integers(3, 9), convex=st.booleans())
-def test_polygon_features_and_L_equal_the_loop_based_implementation(seed, n_vertices, convex):
+def _case(seed: int, n_vertices: int, convex: bool):
+    """Return ``(rng, polygon (object frame), cTo, camera-frame vertices)`` of one example."""
     rng = np.random.default_rng(seed)
     poly = _polygon(rng, n_vertices, convex)
     cTo = _pose(rng)
-    cP = poly @ cTo[:3, :3].T + cTo[:3, 3]
+    return rng, poly, cTo, poly @ cTo[:3, :3].T + cTo[:3, 3]
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2 ** 32 - 1), n_vertices=st.integers(3, 9), convex=st.booleans())
+def test_polygon_features_and_L_equal_the_loop_based_implementation(seed, n_vertices, convex):
+    rng, _, _, cP = _case(seed, n_vertices, convex)
     m_ref = ref.polygon_spherical_moments(cP, 5)
     m_new = planar_regions.polygon_spherical_moments(cP, 5)
     assert list(m_ref) == list(m_new)
@@ -189,10 +194,7 @@ def test_missing_moments_and_bad_planes_raise_as_before():
 @given(seed=st.integers(0, 2 ** 32 - 1), n_vertices=st.integers(3, 9), convex=st.booleans())
 def test_rigid_polygon_moments_equal_those_of_the_moved_vertices(seed, n_vertices, convex):
     """The quadrature built once in the object frame, moved by the pose: same moments, plane."""
-    rng = np.random.default_rng(seed)
-    poly = _polygon(rng, n_vertices, convex)
-    cTo = _pose(rng)
-    cP = poly @ cTo[:3, :3].T + cTo[:3, 3]
+    _, poly, cTo, cP = _case(seed, n_vertices, convex)
     rigid = planar_regions.RigidPolygonMoments(poly)
     m_ref, m = ref.polygon_spherical_moments(cP, 5), rigid.moments(cTo, 5)
     assert list(m_ref) == list(m)

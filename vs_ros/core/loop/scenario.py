@@ -35,9 +35,13 @@ from ..stages.simulation import pose_param, SimulationStage
 MEASUREMENTS = ('image', 'geometry')
 
 
-def build_stages(params: Mapping[str, Mapping[str, Any]]):
-    """Return the four stages configured from validated scenario parameters ``{node: {…}}``."""
-    s = Scenario.from_nodes(params)      # the typed parts, validated once
+def build_stages(params: Mapping[str, Mapping[str, Any]], scenario: Scenario | None = None):
+    """
+    Return the four stages configured from validated scenario parameters ``{node: {…}}``.
+
+    ``scenario``: their typed parts, when the caller has parsed them already.
+    """
+    s = Scenario.from_nodes(params) if scenario is None else scenario
     sim = SimulationStage(s.camera, s.target, s.robot, s.render,
                           FeaturesConfig.from_params(params['sim_robot']).desired_pose)
     cTo_star = pose_param(s.features.desired_pose)
@@ -65,9 +69,9 @@ class ScenarioLoop:
             raise ValueError(f"measurement must be 'image' or 'geometry', got {measurement!r}")
         self.params = params
         self.measurement = measurement
+        sc = Scenario.from_nodes(params)      # the typed parts, parsed once for the stages too
         self.sim, self.extract, self.feats, self.servo = (
-            build_stages(params) if stages is None else stages)
-        sc = Scenario.from_nodes(params)
+            build_stages(params, sc) if stages is None else stages)
         self.dt = sc.robot.dt
         # the extractor's tracking gate follows the command (tracker.command_dt, issue 15)
         cdt = sc.extraction.tracker_command_dt

@@ -31,15 +31,10 @@ def extractor_kind(name: str, target_kind: str) -> str:
     return name
 
 
-def as_extraction_config(settings: ExtractionConfig | Mapping[str, Any]) -> ExtractionConfig:
-    """Return ``settings`` as an ExtractionConfig (a parameter mapping is parsed)."""
-    return ExtractionConfig.parse(settings)
-
-
 def make_extraction(settings: ExtractionConfig | Mapping[str, Any], target: Target, camera,
                     cTo_desired):
     """Build the target's extraction stage (``settings``: the typed stage-1 part)."""
-    e = as_extraction_config(settings)
+    e = ExtractionConfig.parse(settings)
     extractor_kind(e.extractor, target.kind)
     return KINDS[target.kind].make_extraction(e, target, camera, cTo_desired)
 
@@ -47,7 +42,7 @@ def make_extraction(settings: ExtractionConfig | Mapping[str, Any], target: Targ
 def configure_extraction(stage, target: Target,
                          settings: ExtractionConfig | Mapping[str, Any]) -> None:
     """Apply the live-changeable settings to the target's stage."""
-    KINDS[target.kind].configure_extraction(stage, as_extraction_config(settings))
+    KINDS[target.kind].configure_extraction(stage, ExtractionConfig.parse(settings))
 
 
 def lost_measurement(target: Target) -> Measurement:
