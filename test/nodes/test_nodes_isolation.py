@@ -101,14 +101,18 @@ def test_a_second_publisher_on_cmd_twist_or_features_stops_the_robot(tmp_path):
         # --- a rogue on cmd_twist: the simulator refuses every command while it exists
         rogue = probe.node.create_publisher(TwistStamped, f'{ns}/cmd_twist', RELIABLE)
 
-        def sim_error(p):
+        def sim_error(p, named=False):
             return [m for _, m in p.messages(f'{ns}/sim_robot/status')
                     if m.status[0].level == DiagnosticStatus.ERROR
-                    and 'iso_probe' in m.status[0].message]
+                    and (not named or 'iso_probe' in m.status[0].message)]
         assert probe.wait_for(lambda p: sim_error(p), 30.0), 'the simulator saw no conflict'
-        msg = sim_error(probe)[0].status[0].message
-        assert f'{ns}/controller' in msg and '2 publishers' in msg, msg
+        # the refusal starts with the first error; its message may name the rogue only a
+        # little later (as _NODE_NAME_UNKNOWN_ until discovery tells the node's name)
         t_err = stamp_to_sec(sim_error(probe)[0].header.stamp)
+        assert probe.wait_for(lambda p: sim_error(p, named=True), 30.0), \
+            'the simulator never named the rogue'
+        msg = sim_error(probe, named=True)[0].status[0].message
+        assert f'{ns}/controller' in msg and '2 publishers' in msg, msg
         # no step while the rogue exists: the controller's features go stale (watchdog)
         assert probe.wait_for(lambda p: any(
             _status(m)['status'] == 'features_lost' and stamp_to_sec(m.header.stamp) > t_err
