@@ -23,6 +23,7 @@ import numpy as np
 
 from .plot import _save, desired_pixels, RunAxis, write_csv
 from .reader import BagData, image_at
+from ..core.geometry.vectors import cross
 
 I4 = np.eye(4)
 TARGET_COLOUR = '0.25'
@@ -32,9 +33,9 @@ TARGET_COLOUR = '0.25'
 
 def _circle_pts(centre, normal, radius, n=73) -> np.ndarray:
     k = np.asarray(normal, float) / np.linalg.norm(normal)
-    a = np.cross(k, [1.0, 0.0, 0.0] if abs(k[0]) < 0.9 else [0.0, 1.0, 0.0])
+    a = cross(k, [1.0, 0.0, 0.0] if abs(k[0]) < 0.9 else [0.0, 1.0, 0.0])
     a /= np.linalg.norm(a)
-    b = np.cross(k, a)
+    b = cross(k, a)
     t = np.linspace(0, 2 * np.pi, n)
     return np.asarray(centre, float) + radius * (np.outer(np.cos(t), a) + np.outer(np.sin(t), b))
 

@@ -3,7 +3,7 @@
 from pathlib import Path
 import sys
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -192,6 +192,7 @@ def test_missing_moments_and_bad_planes_raise_as_before():
 
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2 ** 32 - 1), n_vertices=st.integers(3, 9), convex=st.booleans())
+@example(seed=1523, n_vertices=3, convex=False)     # a sliver triangle
 def test_rigid_polygon_moments_equal_those_of_the_moved_vertices(seed, n_vertices, convex):
     """The quadrature built once in the object frame, moved by the pose: same moments, plane."""
     _, poly, cTo, cP = _case(seed, n_vertices, convex)
@@ -199,7 +200,13 @@ def test_rigid_polygon_moments_equal_those_of_the_moved_vertices(seed, n_vertice
     m_ref, m = ref.polygon_spherical_moments(cP, 5), rigid.moments(cTo, 5)
     assert list(m_ref) == list(m)
     assert _close([m_ref[e] for e in m_ref], [m[e] for e in m_ref])
-    assert _close(ref.polygon_plane(cP), rigid.plane(cTo))
+    # the plane n·P = 1 of the pose (object z axis ν, through t): n = ν/(ν·t), exactly; the
+    # reference fits it to the vertices by least squares, ill-conditioned for a sliver
+    # (seed 1523: a thin triangle, 1.9e-12 off), hence its looser tolerance
+    nu = cTo[:3, 2]
+    exact = nu / (nu @ cTo[:3, 3])
+    assert _close(exact, rigid.plane(cTo))
+    assert _close(exact, ref.polygon_plane(cP), tol=1e-9)
     assert np.allclose(rigid.plane(cTo) @ cP.T, 1.0, rtol=0, atol=1e-12)
 
 

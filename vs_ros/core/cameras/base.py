@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry.vectors import cross
+
 
 def check_points(a, dim: int, what: str = 'points') -> np.ndarray:
     """Return ``a`` as a float ``(..., dim)`` array; raise ``ValueError`` if not finite."""
@@ -176,7 +178,7 @@ class CameraModel(ABC):
         ey = np.array([0.0, h])
         dx = (self.lift_metric(m + ex) - self.lift_metric(m - ex)) / (2.0 * h)
         dy = (self.lift_metric(m + ey) - self.lift_metric(m - ey)) / (2.0 * h)
-        return np.linalg.norm(np.cross(dx, dy), axis=-1)
+        return np.linalg.norm(cross(dx, dy), axis=-1)
 
     def project(self, P: np.ndarray) -> np.ndarray:
         """3D points in the camera frame → pixels."""

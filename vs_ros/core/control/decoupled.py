@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.se3 import L_omega, skew
+from ..geometry.vectors import cross
 
 
 class SingularLaw(ValueError):
@@ -160,7 +161,7 @@ def sphere_twist(s: np.ndarray, s_star: np.ndarray, R_hat: float, lam: float) ->
     r2 = 1.0 / ns2
     k = r2 / (r2 + R_hat ** 2)
     v = lam * R_hat * k * (R_hat ** 2 * s * float(s @ e) + e)
-    w = lam * R_hat ** 2 * k * np.cross(s, e)
+    w = lam * R_hat ** 2 * k * cross(s, e)
     return np.concatenate([v, w])
 
 

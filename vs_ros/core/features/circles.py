@@ -28,6 +28,7 @@ from .moments import (centroid, centroid_interaction_matrix, Moments, moments_in
                       spherical_moments)
 from .spheres import (ellipse_moments_from_conic, ellipse_moments_interaction_matrix,
                       EllipseMomentEstimates)
+from ..geometry.vectors import cross
 
 #: |n̂_P · O| / ‖O‖ below this: the camera is (nearly) in the circle's plane
 MIN_PLANE_OFFSET = 1e-9
@@ -141,9 +142,9 @@ def disc_quadrature(circle, n_radial: int = 32, n_azimuth: int = 64):
     _check_outside(c)
     nP = c.normal
     helper = np.eye(3)[int(np.argmin(np.abs(nP)))]
-    e1 = np.cross(nP, helper)
+    e1 = cross(nP, helper)
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(nP, e1)
+    e2 = cross(nP, e1)
     x, wx = np.polynomial.legendre.leggauss(int(n_radial))
     rho = 0.5 * c.radius * (x + 1.0)
     wr = 0.5 * c.radius * wx * rho

@@ -36,6 +36,7 @@ import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
 from .points import as_points, as_unit_vectors, chart_inverse_cartesian, SINGULAR_TOLERANCE
+from ..geometry.vectors import cross
 
 
 def line_planes(P: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -54,7 +55,7 @@ def line_planes(P: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     u = u / lu
     c = P[0] - u * float(P[0] @ u)
     d2 = float(np.linalg.norm(c))
-    n = np.cross(P[0], P[1])
+    n = cross(P[0], P[1])
     nn = float(np.linalg.norm(n))
     if d2 < SINGULAR_TOLERANCE or nn < SINGULAR_TOLERANCE * lu:
         raise SingularConfiguration('the line passes through the projection centre (d2 = 0)')
@@ -64,7 +65,7 @@ def line_planes(P: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
 def normal_from_sphere(ps: np.ndarray) -> np.ndarray:
     """``n1 = normalise(p_as × p_bs)`` from two unit vectors ``(2, 3)`` on the great circle."""
     ps = as_unit_vectors(ps, 2)
-    n = np.cross(ps[0], ps[1])
+    n = cross(ps[0], ps[1])
     nn = float(np.linalg.norm(n))
     if nn < SINGULAR_TOLERANCE:
         raise SingularConfiguration('the two line points have (anti)parallel rays: n1 undefined')

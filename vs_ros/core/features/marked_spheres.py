@@ -31,6 +31,7 @@ import numpy as np
 from .base import Feature, FeatureError, SingularConfiguration
 from .spheres import _as_centre, _check_radius, ALL_CAMERAS
 from ..geometry.se3 import exp_so3, L_omega, L_omega_minus, log_so3, skew
+from ..geometry.vectors import cross
 
 CC, SPECIAL = 'cc', 'special'
 #: unit-vector separation below which two marks are treated as coincident
@@ -179,7 +180,7 @@ def marked_sphere_frame(view: MarkedSphereView) -> np.ndarray:
     r3 = r3 / np.linalg.norm(r3)
     a = view.p2 - view.p1 if view.kind == CC else view.p1 - view.p2
     r2 = _normalise(a - (a @ r3) * r3, 'the in-plane mark direction')
-    return np.column_stack([np.cross(r2, r3), r2, r3])
+    return np.column_stack([cross(r2, r3), r2, r3])
 
 
 # --------------------------------------------------------------------------- reconstruction
@@ -224,7 +225,7 @@ def marked_sphere_rotation(image: MarkedSphereImage) -> np.ndarray:
         k2 = surface_point_scale(s, p2)[0]
         a = k1 * p1 - k2 * p2
         r2 = _normalise(a - (a @ r3) * r3, 'a12 − (a12ᵀr3) r3')
-    return np.column_stack([np.cross(r2, r3), r2, r3])
+    return np.column_stack([cross(r2, r3), r2, r3])
 
 
 def marked_sphere_pose(image: MarkedSphereImage) -> tuple[np.ndarray, np.ndarray]:
@@ -236,7 +237,7 @@ def cowan_frame(image: MarkedSphereImage) -> np.ndarray:
     """``V = [v1 v2 v3]`` of Cowan's feature (3.10): ``v1 = p1s``, ``v2 ∝ Γ_v1(p3s − p1s)``."""
     v1 = image.p1s
     v2 = _normalise(image.p2s - v1 - ((image.p2s - v1) @ v1) * v1, 'v2')
-    return np.column_stack([v1, v2, np.cross(v1, v2)])
+    return np.column_stack([v1, v2, cross(v1, v2)])
 
 
 # --------------------------------------------------------------------------- families

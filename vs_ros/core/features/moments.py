@@ -34,6 +34,7 @@ import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
 from ..geometry.se3 import skew
+from ..geometry.vectors import cross
 
 REGION, CLOUD = 'region', 'cloud'
 
@@ -460,9 +461,9 @@ def cap_quadrature(axis, half_angle: float, n_polar: int = 24, n_azimuth: int = 
         raise FeatureError('cap axis must be non-zero and 0 < half_angle < π')
     axis = axis / nrm
     helper = np.eye(3)[int(np.argmin(np.abs(axis)))]
-    e1 = np.cross(axis, helper)
+    e1 = cross(axis, helper)
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(axis, e1)
+    e2 = cross(axis, e1)
     x, wx = np.polynomial.legendre.leggauss(int(n_polar))
     phi = 0.5 * half_angle * (x + 1.0)
     wphi = 0.5 * half_angle * wx * np.sin(phi)

@@ -36,6 +36,7 @@ from .base import Feature, FeatureError, SingularConfiguration
 from .image_moments import plane_parameters, polygon_quadrature
 from .moments import (_ANGLE_INDEX, _exponents, centroid, centroid_interaction_matrix, Moments,
                       moments_interaction_array, power_sum_array, REGION)
+from ..geometry.vectors import cross
 
 #: the moment order the features need (the rows of order-3 moments need order 5)
 MOMENT_ORDER = 5
@@ -85,7 +86,7 @@ def polygon_spherical_moments(cP, order: int = MOMENT_ORDER, n: int = 16) -> Mom
     one pass (:func:`~.moments.power_sum_array`).
     """
     o, e1, e2, uv = polygon_in_plane(cP)
-    h = abs(float(np.cross(e1, e2) @ o))
+    h = abs(float(cross(e1, e2) @ o))
     if not h > 1e-9:
         raise SingularConfiguration("the camera is in the polygon's plane")
     pts, w = polygon_quadrature(uv, n)

@@ -27,6 +27,7 @@ stays well conditioned and converges (tests reproduce both).
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -37,6 +38,7 @@ from .point_pairs import (_split_estimates, distance_translation_rows, orientati
 from .points import (as_unit_vectors, lift_image_points, SINGULAR_TOLERANCE,
                      spherical_projection)
 from ..geometry.se3 import L_omega_minus, log_so3
+from ..geometry.vectors import row_norms
 
 
 def _check_pair(pair, n: int) -> tuple[int, int]:
@@ -96,9 +98,10 @@ class PointCloudDecoupled(Feature):
     def translation_features(self, ps: np.ndarray) -> np.ndarray:
         """``s_nt = (r, d_a, d_b)`` (rotation invariants) from unit vectors ``(N, 3)``."""
         ps = as_unit_vectors(ps, self.n_points)
-        ng = float(np.linalg.norm(ps.mean(axis=0)))
+        g = ps.mean(axis=0)
+        ng = math.sqrt(g.dot(g))
         r = np.sqrt(max(0.0, 1.0 - (2.0 * ng - 1.0) ** 2))
-        d = np.linalg.norm(ps[self._ia] - ps[self._ib], axis=1)
+        d = row_norms(ps[self._ia] - ps[self._ib])
         return np.concatenate([[r], d])
 
     def from_sphere(self, ps: np.ndarray) -> np.ndarray:
@@ -106,6 +109,8 @@ class PointCloudDecoupled(Feature):
         if self.V_star is None:
             raise FeatureError(f'{self.name}: set the desired frame V* first (set_desired)')
         ps = as_unit_vectors(ps, self.n_points)
+        # (frame and translation_features normalise ps again, which can move the last bit:
+        # kept, as the committed reproduction report's ill-conditioned rows depend on it)
         zeta = log_so3(self.frame(ps) @ self.V_star.T)
         return np.concatenate([self.translation_features(ps), zeta])
 
@@ -127,7 +132,7 @@ class PointCloudDecoupled(Feature):
         """
         ps, inv_n = _split_estimates(P_hat, self.n_points)
         g = ps.mean(axis=0)
-        ng = float(np.linalg.norm(g))
+        ng = math.sqrt(g.dot(g))
         r2 = 1.0 - (2.0 * ng - 1.0) ** 2
         if r2 < SINGULAR_TOLERANCE or ng < SINGULAR_TOLERANCE:
             raise SingularConfiguration('L_r is singular: r = 0 (all rays coincide or ‖g‖ = 0)')

@@ -18,12 +18,15 @@ estimates: the estimated points ``cP̂_i = ‖cP̂_i‖ p_is``, shape ``(2, 3)``
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
 from .points import (as_distances, as_points, as_unit_vectors, PointsXY, SINGULAR_TOLERANCE,
                      spherical_projection)
 from ..geometry.se3 import L_omega_minus, log_so3
+from ..geometry.vectors import cross, row_norms
 
 _EYE = np.eye(3)
 
@@ -181,7 +184,7 @@ class PointPairSegmentNormalised(PointPairSegment):
 def _split_estimates(P_hat, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Directions and inverse distances of estimated points ``(n, 3)``."""
     P_hat = as_points(P_hat, n)
-    dist = np.linalg.norm(P_hat, axis=1)
+    dist = row_norms(P_hat)
     as_distances(dist, n)
     return P_hat / dist[:, None], 1.0 / dist
 
@@ -198,7 +201,7 @@ def distance_translation_rows(pa: np.ndarray, pb: np.ndarray, inv_na, inv_nb) ->
     ``−(1/d)(p_a − p_b)ᵀ(Γ_pa/‖cP_a‖ − Γ_pb/‖cP_b‖)``; the rotation part is 0.
     """
     diff = pa - pb
-    d = np.linalg.norm(diff, axis=-1)
+    d = row_norms(diff)
     if np.any(d < SINGULAR_TOLERANCE):
         raise SingularConfiguration('two points have the same spherical image (d = 0)')
     G = (np.asarray(inv_na)[..., None, None] * projector(pa)
@@ -214,11 +217,11 @@ def orientation_frame(p1s: np.ndarray, p2s: np.ndarray) -> tuple[np.ndarray, flo
     singular when ``p_2s = ±p_1s``.
     """
     u = p2s - p1s * float(p1s @ p2s)
-    nu = float(np.linalg.norm(u))
+    nu = math.sqrt(u.dot(u))
     if nu < SINGULAR_TOLERANCE:
         raise SingularConfiguration('p1s and p2s are (anti)parallel: the frame V is undefined')
     v2 = u / nu
-    return np.column_stack([p1s, v2, np.cross(p1s, v2)]), nu
+    return np.column_stack([p1s, v2, cross(p1s, v2)]), nu
 
 
 def orientation_translation_matrix(p1s: np.ndarray, p2s: np.ndarray, inv_n1: float,

@@ -22,6 +22,7 @@ import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
 from ..geometry.se3 import skew
+from ..geometry.vectors import row_norms
 
 _isfinite = math.isfinite
 _INF = math.inf
@@ -182,7 +183,7 @@ SINGULAR_TOLERANCE = 1e-9
 def as_unit_vectors(ps: np.ndarray, n: int | None = None) -> np.ndarray:
     """Validate ``(N, 3)`` unit vectors on the sphere and renormalise them."""
     ps = _as_points(ps, n)
-    norms = np.linalg.norm(ps, axis=1)
+    norms = row_norms(ps)
     if np.any(np.abs(norms - 1.0) > UNIT_TOLERANCE):
         raise FeatureError(f'expected unit vectors on the sphere, got norms {norms}')
     return ps / norms[:, None]
@@ -191,11 +192,16 @@ def as_unit_vectors(ps: np.ndarray, n: int | None = None) -> np.ndarray:
 def as_distances(d, n: int) -> np.ndarray:
     """Broadcast a scalar or ``(N,)`` array of distances (or depths) and check ``> 0``."""
     d = np.asarray(d, dtype=float)
-    try:
-        d = np.broadcast_to(d, (n,))
-    except ValueError:
-        raise FeatureError(f'expected a scalar or ({n},) distances, got shape {d.shape}') from None
-    if not np.all(np.isfinite(d)) or np.any(d <= 0):
+    if d.shape != (n,):
+        try:
+            d = np.broadcast_to(d, (n,))
+        except ValueError:
+            raise FeatureError(f'expected a scalar or ({n},) distances, got shape {d.shape}') \
+                from None
+    # finite and > 0 (NaN fails both comparisons); plain Python is cheaper for a few
+    ok = (all(0.0 < x < _INF for x in d.tolist()) if n <= 16
+          else bool(np.all((d > 0.0) & (d < _INF))))
+    if not ok:
         raise FeatureError(f'distances must be finite and > 0, got {d}')
     return d
 
@@ -203,7 +209,7 @@ def as_distances(d, n: int) -> np.ndarray:
 def spherical_projection(P: np.ndarray, n: int | None = None) -> np.ndarray:
     """``p_s = cP/‖cP‖`` for ``(N, 3)`` points in the camera frame (thesis 2.7)."""
     P = _as_points(P, n)
-    r = np.linalg.norm(P, axis=1)
+    r = row_norms(P)
     if np.any(r < SINGULAR_TOLERANCE):
         raise FeatureError('a point is at the projection centre (‖cP‖ = 0)')
     return P / r[:, None]
@@ -332,6 +338,31 @@ class _SphericalPoints(Feature):
         inv_n = 1.0 / as_distances(distances, self.n_points)
         return self._rows(ps, inv_n).reshape(self.per_point * self.n_points, 6)
 
+    def value_and_matrix(self, ps: np.ndarray, estimates) -> tuple[np.ndarray, np.ndarray]:
+        """
+        ``(s, L)`` from measured unit vectors ``(N, 3)`` in one pass (the nodes' every frame).
+
+        The same as ``from_sphere(ps)`` then ``interaction_matrix(s, estimates)``, up to the
+        chart's round trip ``s → p_s`` that this skips (~1e-16); ``estimates`` are what
+        :meth:`interaction_matrix` takes (distances ``‖cP‖``, depths for
+        :class:`PointsCylindrical`).  For up to ``_PY_POINTS`` points the values and rows
+        are computed in plain Python, one numpy call packing them (a few µs instead of
+        the ~40 numpy calls of the two methods); a singular or non-finite case goes the
+        two methods' way, which raise the documented error.
+        """
+        ps = as_unit_vectors(ps, self.n_points)
+        est = as_distances(estimates, self.n_points)
+        if self.n_points <= _PY_POINTS:
+            out = self._value_rows_py(ps.tolist(), est.tolist())
+            if out is not None and _isfinite(sum(out[1])) and _isfinite(sum(out[0])):
+                return np.array(out[0]), np.array(out[1]).reshape(-1, 6)
+        s = self.from_sphere(ps)
+        return s, self.interaction_matrix(s, est)
+
+    def _value_rows_py(self, ps: list, est: list) -> tuple[list, list] | None:
+        """``s`` and the rows of ``L`` as flat lists, or None to let the numpy path decide."""
+        return None
+
 
 class PointsSphere(_SphericalPoints):
     """
@@ -361,6 +392,17 @@ class PointsSphere(_SphericalPoints):
         L[:, :, :3] = (ps[:, :, None] * ps[:, None, :] - np.eye(3)) * inv_n[:, None, None]
         L[:, :, 3:] = skew(ps)
         return L
+
+    def _value_rows_py(self, ps, est):
+        # thesis 2.11, as _rows computes it entry by entry
+        s, rows = [], []
+        for (x, y, z), d in zip(ps, est):
+            iv = 1.0 / d
+            s += (x, y, z)
+            rows += ((x * x - 1.0) * iv, x * y * iv, x * z * iv, 0.0, -z, y,
+                     y * x * iv, (y * y - 1.0) * iv, y * z * iv, z, 0.0, -x,
+                     z * x * iv, z * y * iv, (z * z - 1.0) * iv, -y, x, 0.0)
+        return s, rows
 
 
 class PointsSphericalCartesian(_SphericalPoints):
@@ -416,6 +458,21 @@ class PointsSphericalCartesian(_SphericalPoints):
         L[:, 1, 5] = -x * z / b
         return L
 
+    def _value_rows_py(self, ps, est):
+        # thesis 2.12 (atan2 form) and 2.13 as _rows writes it
+        s, rows = [], []
+        hypot, atan2 = math.hypot, math.atan2
+        for (x, y, z), d in zip(ps, est):
+            if hypot(x, z) < SINGULAR_TOLERANCE or hypot(y, z) < SINGULAR_TOLERANCE:
+                return None
+            iv = 1.0 / d
+            a = x * x + z * z
+            b = y * y + z * z
+            s += (atan2(x, z), atan2(y, z))
+            rows += (-z * iv / a, 0.0, x * iv / a, x * y / a, -1.0, y * z / a,
+                     0.0, -z * iv / b, y * iv / b, 1.0, -x * y / b, -x * z / b)
+        return s, rows
+
 
 def chart_inverse_cartesian(phi: np.ndarray) -> np.ndarray:
     """
@@ -432,7 +489,7 @@ def chart_inverse_cartesian(phi: np.ndarray) -> np.ndarray:
         raise FeatureError('inconsistent spherical-Cartesian angles (cos φx, cos φy differ '
                            'in sign)')
     v = np.column_stack([sx * np.abs(cy), np.abs(cx) * sy, cx * np.abs(cy)])
-    return v / np.linalg.norm(v, axis=1, keepdims=True)
+    return v / row_norms(v)[:, None]
 
 
 class PointsSpherical(_SphericalPoints):
@@ -485,6 +542,21 @@ class PointsSpherical(_SphericalPoints):
         L[:, 1, 4] = st * cp / sp
         L[:, 1, 5] = -1.0
         return L
+
+    def _value_rows_py(self, ps, est):
+        # thesis 2.14 (atan2 forms) and 2.15 as _rows writes them
+        s, rows = [], []
+        hypot, atan2 = math.hypot, math.atan2
+        for (x, y, z), d in zip(ps, est):
+            rho = hypot(x, y)
+            if rho < SINGULAR_TOLERANCE:
+                return None
+            iv = 1.0 / d
+            ct, st = x / rho, y / rho
+            s += (atan2(rho, z), atan2(y, x))
+            rows += (-ct * z * iv, -st * z * iv, rho * iv, st, -ct, 0.0,
+                     st * iv / rho, -ct * iv / rho, 0.0, ct * z / rho, st * z / rho, -1.0)
+        return s, rows
 
 
 def points_spherical_to_cartesian(s: np.ndarray) -> np.ndarray:
@@ -580,6 +652,27 @@ class PointsCatadioptric(_SphericalPoints):
         L[:, 1, 5] = -x
         return L.reshape(2 * self.n_points, 6)
 
+    def _value_rows_py(self, ps, est):
+        # thesis 1.3 for s, then 2.2 as interaction_matrix writes it
+        s, rows = [], []
+        xi = self.xi
+        sqrt = math.sqrt
+        for (px, py, pz), d in zip(ps, est):
+            den = pz + xi
+            if den < SINGULAR_TOLERANCE:
+                return None
+            x, y = px / den, py / den
+            iv = 1.0 / d
+            lam = sqrt(1.0 + (1.0 - xi * xi) * (x * x + y * y))
+            alpha = 1.0 - xi * (xi + lam)
+            dl = xi + lam
+            s += (x, y)
+            rows += (-(1.0 + y * y + x * x * alpha) * iv / dl, xi * x * y * iv, x * lam * iv,
+                     x * y, -((1.0 + x * x) * lam - xi * y * y) / dl, y,
+                     xi * x * y * iv, -(1.0 + x * x + y * y * alpha) * iv / dl, y * lam * iv,
+                     ((1.0 + y * y) * lam - xi * x * x) / dl, -x * y, -x)
+        return s, rows
+
 
 class PointsCylindrical(_SphericalPoints):
     """
@@ -648,3 +741,23 @@ class PointsCylindrical(_SphericalPoints):
         L[:, 1, 4] = si / rho
         L[:, 1, 5] = -1.0
         return L.reshape(2 * self.n_points, 6)
+
+    def _value_rows_py(self, ps, est):
+        # (ρ, θ) of the perspective image of p_s, then thesis 2.3 (estimates: depths Z)
+        s, rows = [], []
+        hypot, atan2, cos, sin = math.hypot, math.atan2, math.cos, math.sin
+        for (px, py, pz), z in zip(ps, est):
+            if pz < SINGULAR_TOLERANCE:
+                return None
+            x, y = px / pz, py / pz
+            rho = hypot(x, y)
+            if rho < SINGULAR_TOLERANCE:
+                return None
+            th = atan2(y, x)
+            c, si = cos(th), sin(th)
+            iz = 1.0 / z
+            k = 1.0 + rho * rho
+            s += (rho, th)
+            rows += (-c * iz, -si * iz, rho * iz, k * si, -k * c, 0.0,
+                     si * iz / rho, -c * iz / rho, 0.0, c / rho, si / rho, -1.0)
+        return s, rows

@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..geometry.vectors import cross
+
 #: marker colours (RGBA, 0..1)
 TARGET_RGBA = (0.95, 0.95, 0.95, 1.0)
 MARK_RGBA = (1.0, 0.35, 0.1, 1.0)
@@ -70,12 +72,12 @@ def frame_with_z(origin, z) -> np.ndarray:
     """Return a pose at ``origin`` whose z axis is the unit vector of ``z``."""
     k = np.asarray(z, dtype=float)
     k = k / np.linalg.norm(k)
-    a = np.cross(k, [1.0, 0.0, 0.0])
+    a = cross(k, [1.0, 0.0, 0.0])
     if np.linalg.norm(a) < 1e-6:
-        a = np.cross(k, [0.0, 1.0, 0.0])
+        a = cross(k, [0.0, 1.0, 0.0])
     a /= np.linalg.norm(a)
     T = np.eye(4)
-    T[:3, :3] = np.column_stack([np.cross(a, k), a, k])
+    T[:3, :3] = np.column_stack([cross(a, k), a, k])
     T[:3, 3] = origin
     return T
 
@@ -97,7 +99,7 @@ def triangulate(V: np.ndarray) -> np.ndarray:
     n = len(V)
     normal = np.zeros(3)
     for i in range(n):                     # Newell's normal: orientation of the boundary
-        normal += np.cross(V[i], V[(i + 1) % n])
+        normal += cross(V[i], V[(i + 1) % n])
     if not np.linalg.norm(normal) > 1e-12:
         raise ValueError('degenerate polygon')
     normal /= np.linalg.norm(normal)
@@ -105,7 +107,7 @@ def triangulate(V: np.ndarray) -> np.ndarray:
     tris = []
 
     def inside(p, a, b, c):
-        return all(np.cross(q - p0, p - p0) @ normal >= -1e-12
+        return all(cross(q - p0, p - p0) @ normal >= -1e-12
                    for p0, q in ((a, b), (b, c), (c, a)))
     guard = 0
     while len(idx) > 3 and guard < 10 * n * n:
@@ -113,7 +115,7 @@ def triangulate(V: np.ndarray) -> np.ndarray:
         for k in range(len(idx)):
             i0, i1, i2 = idx[k - 1], idx[k], idx[(k + 1) % len(idx)]
             a, b, c = V[i0], V[i1], V[i2]
-            if np.cross(b - a, c - b) @ normal <= 1e-12:
+            if cross(b - a, c - b) @ normal <= 1e-12:
                 continue                     # reflex or flat corner: not an ear
             if any(inside(V[j], a, b, c) for j in idx if j not in (i0, i1, i2)):
                 continue

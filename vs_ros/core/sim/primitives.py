@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry.vectors import cross
+
 __all__ = ['Balls', 'Capsules', 'Annuli', 'Polygons']
 
 #: rim sample count for bounding boxes, and the factor that turns the inscribed
@@ -33,9 +35,9 @@ _CIRCUM = 1.0 / np.cos(np.pi / _RIM)
 def _frame(a: np.ndarray):
     """Two unit vectors completing each unit vector of ``a`` (n, 3) to an orthonormal frame."""
     ref = np.where((np.abs(a[:, 0]) < 0.9)[:, None], [[1.0, 0, 0]], [[0, 1.0, 0]])
-    e1 = np.cross(a, ref)
+    e1 = cross(a, ref)
     e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return e1, np.cross(a, e1)
+    return e1, cross(a, e1)
 
 
 def _cone_rims(axis: np.ndarray, half: np.ndarray, n: int = _RIM) -> np.ndarray:
@@ -295,7 +297,7 @@ class Polygons:
         self.v = V
         self.o = V.mean(axis=1)
         d = V - self.o[:, None]
-        nrm = np.cross(d, np.roll(d, -1, axis=1)).sum(axis=1)     # Newell
+        nrm = cross(d, np.roll(d, -1, axis=1)).sum(axis=1)     # Newell
         size = np.linalg.norm(nrm, axis=1)
         if np.any(size <= 1e-12 * np.max(np.abs(d), axis=(1, 2)) ** 2):
             raise ValueError('a polygon has zero area')
@@ -303,9 +305,9 @@ class Polygons:
         if np.any(np.abs(np.einsum('nkj,nj->nk', d, self.n)) > 1e-9 * np.abs(d).max()):
             raise ValueError('a polygon is not planar')
         ref = np.where((np.abs(self.n[:, 0]) < 0.9)[:, None], [[1.0, 0, 0]], [[0, 1.0, 0]])
-        self.e1 = np.cross(self.n, ref)
+        self.e1 = cross(self.n, ref)
         self.e1 /= np.linalg.norm(self.e1, axis=1, keepdims=True)
-        self.e2 = np.cross(self.n, self.e1)
+        self.e2 = cross(self.n, self.e1)
         #: in-plane 2D vertices (n, K, 2)
         self.uv = np.stack([np.einsum('nkj,nj->nk', d, self.e1),
                             np.einsum('nkj,nj->nk', d, self.e2)], axis=-1)

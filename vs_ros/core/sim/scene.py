@@ -23,6 +23,7 @@ from vs_ros.core.cameras.base import CameraModel
 from vs_ros.core.geometry.se3 import inv
 
 from .primitives import Annuli, Balls, Capsules, Polygons
+from ..geometry.vectors import cross
 
 __all__ = [
     'PointSet', 'Sphere', 'CCSphere', 'SpecialSphere', 'Line3D', 'Circle3D', 'Polygon3D',
@@ -375,9 +376,9 @@ class Sphere:
 def _cone_rim(axis: np.ndarray, sin_half: float, n: int = 64) -> np.ndarray:
     """Sample unit vectors on the rim of the cone of half-angle asin(sin_half)."""
     a = axis / np.linalg.norm(axis)
-    e1 = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 = cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(a, e1)
+    e2 = cross(a, e1)
     t = np.linspace(0, 2 * np.pi, n, endpoint=False)
     c = np.sqrt(max(1.0 - sin_half ** 2, 0.0))
     return c * a + sin_half * (np.cos(t)[:, None] * e1 + np.sin(t)[:, None] * e2)
@@ -536,7 +537,7 @@ class Line3D:
         """Endpoints, direction and interpretation-plane normal in the camera frame."""
         P0, P1 = self.in_camera(oTc)
         u = (P1 - P0) / np.linalg.norm(P1 - P0)
-        n = np.cross(P0, u)
+        n = cross(P0, u)
         nn = np.linalg.norm(n)
         if nn < 1e-12:
             raise ValueError('the line passes through the camera centre')

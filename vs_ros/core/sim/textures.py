@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from .primitives import _rows
+from ..geometry.vectors import cross
 
 __all__ = ['TexturedSquares']
 
@@ -56,7 +57,7 @@ class TexturedSquares:
             raise ValueError('ex and ey must be orthonormal')
         self.tex = tex
         self.rows, self.cols = tex.shape[1], tex.shape[2]
-        self.n = np.cross(self.ey, self.ex)            # towards the front-side viewer
+        self.n = cross(self.ey, self.ex)            # towards the front-side viewer
         self.h = np.einsum('ij,ij->i', self.n, self.o)
         self.back = float(back)
         #: renderer compatibility: one nominal grey level per element

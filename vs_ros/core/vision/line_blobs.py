@@ -28,6 +28,7 @@ import numpy as np
 
 from .dots import binary_mask
 from .threshold import check_gray, otsu_threshold
+from ..geometry.vectors import cross
 
 __all__ = ['LineBlob', 'detect_line_blobs', 'arc_point']
 
@@ -54,14 +55,14 @@ class LineBlob:
 
     def arc(self, n1: np.ndarray) -> tuple[float, float]:
         """``(ψ_min, ψ_max)`` of the visible arc about ``n1`` (±``self.n1``) from the centre."""
-        t = np.cross(n1, self.centre)
+        t = cross(n1, self.centre)
         psi = np.arctan2(self.rays @ t, self.rays @ self.centre)
         return float(psi.min()), float(psi.max())
 
 
 def arc_point(n1: np.ndarray, centre: np.ndarray, psi) -> np.ndarray:
     """Ray(s) of the great circle ``n1`` at angle(s) ``ψ`` from ``centre`` about ``n1``."""
-    t = np.cross(n1, centre)
+    t = cross(n1, centre)
     psi = np.asarray(psi, dtype=float)[..., None]
     return np.cos(psi) * centre + np.sin(psi) * t
 

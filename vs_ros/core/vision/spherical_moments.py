@@ -27,6 +27,7 @@ import numpy as np
 
 from .blobs import extract_region
 from .threshold import check_gray
+from ..geometry.vectors import cross
 
 __all__ = ['SphericalMoments', 'area_weight', 'spherical_moments', 'measure_spherical_moments',
            'moment_indices']
@@ -58,7 +59,7 @@ def area_weight(camera, m: np.ndarray, h: float = 1e-6) -> np.ndarray:
     ex, ey = np.array([h, 0.0]), np.array([0.0, h])
     dx = (camera.lift_metric(m + ex) - camera.lift_metric(m - ex)) / (2 * h)
     dy = (camera.lift_metric(m + ey) - camera.lift_metric(m - ey)) / (2 * h)
-    return np.linalg.norm(np.cross(dx, dy), axis=-1)
+    return np.linalg.norm(cross(dx, dy), axis=-1)
 
 
 @dataclass(frozen=True)

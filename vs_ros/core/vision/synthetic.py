@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry.vectors import cross
+
 __all__ = ['ellipse_coverage', 'draw_ellipse', 'draw_disc', 'ellipse_moments',
            'dots_image', 'add_noise', 'quantize', 'sphere_coverage', 'draw_sphere',
            'sphere_cap_moments']
@@ -159,9 +161,9 @@ def sphere_coverage(shape: tuple[int, int], camera, center, radius: float,
     os_ = Oc / dist
     r = R / dist
     cos_a = np.sqrt(1.0 - r * r)
-    e1 = np.cross(os_, [1.0, 0.0, 0.0] if abs(os_[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 = cross(os_, [1.0, 0.0, 0.0] if abs(os_[0]) < 0.9 else [0.0, 1.0, 0.0])
     e1 /= np.linalg.norm(e1)
-    e2 = np.cross(os_, e1)
+    e2 = cross(os_, e1)
     t = np.linspace(0.0, 2 * np.pi, 181)
     rim = cos_a * os_ + r * (np.cos(t)[:, None] * e1 + np.sin(t)[:, None] * e2)
     rim = np.vstack([rim, os_[None]])

@@ -35,6 +35,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..geometry.vectors import cross
+
 __all__ = ['DICTIONARIES', 'REFINEMENTS', 'TagDetection', 'TagDetector', 'detect_tags',
            'dictionary', 'tag_bitmap', 'tag_cells']
 
@@ -338,7 +340,7 @@ def refine_corners(img: np.ndarray, corners: np.ndarray, cells: int, camera=None
         redo = (keep.sum(axis=1) >= 6) & (keep != ok).any(axis=1)
         if redo.any():
             n[redo] = _great_circles(rays[redo], np.where(keep, w, 0.0)[redo])
-        p = np.cross(np.roll(n, 1, axis=0), n)        # edges k − 1 and k meet at corner k
+        p = cross(np.roll(n, 1, axis=0), n)        # edges k − 1 and k meet at corner k
         nn = np.linalg.norm(p, axis=1)
         if (nn < 1e-12).any():
             return None

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from .overlay import Shapes
+from ..geometry.vectors import cross
 
 #: samples per drawn curve (circles, rims) and per straight edge
 CIRCLE_SAMPLES = 72
@@ -47,11 +48,11 @@ def circle_samples(centre, normal, radius: float, n: int = CIRCLE_SAMPLES) -> np
     c = np.asarray(centre, dtype=float)
     k = np.asarray(normal, dtype=float)
     k = k / np.linalg.norm(k)
-    a = np.cross(k, [1.0, 0.0, 0.0])
+    a = cross(k, [1.0, 0.0, 0.0])
     if np.linalg.norm(a) < 1e-6:
-        a = np.cross(k, [0.0, 1.0, 0.0])
+        a = cross(k, [0.0, 1.0, 0.0])
     a /= np.linalg.norm(a)
-    b = np.cross(k, a)
+    b = cross(k, a)
     t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
     return c + radius * (np.cos(t)[:, None] * a + np.sin(t)[:, None] * b)
 

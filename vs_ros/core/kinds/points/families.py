@@ -22,12 +22,16 @@ from ...features.base import Feature, FeatureError
 from ...features.point_cloud import PointCloudDecoupled
 from ...features.point_pairs import (PointPairDistance, PointPairOrientation, PointPairSegment,
                                      PointPairSegmentNormalised)
+from ...geometry.vectors import row_norms
 
 POINT_FAMILIES = ('point_xy', 'point_cylindrical', 'point_sphere', 'point_spherical',
                   'point_spherical_cartesian', 'point_catadioptric', 'point_cloud',
                   'point_pair_segment', 'point_pair_normalised', 'point_pair_distance_orientation')
 #: image-plane families whose value comes from the perspective (x, y) of the points
 _FROM_XY = ('point_cylindrical', 'point_pair_segment', 'point_pair_normalised')
+#: per-point families whose measured (s, L) come from one pass over the lifted points
+_ONE_PASS = ('point_cylindrical', 'point_sphere', 'point_spherical', 'point_spherical_cartesian',
+             'point_catadioptric')
 
 
 class PointControlFamily(ControlFamily):
@@ -84,7 +88,7 @@ class PointControlFamily(ControlFamily):
             if np.any(p[:, 2] <= 0):
                 raise FeatureError('a point is behind the image plane')
             return f.from_xy(p[:, :2] / p[:, 2:3])
-        ps = P_or_ps if on_sphere else P_or_ps / np.linalg.norm(P_or_ps, axis=1, keepdims=True)
+        ps = P_or_ps if on_sphere else P_or_ps / row_norms(P_or_ps)[:, None]
         return f.from_sphere(ps)
 
     def _estimates(self, ps: np.ndarray, P_true: np.ndarray | None):
@@ -100,7 +104,7 @@ class PointControlFamily(ControlFamily):
             k = self.depth_scale
             if kind == 'Z':
                 return k * self._P_star[:, 2]
-            P = fpoints.estimated_points(ps, k * np.linalg.norm(self._P_star, axis=1))
+            P = fpoints.estimated_points(ps, k * row_norms(self._P_star))
         else:
             if kind == 'Z':
                 return np.full(self.target.n_points, self.depth_constant)
@@ -110,7 +114,7 @@ class PointControlFamily(ControlFamily):
             if np.any(P[:, 2] <= 0):
                 raise FeatureError('a target point is behind the camera')
             return P[:, 2]
-        return np.linalg.norm(P, axis=1) if kind == 'dist' else P
+        return row_norms(P) if kind == 'dist' else P
 
     def set_desired(self, cTo_star):
         """Fix the desired pose; return ``(s*, L*)`` (true desired depths)."""
@@ -121,7 +125,7 @@ class PointControlFamily(ControlFamily):
         else:
             s = self._value(P, on_sphere=False)
         est = P[:, 2] if self._estimate == 'Z' else (
-            np.linalg.norm(P, axis=1) if self._estimate == 'dist' else P)
+            row_norms(P) if self._estimate == 'dist' else P)
         return s, self._feature.interaction_matrix(s, est)
 
     def from_truth(self, cTo):
@@ -132,7 +136,7 @@ class PointControlFamily(ControlFamily):
         """``(s, L)`` from ground-truth geometry."""
         P = self.target.camera_points(cTo)
         s = self._value(P, on_sphere=False)
-        ps = P / np.linalg.norm(P, axis=1, keepdims=True)
+        ps = P / row_norms(P)[:, None]
         return s, self._feature.interaction_matrix(s, self._estimates(ps, P))
 
     def compute(self, meas, camera, cTo_true):
@@ -152,8 +156,14 @@ class PointControlFamily(ControlFamily):
         if self.name == 'point_catadioptric' and abs(xi - self._feature.xi) > 1e-12:
             self._feature = fpoints.PointsCatadioptric(self.target.n_points, xi)
         ps = camera.lift(uv)
-        s = self._value(ps, on_sphere=True)
         P_true = None if cTo_true is None else self.target.camera_points(cTo_true)
+        if self.name in _ONE_PASS:
+            # the nodes' fast path for the per-point families: s and L in one pass over
+            # the lifted points (_SphericalPoints.value_and_matrix)
+            if self.name in _FROM_XY and np.any(ps[:, 2] <= 0):
+                raise FeatureError('a point is behind the image plane')
+            return self._feature.value_and_matrix(ps, self._estimates(ps, P_true))
+        s = self._value(ps, on_sphere=True)
         return s, self._feature.interaction_matrix(s, self._estimates(ps, P_true))
 
 
@@ -187,7 +197,7 @@ class PairDistanceOrientation(Feature):
 
     def from_geometry(self, P: np.ndarray) -> np.ndarray:
         """Return ``s`` from the two points in the camera frame."""
-        return self.from_sphere(P / np.linalg.norm(P, axis=1, keepdims=True))
+        return self.from_sphere(P / row_norms(P)[:, None])
 
     def interaction_matrix(self, s: np.ndarray, P_hat: np.ndarray) -> np.ndarray:
         """Stack (2.19) and the exact ζ matrix ``L_ω⁻(ζ)[L_ωv, −I3]``."""
