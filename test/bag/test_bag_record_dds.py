@@ -8,6 +8,7 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 
 import bag_rclpy_messages as M
 import bag_run_messages as R
@@ -358,3 +359,29 @@ def test_record_main_finalises_on_sigint(ros, tmp_path):
     data = read_bag(path)
     np.testing.assert_array_equal(data.features.s, [R.features(i) for i in range(5)])
     np.testing.assert_array_equal(data.target_points, R.TARGET)
+
+
+def test_record_main_finalises_a_bag_interrupted_during_its_set_up(tmp_path):
+    """A Ctrl-C while the recorder is being built (bag open, not yet spinning) still finalises."""
+    path = tmp_path / 'early'
+    env = dict(os.environ)
+    env['PYTHONPATH'] = os.pathsep.join([str(REPO)] + ([env['PYTHONPATH']]
+                                                       if env.get('PYTHONPATH') else []))
+    # the interrupt arrives inside BagRecorder's constructor, right after the bag is opened:
+    # the window in which the soak's SIGINT once landed
+    code = '\n'.join([
+        'import os, signal, sys',
+        'from vs_ros.bag import record',
+        'class Early(record.BagRecorder):',
+        '    def __init__(self, *a, **k):',
+        '        super().__init__(*a, **k)',
+        '        os.kill(os.getpid(), signal.SIGINT)',
+        'record.BagRecorder = Early',
+        'sys.exit(record.record_main(sys.argv[1:]))'])
+    proc = subprocess.run([sys.executable, '-c', code, str(path), '--topics', 'features'],
+                          env=env, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert 'wrote' in proc.stderr and 'features 0' in proc.stderr, proc.stderr
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')      # an unfinalised bag is salvaged with a warning
+        read_bag(path)

@@ -51,6 +51,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+import signal
 import sys
 import threading
 
@@ -301,6 +302,24 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
+
+def _hold_stop_signals() -> bool:
+    """Block SIGINT and SIGTERM in this thread (POSIX); return whether they were blocked."""
+    if not hasattr(signal, 'pthread_sigmask'):
+        return False
+    signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    return True
+
+
+def _release_stop_signals(held: bool) -> bool:
+    """Unblock what :func:`_hold_stop_signals` blocked (pending signals arrive now)."""
+    if held:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+    return False
+
+
 def record_main(argv: list[str] | None = None) -> int:
     """
     Run ``vs-ros record <bag> [options] [--ros-args ...]``; ``argv`` excludes the program.
@@ -323,10 +342,17 @@ def record_main(argv: list[str] | None = None) -> int:
     if Path(args.bag).exists():
         print(f'[vs_ros] {args.bag} exists already, not overwriting', file=sys.stderr)
         return 2
-    rclpy.init(args=['vs-ros'] + argv)
     node = recorder = None
     code = 0
+    # a Ctrl-C (or SIGTERM) during the set-up waits until the recorder exists, so that the
+    # bag it has opened is finalised: otherwise the interrupt could land between the bag's
+    # opening and `recorder = …` and leave an unfinalised file and no report (a soak failure;
+    # the subscriptions are matched, hence visible to a publisher, before the constructor
+    # returns).  Blocked before rclpy.init, so that rclpy's and the DDS threads started
+    # meanwhile inherit the mask: the signal can then only come to this thread, once released.
+    held = _hold_stop_signals()
     try:
+        rclpy.init(args=['vs-ros'] + argv)
         node = Node(args.node_name)
         recorder = BagRecorder(node, args.bag, args.topics, args.storage,
                                timestamps=args.timestamps, metadata=meta,
@@ -334,6 +360,7 @@ def record_main(argv: list[str] | None = None) -> int:
         node.get_logger().info(f'recording {len(args.topics or TOPICS)} topics to {args.bag}')
         executor = SingleThreadedExecutor()
         executor.add_node(node)
+        held = _release_stop_signals(held)     # a pending signal is delivered here
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -341,6 +368,10 @@ def record_main(argv: list[str] | None = None) -> int:
         print(f'[vs_ros] record: {exc}', file=sys.stderr)
         code = 2
     finally:
+        try:
+            _release_stop_signals(held)
+        except KeyboardInterrupt:           # pending since the set-up failed: stopping anyway
+            pass
         if recorder is not None:
             try:
                 counts = recorder.close()
