@@ -64,7 +64,7 @@ def run_many(cfg: dict) -> dict:
     node = rclpy.create_node('bench_concurrent_monitor')
     clock = node.get_clock()
     st = [{'frames': {}, 'n_frames': 0, 'lat': [], 'first': None} for _ in range(n)]
-    measuring = {'on': False}
+    measuring = {'on': False, 'draining': False}    # commands counted in both
 
     def key(s):
         return s.sec * 1_000_000_000 + s.nanosec
@@ -82,7 +82,7 @@ def run_many(cfg: dict) -> dict:
             if st[i]['first'] is None:
                 st[i]['first'] = time.monotonic()
             k = key(msg.header.stamp)
-            if measuring['on'] and k in st[i]['frames']:
+            if (measuring['on'] or measuring['draining']) and k in st[i]['frames']:
                 st[i]['lat'].append((now - k) * 1e-9)
         return cb
 
@@ -117,7 +117,11 @@ def run_many(cfg: dict) -> dict:
         while time.monotonic() - tw < cfg['seconds']:
             ex.spin_once(timeout_sec=0.01)
         wall = time.monotonic() - tw
-        measuring['on'] = False
+        measuring['on'], measuring['draining'] = False, True
+        td = time.monotonic()       # the commands of the window's last frames (bench_e2e)
+        while time.monotonic() - td < bench_e2e.DRAIN_S:
+            ex.spin_once(timeout_sec=0.01)
+        measuring['draining'] = False
         rows = []
         for s in st:
             a = np.array(s['lat']) * 1e3

@@ -21,10 +21,11 @@ benchmark writes a temporary copy of ``config/four_points_45deg.yaml`` with
 ``camera.width/height`` (principal point at the centre), ``mode`` and ``rate_hz``
 changed, starts ``controller``, ``spherical_features``, ``feature_extractor`` and
 ``sim_robot`` with :class:`vs_ros.launcher.NodeProcesses` (each its own process and
-process group), and runs a monitor node in a child process of this script that
-subscribes to ``camera/pose`` (published by ``sim_robot`` with every frame, same stamp
-as the image) and ``cmd_twist``.  Once the first command has arrived it measures, for
-``--seconds``:
+process group), and runs a monitor node in a child process of this script (spinning
+the nodes' executor, as the floor's receiver does) that subscribes to ``camera/pose``
+(published by ``sim_robot`` with every frame, same stamp as the image) and
+``cmd_twist``.  Once the first command has arrived it measures, for ``--seconds``
+(and takes the commands of the window's last frames for ``DRAIN_S`` after it):
 
 * **latency** of every command that answers a frame: monitor reception time −
   ``header.stamp`` of the twist, which the pipeline copies from the image header
@@ -69,6 +70,8 @@ from machine import machine_info  # noqa: E402
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 NODE_ORDER = ('controller', 'spherical_features', 'feature_extractor', 'sim_robot')
 CLK_TCK = os.sysconf('SC_CLK_TCK')
+#: after the window, how long the monitor still takes the commands of the window's frames (s)
+DRAIN_S = 0.5
 
 
 # ------------------------------------------------------------------ /proc readings
@@ -133,9 +136,8 @@ def run_one(cfg: dict) -> dict:
     """Child process: start the nodes, monitor, measure, stop; return the figures."""
     import rclpy
     from geometry_msgs.msg import PoseStamped, TwistStamped
-    from rclpy.executors import SingleThreadedExecutor
-
     from vs_ros.launcher import NodeProcesses
+    from vs_ros.nodes.runtime import make_executor
     from vs_ros.ros.qos import RELIABLE
 
     tmp = Path(cfg['tmp'])
@@ -146,7 +148,9 @@ def run_one(cfg: dict) -> dict:
     clock = node.get_clock()
     frames: dict[int, float] = {}
     lat: list[float] = []
-    state = {'measuring': False, 'first_cmd': None, 'frames': 0, 'cmds': 0, 'other': 0}
+    # frames are counted while 'measuring'; their commands while 'measuring' or 'draining'
+    state = {'measuring': False, 'draining': False, 'first_cmd': None, 'frames': 0, 'cmds': 0,
+             'other': 0}
 
     def key(stamp) -> int:
         return stamp.sec * 1_000_000_000 + stamp.nanosec
@@ -160,7 +164,7 @@ def run_one(cfg: dict) -> dict:
         now = clock.now().nanoseconds
         if state['first_cmd'] is None:
             state['first_cmd'] = time.monotonic()
-        if not state['measuring']:
+        if not (state['measuring'] or state['draining']):
             return
         k = key(msg.header.stamp)
         if k in frames:
@@ -173,7 +177,7 @@ def run_one(cfg: dict) -> dict:
 
     def on_stage(topic):
         def cb(msg):
-            if state['measuring'] and key(msg.header.stamp) in frames:
+            if (state['measuring'] or state['draining']) and key(msg.header.stamp) in frames:
                 stage_lat[topic].append((clock.now().nanoseconds - key(msg.header.stamp)) * 1e-9)
         return cb
 
@@ -183,7 +187,10 @@ def run_one(cfg: dict) -> dict:
             node.create_subscription(JointState, topic, on_stage(topic), RELIABLE)
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
     node.create_subscription(TwistStamped, 'cmd_twist', on_cmd, RELIABLE)
-    ex = SingleThreadedExecutor()
+    # the nodes' executor, as the floor's receiver spins it (bench/floor.py): a monitor on
+    # the SingleThreadedExecutor took 8-16 % of a core from the loop and measured its
+    # latency with a slower reception than the floor's
+    ex = make_executor()
     ex.add_node(node)
     procs = NodeProcesses()
     out = dict(cfg)
@@ -208,11 +215,18 @@ def run_one(cfg: dict) -> dict:
         while time.monotonic() - tw0 < cfg['seconds']:
             ex.spin_once(timeout_sec=0.01)
         wall = time.monotonic() - tw0
-        state['measuring'] = False
+        state['measuring'], state['draining'] = False, True
         cpu1 = {n: cpu_seconds(pid) for n, pid in pg.items()}
+        mon1 = time.process_time()
+        # the commands of the window's last frames arrive after it: wait for them (they
+        # counted as drops before, ~1 frame per row: 0.1-0.4 %)
+        td = time.monotonic()
+        while time.monotonic() - td < DRAIN_S:
+            ex.spin_once(timeout_sec=0.01)
+        state['draining'] = False
         out['cpu_pct'] = {n: 100.0 * (cpu1[n] - cpu0[n]) / wall for n in pg}
         out['cpu_s'] = {n: cpu1[n] - cpu0[n] for n in pg}
-        out['cpu_pct']['monitor'] = 100.0 * (time.process_time() - mon0) / wall
+        out['cpu_pct']['monitor'] = 100.0 * (mon1 - mon0) / wall
         out['rss_mb'] = {n: rss_mb(pid) for n, pid in pg.items()}
         out['wall'] = wall
         out['frames'] = state['frames']
