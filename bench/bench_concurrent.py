@@ -109,18 +109,11 @@ def run_many(cfg: dict) -> dict:
                 raise RuntimeError(f'node(s) exited: {procs.dead()}')
         if any(s['first'] is None for s in st):
             raise RuntimeError('not every loop commanded within the start-up timeout')
-        t1 = time.monotonic()
-        while time.monotonic() - t1 < 1.0:
-            ex.spin_once(timeout_sec=0.01)
+        bench_e2e.spin_for(ex, 1.0)
         measuring['on'] = True
-        tw = time.monotonic()
-        while time.monotonic() - tw < cfg['seconds']:
-            ex.spin_once(timeout_sec=0.01)
-        wall = time.monotonic() - tw
+        wall = bench_e2e.spin_for(ex, cfg['seconds'])
         measuring['on'], measuring['draining'] = False, True
-        td = time.monotonic()       # the commands of the window's last frames (bench_e2e)
-        while time.monotonic() - td < bench_e2e.DRAIN_S:
-            ex.spin_once(timeout_sec=0.01)
+        bench_e2e.spin_for(ex, bench_e2e.DRAIN_S)     # the window's last frames' commands
         measuring['draining'] = False
         rows = []
         for s in st:

@@ -74,6 +74,14 @@ CLK_TCK = os.sysconf('SC_CLK_TCK')
 DRAIN_S = 0.5
 
 
+def spin_for(executor, seconds: float) -> float:
+    """Spin ``executor`` for ``seconds`` of wall time; return the time actually spun."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < seconds:
+        executor.spin_once(timeout_sec=0.01)
+    return time.monotonic() - t0
+
+
 # ------------------------------------------------------------------ /proc readings
 def group_pids(pgid: int) -> list[int]:
     """Return the PIDs in process group ``pgid`` (a node and anything it re-exec'd/spawned)."""
@@ -204,25 +212,18 @@ def run_one(cfg: dict) -> dict:
                 raise RuntimeError(f'node(s) exited: {procs.dead()}')
         if state['first_cmd'] is None:
             raise RuntimeError('no command within the start-up timeout')
-        t_settle = time.monotonic()
-        while time.monotonic() - t_settle < 1.0:      # let the loop settle
-            ex.spin_once(timeout_sec=0.01)
+        spin_for(ex, 1.0)                              # let the loop settle
         pg = {n: p.pid for n, p in procs.procs.items()}
         cpu0 = {n: cpu_seconds(pid) for n, pid in pg.items()}
         mon0 = time.process_time()
         state['measuring'] = True
-        tw0 = time.monotonic()
-        while time.monotonic() - tw0 < cfg['seconds']:
-            ex.spin_once(timeout_sec=0.01)
-        wall = time.monotonic() - tw0
+        wall = spin_for(ex, cfg['seconds'])
         state['measuring'], state['draining'] = False, True
         cpu1 = {n: cpu_seconds(pid) for n, pid in pg.items()}
         mon1 = time.process_time()
         # the commands of the window's last frames arrive after it: wait for them (they
         # counted as drops before, ~1 frame per row: 0.1-0.4 %)
-        td = time.monotonic()
-        while time.monotonic() - td < DRAIN_S:
-            ex.spin_once(timeout_sec=0.01)
+        spin_for(ex, DRAIN_S)
         state['draining'] = False
         out['cpu_pct'] = {n: 100.0 * (cpu1[n] - cpu0[n]) / wall for n in pg}
         out['cpu_s'] = {n: cpu1[n] - cpu0[n] for n in pg}
