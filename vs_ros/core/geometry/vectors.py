@@ -3,7 +3,7 @@ Small vector helpers the per-frame code calls many times: the cross product and 
 
 ``np.cross`` costs ~20 µs per call for two 3-vectors (axis handling, ``moveaxis``) and
 ``np.linalg.norm(P, axis=1)`` ~3 µs: in a feature's value and matrix, computed every
-frame, they were the largest single costs (docs/PERFORMANCE.md §7.2).  Both functions
+frame, they were the largest single costs (docs/PERFORMANCE.md §7.7).  Both functions
 below do the same floating-point operations in the same order, so their results are
 bit-for-bit those of numpy's.
 """
