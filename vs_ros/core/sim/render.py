@@ -428,7 +428,37 @@ class Renderer:
         np.maximum(flat, self.background, out=flat)
         self._draw_dots(flat, oTc, list(enumerate(self.scene)), [], composite_max=True)
 
+    def dots_only(self) -> bool:
+        """Return True when every object of the scene is drawn as image-space dots (no rays)."""
+        return all(self._is_dots(o) for o in self.scene)
+
+    def dot_pixels(self, oTc):
+        """
+        Return the pixels a scene of dots touches: ``(px, alpha, colour)``, or None.
+
+        Flat pixel indices, coverage and coverage × grey level; None when no dot is
+        near the image.
+        :meth:`render_float` of such a scene is the background with
+        ``img[px] = background·(1 − alpha) + colour``; a caller that needs only those
+        pixels (the simulator's uint8 path) skips the whole-image float buffer.
+        """
+        if not self.dots_only():
+            raise ValueError('dot_pixels needs a scene of dots only')
+        return self._dot_pixels(oTc, list(enumerate(self.scene)), [])
+
     def _draw_dots(self, img: np.ndarray, oTc, dots, groups, composite_max=False) -> None:
+        hit = self._dot_pixels(oTc, dots, groups)
+        if hit is None:
+            return
+        px, alpha, colour = hit
+        if composite_max:               # max(img, this scene alone on the background)
+            img[px] = np.maximum(img[px], self.background * (1 - alpha) + colour)
+        else:
+            img[px] = img[px] * (1 - alpha) + colour
+
+    def _dot_pixels(self, oTc, dots, groups):
+        if not dots:
+            return None
         H, W = self.height, self.width
         r = self.dot_radius_px
         uv_l, val_l = [], []
@@ -445,7 +475,7 @@ class Renderer:
             val_l.append(np.full(int(near.sum()), val))
         uv, val = np.concatenate(uv_l), np.concatenate(val_l)
         if len(uv) == 0:
-            return
+            return None
         cov, pix = disc_coverage(uv, r, self.supersample, H, W)
         inside = pix >= 0
         vals = np.broadcast_to(val[:, None, None], cov.shape)[inside]
@@ -458,11 +488,7 @@ class Renderer:
         np.maximum.at(alpha, where, c)
         np.maximum.at(colour, where, c * vals)
         touched = alpha > 0
-        px, alpha, colour = px[touched], alpha[touched], colour[touched]
-        if composite_max:               # max(img, this scene alone on the background)
-            img[px] = np.maximum(img[px], self.background * (1 - alpha) + colour)
-        else:
-            img[px] = img[px] * (1 - alpha) + colour
+        return px[touched], alpha[touched], colour[touched]
 
 
 def _chord_coverage(a: np.ndarray, b: np.ndarray, radius: float, sub: int) -> np.ndarray:

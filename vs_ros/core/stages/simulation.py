@@ -124,6 +124,8 @@ class SimulationStage:
                                      dot_radius_px=render.dot_radius_px, **opts)
         self.noise_sigma = render.noise_sigma
         self.blur_sigma = render.blur_sigma
+        self._dots_only = self.renderer.dots_only() and (
+            self._mark_renderer is None or self._mark_renderer.dots_only())
         self._rng = np.random.default_rng(render.seed)
         self.steps = 0
 
@@ -153,6 +155,8 @@ class SimulationStage:
 
     def render(self) -> np.ndarray:
         """Render the current image (mono8): blur ``blur_sigma`` px, then noise ``noise_sigma``."""
+        if self.blur_sigma <= 0 and self.noise_sigma <= 0 and self._dots_only:
+            return self._render_dots_mono8()
         img = self.renderer.render_float(self.robot.pose)
         if self._mark_renderer is not None:
             self._mark_renderer.draw_dots_max(img, self.robot.pose)
@@ -162,6 +166,44 @@ class SimulationStage:
             img = img + self._rng.normal(0.0, self.noise_sigma, img.shape)
         # round half to even and clip to [0, 255]: np.clip(np.rint(img), 0, 255), one pass
         return cv2.add(img, 0.0, dtype=cv2.CV_8U)
+
+    def _render_dots_mono8(self) -> np.ndarray:
+        """
+        :meth:`render` of a scene of dots without blur or noise, bit for bit, in uint8.
+
+        The float path fills a whole float64 image with the background, composites the
+        dots (the mark by a per-pixel maximum) and rounds the whole image to uint8 — three
+        passes over 2.4 MB at 640×480 for a few hundred touched pixels.  Here only the
+        dots' pixels are computed, with the same operations in the same order, and the
+        rest of the image is the rounded background (docs/PERFORMANCE.md §7.7).
+        """
+        r, m = self.renderer, self._mark_renderer
+        pose = self.robot.pose
+        bg = r.background
+        # render_float: img = bg, img[px] = img[px]·(1 − alpha) + colour
+        hit = r.dot_pixels(pose)
+        px, val = (np.zeros(0, dtype=np.intp), np.zeros(0)) if hit is None else (
+            hit[0], np.full(hit[0].size, bg) * (1 - hit[1]) + hit[2])
+        rest = bg
+        if m is not None:
+            # draw_dots_max: img = max(img, bg_m), img[pm] = max(img[pm], bg_m·(1 − am) + cm)
+            bg_m = m.background
+            rest = float(np.maximum(bg, bg_m))
+            val = np.maximum(val, bg_m)
+            mhit = m.dot_pixels(pose)
+            if mhit is not None:
+                pm = mhit[0]
+                union = np.union1d(px, pm)
+                full = np.full(union.size, rest)
+                full[np.searchsorted(union, px)] = val
+                at = np.searchsorted(union, pm)
+                full[at] = np.maximum(full[at], bg_m * (1 - mhit[1]) + mhit[2])
+                px, val = union, full
+        # saturate_cast<uchar> as cv2.add(img, 0.0, dtype=CV_8U) does on the whole image
+        out = np.full(r.height * r.width, _to_mono8(np.array([rest]))[0], dtype=np.uint8)
+        if px.size:
+            out[px] = _to_mono8(val)
+        return out.reshape(r.height, r.width)
 
     def step(self, twist: np.ndarray, dt: float) -> np.ndarray:
         """Apply a camera twist for ``dt`` seconds (exact); return the new pose."""
@@ -176,3 +218,9 @@ class SimulationStage:
     def pose_error(self) -> tuple[float, float]:
         """Return the translation (m) and rotation (rad) error to the desired pose."""
         return pose_error(self.robot.pose, self.oTc_desired)
+
+
+def _to_mono8(values: np.ndarray) -> np.ndarray:
+    """Round half to even and clip to [0, 255] (``saturate_cast<uchar>``), flat ``(N,)``."""
+    return cv2.add(np.ascontiguousarray(values, dtype=np.float64).reshape(-1, 1), 0.0,
+                   dtype=cv2.CV_8U).reshape(-1)
