@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import CameraModel, check_points, Intrinsics
+from ..geometry.vectors import row_norms
 
 #: points closer than this to the image plane (z, metres) are not imaged
 MIN_DEPTH = 1e-6
@@ -44,8 +45,11 @@ class PerspectiveCamera(CameraModel):
     def lift_metric(self, m: np.ndarray) -> np.ndarray:
         """``(x, y, 1)/√(1 + x² + y²)`` (thesis A.1 with ξ = 0)."""
         m = check_points(m, 2, 'image points')
-        p = np.concatenate([m, np.ones(m.shape[:-1] + (1,))], axis=-1)
-        return p / np.linalg.norm(p, axis=-1, keepdims=True)
+        p = np.empty(m.shape[:-1] + (3,))
+        p[..., :2] = m
+        p[..., 2] = 1.0
+        p /= row_norms(p)[..., None]        # np.linalg.norm's sum, fewer calls
+        return p
 
     def project_metric_jacobian(self, P: np.ndarray) -> np.ndarray:
         """``∂(x, y)/∂P`` of thesis 1.4, shape ``(N, 2, 3)``."""
