@@ -1,9 +1,12 @@
 """
 Benchmark the simulator's renderer: ms per 640×480 frame per camera model and scene.
 
-Run: ``python bench/bench_render.py [--frames N]``.  Prints machine info, then
-median / p99 / min / max milliseconds per rendered frame (noise-free mono8)
+Run: ``python bench/bench_render.py [--frames N] [--simulator]``.  Prints machine info,
+then median / p99 / min / max milliseconds per rendered frame (noise-free mono8)
 for four dots, a sphere and a CC sphere, through every camera model found.
+``--simulator`` instead times the simulator's frame (``SimulationStage.render``) of the
+shipped scenarios of dots, on its uint8 path and on the float path it replaces, with a
+floor measured in the same run (one whole-image uint8 fill and one float64 fill).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from vs_ros.core.cameras.base import Intrinsics  # noqa: E402
 from vs_ros.core.cameras.perspective import PerspectiveCamera  # noqa: E402
@@ -58,11 +62,52 @@ def scenes():
     ]
 
 
+#: shipped scenarios whose scene is dots only (the simulator's uint8 path)
+DOT_SCENARIOS = ('four_points_45deg.yaml', 'camera_fisheye.yaml', 'camera_paracatadioptric.yaml',
+                 'unicycle_point.yaml')
+
+
+def simulator(frames: int) -> None:
+    """Time ``SimulationStage.render`` on its uint8 path and on the float path, interleaved."""
+    from machine import interleaved, machine_info
+
+    from vs_ros.core.scenarios.schema import load_scenario
+    from vs_ros.core.stages.simulation import SimulationStage
+
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'config')
+    print(machine_info())
+    stages = {n: SimulationStage.from_params(dict(load_scenario(os.path.join(root, n))
+                                                  ['sim_robot'])) for n in DOT_SCENARIOS}
+    H, W = next(iter(stages.values())).render().shape
+    floors = interleaved({'uint8 fill': lambda: np.full((H, W), 0, np.uint8),
+                          'float64 fill': lambda: np.full((H, W), 0.0)}, 3, frames)
+    print(f'floor (this run, {W}x{H}): ' + ' | '.join(
+        f'{k} {1e3 * np.median(v):.3f} ms' for k, v in floors.items()))
+    for name, st in stages.items():
+        def slow(st=st):
+            st._dots_only = False
+            try:
+                return st.render()
+            finally:
+                st._dots_only = True
+        assert np.array_equal(st.render(), slow()), name      # the same image
+        t = interleaved({'uint8 path': st.render, 'float path': slow}, 3, frames)
+        fast, ref = (1e3 * np.median(t[k]) for k in ('uint8 path', 'float path'))
+        print(f'{name:30s} uint8 path {fast:6.3f} ms  float path {ref:6.3f} ms  '
+              f'({ref / fast:4.2f}x; uint8 path = '
+              f'{fast / (1e3 * np.median(floors["uint8 fill"])):5.1f}x the uint8 fill)')
+
+
 def main() -> None:
     """Print machine info and the timing table."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument('--frames', type=int, default=60)
+    ap.add_argument('--simulator', action='store_true',
+                    help="the simulator's frames of the shipped dot scenarios instead")
     args = ap.parse_args()
+    if args.simulator:
+        simulator(args.frames)
+        return
     print(f'python {platform.python_version()}  numpy {np.__version__}  '
           f'{platform.machine()}  {platform.processor() or "?"}  cpus={os.cpu_count()}')
     print(f'{"camera":22s} {"scene":26s} {"median":>8s} {"p99":>8s} {"min":>8s} {"max":>8s}'
