@@ -97,6 +97,13 @@ def test_a_second_publisher_on_cmd_twist_or_features_stops_the_robot(tmp_path):
         poses = f'{ns}/camera/pose'
         assert probe.wait_for(lambda p: _moving_since(p, poses, 0), 120.0), \
             'the loop never ran'
+        # and the controller servoes (it has its desired features and has commanded): before
+        # that its zero twists step the loop too, and a controller that never had valid
+        # features has no watchdog to report them lost (a 3.11 soak failure: the latched
+        # desired features were heard at the moment the rogue appeared)
+        assert probe.wait_for(lambda p: any(_status(m)['status'] == 'running' for _, m in
+                                            p.messages(f'{ns}/status')), 120.0), \
+            'the controller never servoed'
 
         # --- a rogue on cmd_twist: the simulator refuses every command while it exists
         rogue = probe.node.create_publisher(TwistStamped, f'{ns}/cmd_twist', RELIABLE)
