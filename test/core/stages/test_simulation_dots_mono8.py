@@ -14,7 +14,7 @@ import pytest
 from vs_ros.core.geometry import se3
 from vs_ros.core.scenarios.schema import load_scenario
 from vs_ros.core.sim.robots import FreeFlyingCamera
-from vs_ros.core.stages.simulation import SimulationStage
+from vs_ros.core.stages.simulation import _to_mono8, SimulationStage
 
 CONFIGS = ('four_points_45deg.yaml', 'camera_fisheye.yaml', 'camera_paracatadioptric.yaml',
            'unicycle_point.yaml', 'point_pair_segment.yaml')
@@ -76,3 +76,13 @@ def test_blur_and_noise_keep_the_float_path():
     b = stage.render()
     assert np.array_equal(a, b)         # the same noisy image: noise is not skipped
     assert len(np.unique(a)) > 10
+
+
+@pytest.mark.parametrize('n', [0, 1, 2, 3, 4, 5, 17])
+def test_the_rounding_of_a_few_pixels_is_opencvs_saturate_cast(n):
+    # one touched pixel (a dot at the image's edge) once came back as OpenCV's 4-value
+    # scalar: a (1, 1) array is taken for a Scalar
+    v = np.array([12.5, 13.5, 255.7, -3.0, 100.4, 0.5, 254.5] * 3)[:n]
+    out = _to_mono8(v)
+    assert out.dtype == np.uint8 and out.shape == (n,)
+    assert np.array_equal(out, np.clip(np.rint(v), 0, 255).astype(np.uint8))

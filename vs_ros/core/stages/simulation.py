@@ -222,5 +222,9 @@ class SimulationStage:
 
 def _to_mono8(values: np.ndarray) -> np.ndarray:
     """Round half to even and clip to [0, 255] (``saturate_cast<uchar>``), flat ``(N,)``."""
-    return cv2.add(np.ascontiguousarray(values, dtype=np.float64).reshape(-1, 1), 0.0,
-                   dtype=cv2.CV_8U).reshape(-1)
+    v = np.asarray(values, dtype=np.float64).reshape(-1)
+    n = v.size
+    # one spare entry: OpenCV takes a (1, 1) array for a scalar and returns 4 values
+    col = np.zeros((n + 1, 1))
+    col[:n, 0] = v
+    return cv2.add(col, 0.0, dtype=cv2.CV_8U).reshape(-1)[:n]
