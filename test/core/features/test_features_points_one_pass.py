@@ -63,7 +63,7 @@ def test_one_pass_raises_what_the_two_methods_raise(n):
     with pytest.raises(SingularConfiguration):
         fp.PointsSphericalCartesian(n).value_and_matrix(side, 1.0)
     back = ps.copy()
-    back[0] = [0.0, 0.6, -0.8]                # behind a paracatadioptric-free mirror (ξ = 0)
+    back[0] = [0.0, 0.6, -0.8]                # a ray behind the camera (ξ = 0 sees none)
     with pytest.raises(FeatureError, match='field of view'):
         fp.PointsCatadioptric(n, 0.0).value_and_matrix(back, 1.0)
     with pytest.raises(FeatureError, match='p_sz <= 0'):
