@@ -44,6 +44,15 @@ Executors: ``events`` (rclpy's EventsExecutor, the nodes' default) or ``single``
 (``SingleThreadedExecutor``, ``VS_ROS_EXECUTOR=single``).  ``--compare`` runs every
 configuration with each (executor, profile) of :data:`COMPARE`, one after the other, so
 the variants share the machine's load.
+
+**Composed rows** (``composed``): the same VGA rows with the four nodes in one process
+and one executor (``vs_ros.nodes.compose``, i.e. ``ros2 run vs_ros compose`` or
+``vs-ros run --single-process``).  Their floor takes the image, measurements and
+features hops between two nodes of one process
+(:func:`floor.measure_hops_in_process`) and the twist hop between two processes (the
+command leaves the composed process for the monitor); their CPU per frame is the one
+process's against the four nodes' work+ser, and + the in-process transport of the
+messages the loop sends.
 """
 
 from __future__ import annotations
@@ -203,7 +212,7 @@ def run_one(cfg: dict) -> dict:
     procs = NodeProcesses()
     out = dict(cfg)
     try:
-        for n in NODE_ORDER:
+        for n in (('compose',) if cfg.get('compose') else NODE_ORDER):
             procs.start(n, scen, tmp / f'logs_{cfg["name"]}')
         t0 = time.monotonic()
         while state['first_cmd'] is None and time.monotonic() - t0 < cfg['startup_timeout']:
@@ -256,13 +265,27 @@ def run_floor(cfg: dict) -> dict:
     try:
         out['work'] = floor_mod.measure_work(scen, calls=cfg.get('floor_calls', 100))
         rate = cfg['rate_hz'] if cfg['mode'] == 'realtime' else 100.0
-        hops = floor_mod.measure_hops(cfg['width'], cfg['height'], rate,
-                                      samples=cfg.get('floor_samples', 150), env=os.environ.copy())
+        if cfg.get('compose'):
+            # the composed loop's hops stay in its process but the last one: the twist
+            # leaves it for the monitor (another process), as in the separate loop
+            hops = floor_mod.measure_hops_in_process(cfg['width'], cfg['height'], rate,
+                                                     samples=cfg.get('floor_samples', 150))
+            out_hops = floor_mod.measure_hops(cfg['width'], cfg['height'], rate,
+                                              samples=cfg.get('floor_samples', 150),
+                                              env=os.environ.copy())
+            hops['twist'] = out_hops['twist']
+        else:
+            hops = floor_mod.measure_hops(cfg['width'], cfg['height'], rate,
+                                          samples=cfg.get('floor_samples', 150),
+                                          env=os.environ.copy())
         out['hops_ms'] = {t: ({'p50': float(np.median(hops[t])) * 1e3,
                                'p99': float(np.percentile(hops[t], 99)) * 1e3,
                                'n': int(hops[t].size)} if hops[t].size else None)
                           for t in floor_mod.HOP_TOPICS}
-        out['cpu_receive'], out['cpu_send'] = hops['cpu_receive'], hops['cpu_send']
+        if cfg.get('compose'):
+            out['cpu_hop'] = hops['cpu_hop']
+        else:
+            out['cpu_receive'], out['cpu_send'] = hops['cpu_receive'], hops['cpu_send']
         out['floor_ms'] = floor_mod.latency_floor(hops, out['work']['stages']) * 1e3
     except Exception as exc:  # noqa: BLE001 - reported in the table
         out['error'] = f'{type(exc).__name__}: {exc}'
@@ -285,7 +308,19 @@ def fmt_floor(r: dict, fl: dict) -> list[str]:
         lines.append(f'    latency / floor: p50 {lat["p50"] / fl["floor_ms"]:.2f}x  '
                      f'p99 {lat["p99"] / fl["floor_ms"]:.2f}x  (target p99 <= 1.5x)')
     fr = r.get('frames', 0)
-    if fr and 'cpu_s' in r:
+    if fr and 'cpu_s' in r and r.get('compose'):
+        # one process: its CPU per frame against the four nodes' work+ser, and + the
+        # in-process transport of every message the loop sends (one send + one take each)
+        nodes = fl['work']['nodes']
+        b = sum(sum(v.values()) for v in nodes.values()) * 1e3
+        hop = fl.get('cpu_hop', float('nan'))
+        n_msgs = sum(n_out for _n_in, n_out in floor_mod.MESSAGES_PER_FRAME.values())
+        bt = b + n_msgs * hop * 1e3
+        c = r['cpu_s']['compose'] / fr * 1e3
+        lines.append(f'    CPU per frame: comp {c:5.2f} ms = {c / b:4.1f}x work+ser {b:5.2f} '
+                     f'(the four nodes), {c / bt:4.1f}x +transport {bt:5.2f} ({n_msgs} '
+                     f'in-process messages of {hop * 1e3:.3f} ms of CPU each, send + take)')
+    elif fr and 'cpu_s' in r:
         parts = []
         rx, tx = fl.get('cpu_receive', float('nan')), fl.get('cpu_send', float('nan'))
         for n, budget in fl['work']['nodes'].items():
@@ -335,9 +370,12 @@ def configurations(quick: bool) -> list[dict]:
                      'profile': prof})
         rows.append({'width': 1280, 'height': 720, 'mode': 'lockstep', 'rate_hz': 5,
                      'profile': prof})
+    # the same VGA rows with the four nodes composed in one process (vs_ros.nodes.compose)
+    rows += [dict(r, compose=True) for r in rows
+             if r['width'] == 640 and r['profile'] == 'default']
     for i, r in enumerate(rows):
         r['name'] = (f'{i:02d}_{r["width"]}x{r["height"]}_{r["mode"]}_{r["rate_hz"]:g}_'
-                     f'{r["profile"]}')
+                     f'{r["profile"]}' + ('_compose' if r.get('compose') else ''))
     return rows
 
 
@@ -345,7 +383,8 @@ def fmt_row(r: dict) -> str:
     """One result line."""
     head = (f'{r["width"]}x{r["height"]} {r["mode"]:8s} '
             f'{(str(r["rate_hz"]) + " Hz") if r["mode"] == "realtime" else "max":7s} '
-            f'{r.get("executor", "events"):6s} {r["profile"]:7s}')
+            f'{r.get("executor", "events"):6s} {r["profile"]:7s}'
+            f'{" composed" if r.get("compose") else ""}')
     if 'error' in r:
         return f'{head} ERROR {r["error"]}'
     fr, cm, w = r['frames'], r['cmds'], r['wall']

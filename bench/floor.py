@@ -17,8 +17,10 @@ Two kinds, both with the nodes' own code, executor and Fast DDS profile:
 * **core work** (:func:`measure_work`): what each node computes per frame, in
   this process, from the row's scenario file: the render, the extraction,
   the features, the control step, the message conversions, and the
-  (de)serialisation of every message the node takes or sends
-  (``rclpy.serialization``, the C code path of ``publish`` and of the
+  (de)serialisation of every message the node takes or sends (a send:
+  ``publish()`` on a publisher without subscribers, in a private context,
+  inside the network namespace — ``rclpy.serialization.serialize_message``
+  outside it; a take: ``deserialize_message``, the C code path of the
   executor's take).
 
 The loop's latency floor is ``hop(image) + extraction + hop(measurements) +
@@ -180,6 +182,79 @@ def measure_hops(width: int, height: int, rate_hz: float, samples: int = 150,
     return res
 
 
+def measure_hops_in_process(width: int, height: int, rate_hz: float, samples: int = 150,
+                            timeout: float = 60.0) -> dict:
+    """
+    Return the hops of :func:`measure_hops` between two nodes of **one** process.
+
+    The floor of the composed loop (``vs_ros.nodes.compose``: the four nodes in
+    one process, as ``ros2 run vs_ros compose`` or ``vs-ros run --single-process``
+    start them): a sender node publishes one message of each kind per period
+    from a timer, a quarter period apart, and a receiver node of the same
+    process takes them through the same executor (one DDS participant, no
+    transport between processes).  ``cpu_hop`` is the process's CPU
+    per message (send and take together, conversions included).  Call inside
+    the private network namespace.
+    """
+    import rclpy
+    from geometry_msgs.msg import TwistStamped
+    from sensor_msgs.msg import Image, JointState
+
+    from vs_ros.nodes.runtime import make_executor
+    msgs = _messages(width, height)
+    qos = _qos_pairs()
+    rclpy.init(args=[])
+    sender = rclpy.create_node('bench_floor_sender')
+    receiver = rclpy.create_node('bench_floor_receiver')
+    clock = receiver.get_clock()
+    lat = {t: [] for t in HOP_TOPICS}
+    cpu = {'t0': None, 'n0': 0, 't1': None, 'n1': 0}
+    types = {'image': Image, 'measurements': JointState, 'features': JointState,
+             'twist': TwistStamped}
+
+    def cb(topic):
+        def f(msg):
+            s = msg.header.stamp
+            lat[topic].append((clock.now().nanoseconds - (s.sec * 1_000_000_000 + s.nanosec))
+                              * 1e-9)
+            n = sum(len(v) for v in lat.values())
+            if cpu['t0'] is None and min(len(v) for v in lat.values()) >= 10:
+                cpu['t0'], cpu['n0'] = time.process_time(), n
+            cpu['t1'], cpu['n1'] = time.process_time(), n
+        return f
+
+    for t in HOP_TOPICS:
+        receiver.create_subscription(types[t], f'floor/{t}', cb(t), qos[t][1])
+    pubs = {t: sender.create_publisher(types[t], f'floor/{t}', qos[t][0]) for t in HOP_TOPICS}
+    tick = {'i': 0}
+
+    def send():
+        t = HOP_TOPICS[tick['i'] % len(HOP_TOPICS)]
+        tick['i'] += 1
+        m = msgs[t]
+        m.header.stamp = clock.now().to_msg()
+        pubs[t].publish(m)
+
+    sender.create_timer(1.0 / max(float(rate_hz), 1.0) / len(HOP_TOPICS), send)
+    ex = make_executor()
+    ex.add_node(sender)
+    ex.add_node(receiver)
+    t0 = time.monotonic()
+    try:
+        while (time.monotonic() - t0 < timeout
+               and min(len(v) for v in lat.values()) < samples + 10):
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        ex.shutdown()
+        sender.destroy_node()
+        receiver.destroy_node()
+        rclpy.try_shutdown()
+    res = {t: np.asarray(lat[t][10:]) for t in HOP_TOPICS}
+    res['cpu_hop'] = ((cpu['t1'] - cpu['t0']) / (cpu['n1'] - cpu['n0'])
+                      if cpu['t0'] is not None and cpu['n1'] > cpu['n0'] else float('nan'))
+    return res
+
+
 # ------------------------------------------------------------------ core work
 _CPU = []      # (wall, cpu) medians of the last measure_work, in call order
 
@@ -285,8 +360,18 @@ def measure_work(scenario: Path, calls: int = 100) -> dict:
     st.values = [KeyValue(key=k, value='0.000000') for k in ('error_norm', 'cond', 'rank')]
     diag.status = [st]
 
+    pub_node = _publish_context()
+
     def ser(msg):
-        return lambda: serialize_message(msg)
+        # what the node's publish() costs: the message's conversion to C and its CDR
+        # serialisation (a publisher without subscribers).  rclpy.serialization's
+        # serialize_message costs as much for the small messages but 15-20x more for an
+        # Image (0.7 against 0.04 ms at VGA), which is not what a publishing node pays
+        if pub_node is None:
+            return lambda: serialize_message(msg)
+        pub = pub_node.create_publisher(type(msg), f'floor_ser/{type(msg).__name__}_{id(msg)}',
+                                        1)
+        return lambda: pub.publish(msg)
 
     def deser(msg):
         data, cls = serialize_message(msg), type(msg)
@@ -341,7 +426,21 @@ def measure_work(scenario: Path, calls: int = 100) -> dict:
         },
     }
     del JointState, CameraInfo, Image, PoseStamped, TwistStamped   # imported for the types
+    if pub_node is not None:
+        ctx = pub_node.context
+        pub_node.destroy_node()
+        ctx.try_shutdown()
     return {'stages': stages, 'stages_cpu': stage_cpu, 'nodes': nodes}
+
+
+def _publish_context():
+    """Return a node in a private context for :func:`measure_work`'s publish costs (netns)."""
+    if os.environ.get('VS_ROS_IN_NETNS') != '1':
+        return None           # no DDS participant outside the private network namespace
+    import rclpy
+    ctx = rclpy.Context()
+    rclpy.init(args=[], context=ctx)
+    return rclpy.create_node('bench_floor_publish_cost', context=ctx)
 
 
 #: messages a node takes and sends per frame in the 4-point loop (status: ≤ 10 Hz, not counted)
