@@ -180,6 +180,30 @@ class CameraModel(ABC):
         dy = (self.lift_metric(m + ey) - self.lift_metric(m - ey)) / (2.0 * h)
         return np.linalg.norm(cross(dx, dy), axis=-1)
 
+    def pixels_to_metric_py(self, uv: list) -> list:
+        """
+        :meth:`pixel_to_metric` of a flat list ``[u0, v0, u1, v1, …]`` in plain Python.
+
+        The same operations (``(u − u0)/fu``), bit for bit; for the nodes' few points
+        per frame, where a list is cheaper than any sequence of numpy calls.
+        """
+        k = self.intrinsics
+        u0, v0, fu, fv = k.u0, k.v0, k.fu, k.fv
+        out = []
+        for i in range(0, len(uv), 2):
+            out += ((uv[i] - u0) / fu, (uv[i + 1] - v0) / fv)
+        return out
+
+    def lift_pixels_py(self, uv: list) -> list | None:
+        """
+        :meth:`lift` of a flat pixel list in plain Python: ``[(px, py, pz), …]``.
+
+        None when the model has no scalar form here (the caller then takes
+        :meth:`lift`); models override it with the same formula as their
+        :meth:`lift_metric`.
+        """
+        return None
+
     def project(self, P: np.ndarray) -> np.ndarray:
         """3D points in the camera frame → pixels."""
         return self.metric_to_pixel(self.project_metric(P))

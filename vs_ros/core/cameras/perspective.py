@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import CameraModel, check_points, Intrinsics
@@ -50,6 +52,17 @@ class PerspectiveCamera(CameraModel):
         p[..., 2] = 1.0
         p /= row_norms(p)[..., None]        # np.linalg.norm's sum, fewer calls
         return p
+
+    def lift_pixels_py(self, uv: list) -> list:
+        """:meth:`lift` in plain Python: ``(x, y, 1)/√(x² + y² + 1)`` per point (thesis A.1)."""
+        m = self.pixels_to_metric_py(uv)
+        sqrt = math.sqrt
+        out = []
+        for i in range(0, len(m), 2):
+            x, y = m[i], m[i + 1]
+            r = sqrt(x * x + y * y + 1.0)
+            out.append((x / r, y / r, 1.0 / r))
+        return out
 
     def project_metric_jacobian(self, P: np.ndarray) -> np.ndarray:
         """``∂(x, y)/∂P`` of thesis 1.4, shape ``(N, 2, 3)``."""

@@ -133,6 +133,20 @@ class UnifiedCamera(CameraModel):
         k = (self.xi + lam) / (rho2 + 1.0)
         return np.concatenate([k[..., None] * m, (k - self.xi)[..., None]], axis=-1)
 
+    def lift_pixels_py(self, uv: list) -> list:
+        """:meth:`lift` in plain Python, thesis A.1 as :meth:`lift_metric` writes it."""
+        m = self.pixels_to_metric_py(uv)
+        xi = self.xi
+        c = 1.0 - xi ** 2
+        sqrt = math.sqrt
+        out = []
+        for i in range(0, len(m), 2):
+            x, y = m[i], m[i + 1]
+            rho2 = x * x + y * y
+            k = (xi + sqrt(1.0 + c * rho2)) / (rho2 + 1.0)
+            out.append((k * x, k * y, k - xi))
+        return out
+
     def sphere_area_weight(self, m: np.ndarray) -> np.ndarray:
         """``dA_sphere/dA_image = (ξ + p_sz)³/(ξ p_sz + 1)`` (thesis 2.63, D.2)."""
         psz = self.lift_metric(m)[..., 2]

@@ -129,6 +129,19 @@ class PointsXY(Feature):
         T = (b[:, :3, None] * b[:, None, 1:]).reshape(n, 12)
         return np.dot(T, self._L_MAP).reshape(2 * n, 6)
 
+    @staticmethod
+    def rows_py(xy: list, izs: list) -> list:
+        """Thesis 2.1's two rows per point, flat, from ``[x0, y0, …]`` and ``[1/Z0, …]``."""
+        rows = []
+        for i in range(len(izs)):
+            x = xy[2 * i]
+            y = xy[2 * i + 1]
+            iz = izs[i]
+            xyv = x * y
+            rows += (-iz, 0.0, x * iz, xyv, -1.0 - x * x, y,
+                     0.0, -iz, y * iz, 1.0 + y * y, -xyv, -x)
+        return rows
+
     def _interaction_matrix_py(self, s: np.ndarray, Z: np.ndarray) -> np.ndarray:
         """
         :meth:`interaction_matrix` for a few points: the 12 entries per point in Python.
@@ -152,14 +165,7 @@ class PointsXY(Feature):
             if not all(0.0 < z < _INF for z in zs):
                 raise FeatureError(f'depths must be finite and > 0, got {Z}')
             izs = [1.0 / z for z in zs]
-        rows = []
-        for i in range(n):
-            x = xy[2 * i]
-            y = xy[2 * i + 1]
-            iz = izs[i]
-            xyv = x * y
-            rows += (-iz, 0.0, x * iz, xyv, -1.0 - x * x, y,
-                     0.0, -iz, y * iz, 1.0 + y * y, -xyv, -x)
+        rows = self.rows_py(xy, izs)
         if not _isfinite(sum(rows)):    # a non-finite s or product: NaN rows, as documented
             self._py_points_off = True
             try:

@@ -9,6 +9,7 @@ tracked primitive.  It is what the ``feature_extractor`` node publishes.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -60,8 +61,7 @@ class Measurement:
         except KeyError as exc:
             raise ValueError(f'measurement has no entry {exc.args[0]!r}') from None
 
-    def points(self, n: int, prefix: str = 'p') -> tuple[np.ndarray, np.ndarray]:
-        """``(uv (n, 2), valid (n,))`` of dots ``{prefix}0 … {prefix}{n-1}``."""
+    def _index(self, n: int, prefix: str):
         key = (self.labels, n, prefix)
         idx = _POINT_INDEX.get(key)
         if idx is None:
@@ -69,6 +69,27 @@ class Measurement:
             if len(_POINT_INDEX) > 64:          # a stream has one or two layouts
                 _POINT_INDEX.clear()
             _POINT_INDEX[key] = idx
+        return idx
+
+    def points_py(self, n: int, prefix: str = 'p') -> list | None:
+        """
+        Return the dots of :meth:`points` as a flat list ``[u0, v0, …]`` if all valid, or None.
+
+        None when a dot is lost (NaN, inf or zero quality): :meth:`points` says which.
+        Plain Python, for the nodes' few points per frame.
+        """
+        idx = self._index(n, prefix)
+        vals, qual = self.values.tolist(), self.quality.tolist()
+        if idx is not _IDENTITY:
+            vals = [vals[i] for i in idx]
+            qual = [qual[i] for i in idx]
+        if not (_isfinite(sum(vals)) and all(q > 0.0 for q in qual)):
+            return None       # a lost dot (or a sum that overflows: points() decides)
+        return vals
+
+    def points(self, n: int, prefix: str = 'p') -> tuple[np.ndarray, np.ndarray]:
+        """``(uv (n, 2), valid (n,))`` of dots ``{prefix}0 … {prefix}{n-1}``."""
+        idx = self._index(n, prefix)
         if idx is _IDENTITY:                     # the extractor's own layout: no gather
             uv = self.values.reshape(n, 2)
             q = self.quality.reshape(n, 2)
@@ -79,6 +100,7 @@ class Measurement:
         return uv, valid
 
 
+_isfinite = math.isfinite
 #: ``(labels, n, prefix)`` → the indices of ``{prefix}{i}.u/v`` (labels repeat every frame)
 _POINT_INDEX: dict = {}
 _IDENTITY = object()

@@ -14,6 +14,8 @@ Point feature families (thesis §2.1, J⊕ paper): measured dots lifted to the s
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..family import ControlFamily
@@ -23,6 +25,9 @@ from ...features.point_cloud import PointCloudDecoupled
 from ...features.point_pairs import (PointPairDistance, PointPairOrientation, PointPairSegment,
                                      PointPairSegmentNormalised)
 from ...geometry.vectors import row_norms
+
+_isfinite, _sqrt, _INF = math.isfinite, math.sqrt, math.inf
+_PY_POINTS = fpoints._PY_POINTS
 
 POINT_FAMILIES = ('point_xy', 'point_cylindrical', 'point_sphere', 'point_spherical',
                   'point_spherical_cartesian', 'point_catadioptric', 'point_cloud',
@@ -120,6 +125,7 @@ class PointControlFamily(ControlFamily):
         """Fix the desired pose; return ``(s*, L*)`` (true desired depths)."""
         P = self.target.camera_points(cTo_star)
         self._P_star = P
+        self._P_star_z, self._P_star_norms = P[:, 2].tolist(), row_norms(P).tolist()
         if self.name in ('point_cloud', 'point_pair_distance_orientation'):
             s = self._feature.set_desired(P)
         else:
@@ -142,6 +148,13 @@ class PointControlFamily(ControlFamily):
     def compute(self, meas, camera, cTo_true):
         """``(s, L)`` from tracked dots (pixels → sphere via the camera model)."""
         self.check_camera(camera)
+        if self.name == 'point_catadioptric':
+            xi = camera.xi or 0.0
+            if abs(xi - self._feature.xi) > 1e-12:
+                self._feature = fpoints.PointsCatadioptric(self.target.n_points, xi)
+        fast = self._compute_py(meas, camera, cTo_true)
+        if fast is not None:
+            return fast
         uv, valid = meas.points(self.target.n_points)
         if not valid.all():
             lost = ', '.join(str(i) for i in np.flatnonzero(~valid))
@@ -152,9 +165,6 @@ class PointControlFamily(ControlFamily):
             s = camera.pixel_to_metric(uv).reshape(-1)
             P_true = None if cTo_true is None else self.target.camera_points(cTo_true)
             return s, self._feature.interaction_matrix(s, self._estimates(None, P_true))
-        xi = camera.xi or 0.0
-        if self.name == 'point_catadioptric' and abs(xi - self._feature.xi) > 1e-12:
-            self._feature = fpoints.PointsCatadioptric(self.target.n_points, xi)
         ps = camera.lift(uv)
         P_true = None if cTo_true is None else self.target.camera_points(cTo_true)
         if self.name in _ONE_PASS:
@@ -165,6 +175,88 @@ class PointControlFamily(ControlFamily):
             return self._feature.value_and_matrix(ps, self._estimates(ps, P_true))
         s = self._value(ps, on_sphere=True)
         return s, self._feature.interaction_matrix(s, self._estimates(ps, P_true))
+
+    def _compute_py(self, meas, camera, cTo_true):
+        """
+        :meth:`compute` in plain Python for a few points (the nodes' every frame), or None.
+
+        For ``point_xy`` and the one-pass families (:data:`_ONE_PASS`) with up to
+        ``_PY_POINTS`` points and a camera with a scalar lift
+        (:meth:`~vs_ros.core.cameras.base.CameraModel.lift_pixels_py`): the gather
+        of the dots, the lift, the true points and the estimates, then the same
+        per-point formulas as the numpy path (``PointsXY.rows_py``,
+        ``_value_rows_py``), packed by one numpy call each for ``s`` and ``L`` —
+        no intermediate arrays.  Anything the numpy path would reject (a lost dot,
+        a point behind the camera, an estimate that is not finite and > 0, a
+        singular chart) returns None, and the numpy path raises its error.
+        """
+        name, n = self.name, self.target.n_points
+        if n > _PY_POINTS or not (name == 'point_xy' or name in _ONE_PASS):
+            return None
+        uv = meas.points_py(n)
+        if uv is None:
+            return None
+        if name == 'point_xy':
+            ps = None
+            m = camera.pixels_to_metric_py(uv)       # check_camera: a perspective camera
+        else:
+            ps = camera.lift_pixels_py(uv)
+            if ps is None or (name in _FROM_XY and min(p[2] for p in ps) <= 0.0):
+                return None
+        est = self._estimates_py(ps, cTo_true, n)
+        if est is None:
+            return None
+        if name == 'point_xy':
+            s, rows = m, fpoints.PointsXY.rows_py(m, [1.0 / z for z in est])
+        else:
+            out = self._feature._value_rows_py(ps, est)
+            if out is None:
+                return None
+            s, rows = out
+        if not (_isfinite(sum(rows)) and _isfinite(sum(s))):
+            return None
+        return np.array(s), np.array(rows).reshape(-1, 6)
+
+    def _estimates_py(self, ps, cTo_true, n):
+        """:meth:`_estimates` (depths ``Z`` or distances) as a list, or None (numpy decides)."""
+        src, kind = self.depth_source, self._estimate
+        if src == 'ground_truth':
+            if cTo_true is None:
+                return None
+            (r0, r1, r2, t0), (r3, r4, r5, t1), (r6, r7, r8, t2) = cTo_true.tolist()[:3]
+            P_o = self._points_o_py
+            if kind == 'Z':
+                est = [r6 * x + r7 * y + r8 * z + t2 for x, y, z in P_o]
+            else:
+                est = []
+                for x, y, z in P_o:
+                    px = r0 * x + r1 * y + r2 * z + t0
+                    py = r3 * x + r4 * y + r5 * z + t1
+                    pz = r6 * x + r7 * y + r8 * z + t2
+                    est.append(_sqrt(px * px + py * py + pz * pz))
+        elif src == 'desired':
+            if self._P_star is None:
+                return None
+            k = self.depth_scale
+            est = [k * d for d in (self._P_star_z if kind == 'Z' else self._P_star_norms)]
+        else:
+            c = self.depth_constant
+            if kind == 'Z':
+                est = [c] * n
+            else:                      # thesis §3.1.2: |P̂z| / |p_sz| along the measured ray
+                c = abs(c)
+                if min(abs(p[2]) for p in ps) < fpoints.SINGULAR_TOLERANCE:
+                    return None
+                est = [c / abs(p[2]) for p in ps]
+        return est if all(0.0 < e < _INF for e in est) else None
+
+    @property
+    def _points_o_py(self) -> list:
+        pts = self.__dict__.get('_points_o_list')
+        if pts is None:
+            # the points camera_points() moves (a marked sphere's marks, for one)
+            pts = self._points_o_list = self.target.camera_points(np.eye(4)).tolist()
+        return pts
 
 
 class PairDistanceOrientation(Feature):
