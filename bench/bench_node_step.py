@@ -103,11 +103,14 @@ def build(family: str, n_points: int = 4):
     meas_msg = features_to_msg(labels, uv.reshape(-1), velocity=np.ones(2 * n_points))
     oTc = inv(cTo)
 
+    from sensor_msgs.msg import JointState
+    out_msg = JointState()          # the node fills one output message frame after frame
+
     def features_node():
         lab, values, quality, _ = msg_to_features(meas_msg)
         meas = Measurement(lab, values, quality)
         sample = stage.compute(meas, cam, oTc)
-        return features_to_msg(sample.labels, sample.s, effort=sample.L)
+        return features_to_msg(sample.labels, sample.s, effort=sample.L, out=out_msg)
     feat_msg = features_node()
 
     def controller_node():

@@ -345,6 +345,7 @@ def measure_work(scenario: Path, calls: int = 100) -> dict:
         return fstage.compute(m, camera, oTc)
     sample = features()
     feat_msg = features_to_msg(sample.labels, sample.s, effort=sample.L)
+    feat_out = JointState()             # the node fills one output message every frame
     servo = ServoStage(law=cp['law'], lam=cp['lambda'], blend_k=cp['blend_k'],
                        sv_threshold=cp['sv_threshold'], max_linear=cp['max_linear'],
                        max_angular=cp['max_angular'],
@@ -415,7 +416,7 @@ def measure_work(scenario: Path, calls: int = 100) -> dict:
             'deser PoseStamped': T(deser(pose_msg), n),
             'pose in': T(lambda: msg_to_pose(pose_msg), n),
             'features conversion': T(lambda: features_to_msg(sample.labels, sample.s,
-                                                             effort=sample.L), n),
+                                                             effort=sample.L, out=feat_out), n),
             'ser JointState': T(ser(feat_msg), n),
         },
         'controller': {

@@ -80,6 +80,30 @@ def test_features_round_trip_keeps_labels_values_and_matrix():
     assert np.array_equal(eff.reshape(8, 6), L)
 
 
+def test_a_reused_features_message_holds_exactly_the_last_fill():
+    from sensor_msgs.msg import JointState
+    out = JointState()
+    L = np.arange(48.0).reshape(8, 6)
+    a = features_to_msg([f'x{i}' for i in range(8)], np.arange(8.0), effort=L,
+                        velocity=np.ones(8), out=out)
+    assert a is out
+    names = out.name
+    # the same labels: the name list is kept; new values and matrix written
+    features_to_msg(tuple(f'x{i}' for i in range(8)), np.arange(8.0) + 1, effort=L * 2, out=out)
+    labels, s, vel, eff = msg_to_features(out)
+    assert out.name is names and labels == tuple(f'x{i}' for i in range(8))
+    assert np.array_equal(s, np.arange(8.0) + 1) and np.array_equal(eff, (L * 2).reshape(-1))
+    assert vel is None                     # an absent velocity is emptied, not left stale
+    # other labels, no matrix (a lost frame's NaNs): nothing of the previous fill remains
+    features_to_msg(('a', 'b'), [np.nan, np.nan], out=out)
+    labels, s, vel, eff = msg_to_features(out)
+    assert labels == ('a', 'b') and np.isnan(s).all() and s.size == 2
+    assert vel is None and eff is None
+    # the result equals a fresh message's
+    fresh = features_to_msg(('a', 'b'), [np.nan, np.nan])
+    assert list(fresh.name) == list(out.name) and len(out.effort) == len(fresh.effort) == 0
+
+
 def test_msg_to_pose_rejects_a_non_finite_position_and_other_types():
     from geometry_msgs.msg import PoseStamped
     msg = pose_to_msg(np.eye(4))

@@ -28,6 +28,7 @@ current features ``s*`` (taught > ``desired.file`` > the model topic, see
 
 from __future__ import annotations
 
+import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -64,18 +65,23 @@ STATUS_PERIOD = 0.1
 LIMITS_CHECK_DELAY = 3.0
 
 
+_isfinite = math.isfinite
+
+
 def sample_from_msg(msg: JointState) -> FeatureSample:
     """Decode a control-features message; raises ValueError when malformed."""
     labels, s, vel, eff = msg_to_features(msg)
     if s.size == 0 or len(labels) != s.size:
         raise ValueError(f'{len(labels)} labels for {s.size} values')
-    if not np.isfinite(s).all():
+    # a NaN or inf makes the sum non-finite; a finite sum proves every entry finite (a sum
+    # that overflows is decided by the exact check)
+    if not _isfinite(sum(msg.position)) and not np.isfinite(s).all():
         raise ValueError('features lost (non-finite values)')
     if eff is None or eff.size != 6 * s.size:
         raise ValueError(f'interaction matrix has {0 if eff is None else eff.size} entries, '
                          f'expected {6 * s.size}')
     L = eff.reshape(s.size, 6)
-    if not np.isfinite(L).all():
+    if not _isfinite(sum(msg.effort)) and not np.isfinite(L).all():
         raise ValueError('interaction matrix has non-finite entries')
     angular = None
     if vel is not None:      # desired features: velocity flags the angular components

@@ -56,6 +56,7 @@ class SphericalFeaturesNode(Node):
         self._poses: OrderedDict[float, np.ndarray] = OrderedDict()
         self._warn_once = WarnOnce(self.get_logger())
         self._first_measurement = None     # monotonic time of the first measurement
+        self._out = JointState()           # the features message, filled every frame
         self.pub_features = self.create_publisher(JointState, TOPIC_FEATURES, RELIABLE_OUT)
         self.pub_desired = self.create_publisher(JointState, TOPIC_DESIRED, LATCHED)
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, LATEST)
@@ -127,7 +128,7 @@ class SphericalFeaturesNode(Node):
                 self._warn_once('m:' + str(exc)[:30], f'features not computed: {exc}')
             out = features_to_msg(lost_labels, np.full(len(lost_labels), np.nan))
         else:
-            out = features_to_msg(sample.labels, sample.s, effort=sample.L)
+            out = features_to_msg(sample.labels, sample.s, effort=sample.L, out=self._out)
         out.header = msg.header
         self.pub_features.publish(out)
 

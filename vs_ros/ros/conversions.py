@@ -99,12 +99,30 @@ def numpy_to_image(arr: np.ndarray, encoding: str, header=None) -> Image:
     return msg
 
 
-def features_to_msg(labels, values, header=None, velocity=None, effort=None) -> JointState:
-    """Labelled float vector (+ optional per-entry ``velocity`` and ``effort``) as JointState."""
-    msg = JointState()
+def features_to_msg(labels, values, header=None, velocity=None, effort=None,
+                    out: JointState | None = None) -> JointState:
+    """
+    Labelled float vector (+ optional per-entry ``velocity`` and ``effort``) as JointState.
+
+    ``out``: a JointState to fill instead of a new one — a node's output message,
+    reused frame after frame (``publish()`` serialises it before it returns); its
+    ``name`` is only replaced when the labels change, and every field is written
+    (an absent ``velocity`` or ``effort`` is emptied).
+    """
+    if out is None:
+        msg = JointState()
+        msg.name = list(labels)
+    else:
+        msg = out
+        names = list(labels)
+        if msg.name != names:
+            msg.name = names
+        if velocity is None and len(msg.velocity):
+            msg.velocity = array.array('d')
+        if effort is None and len(msg.effort):
+            msg.effort = array.array('d')
     if header is not None:
         msg.header = header
-    msg.name = list(labels)
     # an array.array is stored as is; one built from bytes is a copy, not a per-element loop
     msg.position = _doubles(values)
     if velocity is not None:

@@ -1,11 +1,11 @@
 """
 The point families' plain-Python path (the nodes' every frame, issue 18) is the numpy path.
 
-``PointControlFamily.compute`` takes ``_compute_py`` for ``point_xy`` and the
-one-pass families with up to 8 points on a camera with a scalar lift: it must
-be taken there (a fast path that silently falls back is no fast path), give
-the numpy path's ``s`` and ``L`` for every depth source, and leave every case
-the numpy path rejects to it, so that the same error is raised.
+``PointControlFamily.compute`` takes ``_compute_py`` for ``point_xy``, the two
+segment families and the one-pass families with up to 8 points on a camera with a
+scalar lift: it must be taken there (a fast path that silently falls back is no
+fast path), give the numpy path's ``s`` and ``L`` for every depth source, and leave
+every case the numpy path rejects to it, so that the same error is raised.
 """
 
 from hypothesis import given, settings, strategies as st
@@ -19,7 +19,7 @@ from vs_ros.core.cameras.unified import UnifiedCamera
 from vs_ros.core.features.base import FeatureError
 from vs_ros.core.geometry import se3
 from vs_ros.core.kinds import make_family
-from vs_ros.core.kinds.points.families import _ONE_PASS, PointControlFamily
+from vs_ros.core.kinds.points.families import _ONE_PASS, _PY_IMAGE_PLANE, PointControlFamily
 from vs_ros.core.kinds.target import Target
 from vs_ros.core.sim.scene import PointSet
 from vs_ros.core.stages.measurement import Measurement
@@ -27,7 +27,9 @@ from vs_ros.core.stages.measurement import Measurement
 INTR = Intrinsics(610.0, 590.0, 321.5, 243.0, 640, 480)
 PERSPECTIVE = PerspectiveCamera(INTR)
 UNIFIED = UnifiedCamera(INTR, 0.8)
-FAMILIES = ('point_xy',) + _ONE_PASS
+FAMILIES = _PY_IMAGE_PLANE + _ONE_PASS
+#: the segment families take two points
+PAIRS = ('point_pair_segment', 'point_pair_normalised')
 SOURCES = ('ground_truth', 'desired', 'constant')
 DESIRED = se3.pose_from_tu([0.01, -0.02, 0.7], [0.0, 0.0, 0.1])
 
@@ -39,6 +41,7 @@ def _camera(family):
 
 def _setup(family, source, n, seed, constant=0.9):
     rng = np.random.default_rng(seed)
+    n = 2 if family in PAIRS else n
     P = np.column_stack([rng.uniform(-0.15, 0.15, (n, 2)), rng.uniform(-0.05, 0.05, n)])
     target = Target('points', 'points', PointSet(P))
     fam = make_family(family, target, depth_source=source, depth_constant=constant,
@@ -87,12 +90,12 @@ def test_a_lost_dot_is_left_to_the_numpy_path_and_named(family):
     for bad in ('nan', 'inf', 'quality'):
         v, q = meas.values.copy(), meas.quality.copy()
         if bad == 'quality':
-            q[5] = 0.0
+            q[3] = 0.0
         else:
-            v[5] = float(bad)
+            v[3] = float(bad)
         m = Measurement(meas.labels, v, q)
         assert fam._compute_py(m, cam, cTo) is None
-        with pytest.raises(FeatureError, match=r'point\(s\) 2 lost'):
+        with pytest.raises(FeatureError, match=r'point\(s\) 1 lost'):
             fam.compute(m, cam, cTo)
 
 
@@ -150,3 +153,15 @@ def test_a_reordered_measurement_is_gathered_by_label():
                            meas.quality[order])
     a, b = fam._compute_py(meas, cam, cTo), fam._compute_py(shuffled, cam, cTo)
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+@pytest.mark.parametrize('family', PAIRS)
+def test_a_segment_of_zero_length_is_left_to_the_numpy_path(family):
+    from vs_ros.core.features.base import SingularConfiguration
+    fam, cam, cTo, meas = _setup(family, 'ground_truth', 2, 9)
+    v = meas.values.copy()
+    v[2:4] = v[0:2]                                     # both dots on the same pixel
+    m = Measurement(meas.labels, v, meas.quality)
+    assert fam._compute_py(m, cam, cTo) is None
+    with pytest.raises(SingularConfiguration):
+        fam.compute(m, cam, cTo)

@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -221,3 +222,30 @@ def test_desired_depth_scale_scales_the_depths():
     assert np.allclose(L[0, 0], -1 / (0.5 * 3.0))
     with pytest.raises(ValueError):
         stage.configure('desired', 1.0, 0.0, 0.0)
+
+
+@settings(max_examples=50, deadline=None)
+@given(seed=st.integers(0, 2 ** 32 - 1), turns=st.integers(-3, 3))
+def test_servo_stage_wraps_angular_errors_as_np_mod_does(seed, turns):
+    """The step wraps the error of the angular components to (−π, π] (digest §6.3)."""
+    rng = np.random.default_rng(seed)
+    k = 8
+    angular = np.zeros(k, dtype=bool)
+    angular[1::2] = True                          # every other component is an angle
+    L = rng.normal(size=(k, 6))
+    s_star = rng.uniform(-np.pi, np.pi, k)
+    stage = ServoStage(law='current', lam=0.5)
+    stage.set_desired(FeatureSample(tuple(f'c{i}' for i in range(k)), s_star, L, angular))
+    s = s_star + rng.uniform(-3.0, 3.0, k)
+    s_turned = s.copy()
+    s_turned[angular] += 2.0 * np.pi * turns       # the same angles, other turns
+    a = stage.step(FeatureSample(stage.desired.labels, s, L))
+    b = stage.step(FeatureSample(stage.desired.labels, s_turned, L))
+    e = s_turned - s_star
+    e[angular] = np.mod(e[angular] + np.pi, 2.0 * np.pi) - np.pi
+    assert np.all(np.abs(e[angular]) <= np.pi)
+    ref = ServoStage(law='current', lam=0.5)       # no angular mask: the wrapped error given
+    ref.set_desired(FeatureSample(stage.desired.labels, np.zeros(k), L))
+    c = ref.step(FeatureSample(stage.desired.labels, e, L))
+    assert np.array_equal(b.twist, c.twist)        # bit for bit np.mod's wrap
+    np.testing.assert_allclose(a.twist, b.twist, rtol=0, atol=1e-12)

@@ -131,6 +131,34 @@ class PointPairSegment(Feature):
             [-l1 * si / ln, l1 * c / ln, l1 * (gx * si - gy * c) / ln,
              -gx * si * si + gy * c * si, gx * c * si - gy * c * c, -1.0]])
 
+    def value_rows_py(self, m: list, Z: list) -> tuple[list, list] | None:
+        """
+        ``s4`` and the rows of 2.6 as flat lists from ``[x1, y1, x2, y2]`` and ``(Z1, Z2)``.
+
+        :meth:`from_xy` then :meth:`interaction_matrix` in plain Python (the nodes'
+        every frame); None where they would raise (l = 0, a depth not finite and > 0).
+        """
+        x1, y1, x2, y2 = m
+        dx, dy = x1 - x2, y1 - y2
+        ln = math.hypot(dx, dy)
+        z1, z2 = Z
+        if not (ln >= SINGULAR_TOLERANCE and 0.0 < z1 < math.inf and 0.0 < z2 < math.inf):
+            return None
+        gx, gy, a = 0.5 * (x1 + x2), 0.5 * (y1 + y2), math.atan2(dy, dx)
+        l1 = (z1 - z2) / (z1 * z2)
+        l2 = (z1 + z2) / (2.0 * z1 * z2)
+        c, si = math.cos(a), math.sin(a)
+        rows = [-l2, 0.0, l2 * gx - l1 * ln * c / 4, gx * gy + ln * ln * c * si / 4,
+                -(1 + gx * gx + ln * ln * c * c / 4), gy,
+                0.0, -l2, l2 * gy - l1 * ln * si / 4, 1 + gy * gy + ln * ln * si * si / 4,
+                -gx * gy - ln * ln * c * si / 4, -gx,
+                l1 * c, l1 * si, l2 * ln - l1 * (gx * c + gy * si),
+                ln * (gx * c * si + gy * (1 + si * si)), -ln * (gx * (1 + c * c) + gy * c * si),
+                0.0,
+                -l1 * si / ln, l1 * c / ln, l1 * (gx * si - gy * c) / ln,
+                -gx * si * si + gy * c * si, gx * c * si - gy * c * c, -1.0]
+        return [gx, gy, ln, a], rows
+
 
 class PointPairSegmentNormalised(PointPairSegment):
     """
@@ -176,6 +204,21 @@ class PointPairSegmentNormalised(PointPairSegment):
                       [0, 0, -1 / ln ** 2, 0],
                       [0, 0, 0, 1.0]])
         return J @ super().interaction_matrix(s4, Z)
+
+    def value_rows_py(self, m: list, Z: list) -> tuple[list, list] | None:
+        """``s5`` and the rows of ``J L_s4`` as flat lists (see the parent's method)."""
+        out = super().value_rows_py(m, Z)
+        if out is None:
+            return None
+        (gx, gy, ln, a), r = out
+        il = 1.0 / ln
+        # J = [[1/l, 0, −gx/l², 0], [0, 1/l, −gy/l², 0], [0, 0, −1/l², 0], [0, 0, 0, 1]]
+        jx, jy, jl = -gx / ln ** 2, -gy / ln ** 2, -1 / ln ** 2
+        rows = [il * r[j] + jx * r[12 + j] for j in range(6)]
+        rows += [il * r[6 + j] + jy * r[12 + j] for j in range(6)]
+        rows += [jl * r[12 + j] for j in range(6)]
+        rows += r[18:]
+        return [gx / ln, gy / ln, 1.0 / ln, a], rows
 
 
 # --------------------------------------------------------------------------

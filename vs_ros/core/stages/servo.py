@@ -51,6 +51,7 @@ JPLUS_BANK = 'jplus_bank'
 PARTITIONED = 'partitioned'
 _OWN_LAWS = (JPLUS, JPLUS_BANK, PARTITIONED)
 _isfinite = math.isfinite
+_PI, _TAU = math.pi, 2.0 * math.pi
 #: laws whose L̂ is built in the step's work array (normal-equations fast path)
 _GRAM_LAWS = frozenset({InteractionChoice.CURRENT, InteractionChoice.MEAN,
                         InteractionChoice.BLEND})
@@ -180,6 +181,7 @@ class ServoStage:
                 raise ValueError(f'angular mask of shape {mask.shape} for {s.shape} features')
             mask = mask if mask.any() else None
         self.desired = FeatureSample(tuple(sample.labels), s.copy(), L.copy(), mask)
+        self._angular_rows = [] if mask is None else np.flatnonzero(mask).tolist()
         self._label_rows = {lbl: i for i, lbl in enumerate(self.desired.labels)}
         self._zeros_L = np.zeros(L.size)
         # work arrays of the step: [e | L̂] (k × 7) and the dposv right-hand side [L̂ᵀe | I]
@@ -430,8 +432,11 @@ class ServoStage:
                 self._blend_star = (k, (1.0 - k) * d.L)
             Wl *= k
             Wl += self._blend_star[1]
-        if d.angular is not None:      # angle errors wrapped to (−π, π] (digest §6.3)
-            e[d.angular] = np.mod(e[d.angular] + math.pi, 2.0 * math.pi) - math.pi
+        wrap = self._angular_rows
+        if wrap:                       # angle errors wrapped to (−π, π] (digest §6.3)
+            ev = e.tolist()            # Python's float % is np.mod's (fmod, then the sign)
+            for i in wrap:
+                e[i] = (ev[i] + _PI) % _TAU - _PI
         G = self._normal.gram()
         dg = G.diagonal().tolist()     # ‖e‖², then the diagonal of L̂ᵀL̂
         tr_A = sum(dg[1:])

@@ -28,6 +28,8 @@ from ...geometry.vectors import row_norms
 
 _isfinite, _sqrt, _INF = math.isfinite, math.sqrt, math.inf
 _PY_POINTS = fpoints._PY_POINTS
+#: image-plane families with a plain-Python path from the metric points
+_PY_IMAGE_PLANE = ('point_xy', 'point_pair_segment', 'point_pair_normalised')
 
 POINT_FAMILIES = ('point_xy', 'point_cylindrical', 'point_sphere', 'point_spherical',
                   'point_spherical_cartesian', 'point_catadioptric', 'point_cloud',
@@ -180,23 +182,23 @@ class PointControlFamily(ControlFamily):
         """
         :meth:`compute` in plain Python for a few points (the nodes' every frame), or None.
 
-        For ``point_xy`` and the one-pass families (:data:`_ONE_PASS`) with up to
-        ``_PY_POINTS`` points and a camera with a scalar lift
+        For ``point_xy``, the two segment families and the one-pass families
+        (:data:`_ONE_PASS`) with up to ``_PY_POINTS`` points and a camera with a scalar lift
         (:meth:`~vs_ros.core.cameras.base.CameraModel.lift_pixels_py`): the gather
         of the dots, the lift, the true points and the estimates, then the same
-        per-point formulas as the numpy path (``PointsXY.rows_py``,
-        ``_value_rows_py``), packed by one numpy call each for ``s`` and ``L`` —
+        formulas as the numpy path (``PointsXY.rows_py``, ``value_rows_py`` of the
+        segments, ``_value_rows_py``), packed by one numpy call each for ``s`` and ``L`` —
         no intermediate arrays.  Anything the numpy path would reject (a lost dot,
         a point behind the camera, an estimate that is not finite and > 0, a
         singular chart) returns None, and the numpy path raises its error.
         """
         name, n = self.name, self.target.n_points
-        if n > _PY_POINTS or not (name == 'point_xy' or name in _ONE_PASS):
+        if n > _PY_POINTS or not (name in _PY_IMAGE_PLANE or name in _ONE_PASS):
             return None
         uv = meas.points_py(n)
         if uv is None:
             return None
-        if name == 'point_xy':
+        if name in _PY_IMAGE_PLANE:
             ps = None
             m = camera.pixels_to_metric_py(uv)       # check_camera: a perspective camera
         else:
@@ -208,6 +210,11 @@ class PointControlFamily(ControlFamily):
             return None
         if name == 'point_xy':
             s, rows = m, fpoints.PointsXY.rows_py(m, [1.0 / z for z in est])
+        elif name in _PY_IMAGE_PLANE:               # the segment families (two points)
+            out = self._feature.value_rows_py(m, est)
+            if out is None:
+                return None
+            s, rows = out
         else:
             out = self._feature._value_rows_py(ps, est)
             if out is None:
