@@ -169,6 +169,44 @@ def _normal_solve(A, Ate, rhs0, rhsT, rel_threshold, max_cond, trace_A, scale):
     return X[:, 0], _sqrt(kf)
 
 
+def row_space_solve(L: np.ndarray, e: np.ndarray, rel_threshold: float = 1e-6,
+                    max_cond: float = FAST_MAX_COND):
+    """
+    ``(L⁺ e, κ_F(L))`` for fewer features than unknowns (``k < n``), or ``None``.
+
+    :func:`normal_solve`'s twin on the row space: for ``L`` (``k × n``) of full row
+    rank, ``L⁺ = Lᵀ(LLᵀ)⁻¹``; one ``dposv`` call solves ``LLᵀ [y | Y] = [e | I]``,
+    ``L⁺e = Lᵀy`` and ``tr(Y) = ‖L⁺‖_F²`` gives ``κ_F = √(tr(LLᵀ) tr((LLᵀ)⁻¹))``
+    exactly.  The same acceptance rule (``κ_F ≤ max_cond`` and
+    ``κ_F < 1/rel_threshold``, so that :func:`pinv_solve`'s truncation would keep
+    every singular value and both give the same ``L⁺e``); ``None`` otherwise,
+    also when ``LLᵀ`` is not numerically positive definite.  ``x`` is a new array.
+    """
+    k = L.shape[0]
+    A = _matmul(L, L.T)
+    rhs = np.empty((k + 1, k))             # C-ordered; its transpose is dposv's [e | I]
+    rhs[0] = e
+    rhs[1:] = _eye(k)
+    trace_A = sum(A.diagonal().tolist())
+    _, X, info = _posv(A, rhs.T)
+    if info != 0:
+        return None
+    kf = trace_A * sum(X.diagonal(1).tolist())      # X[i, i+1] = ((LLᵀ)⁻¹)ᵢᵢ
+    if not 0.0 < kf <= max_cond * max_cond or kf * rel_threshold * rel_threshold >= 1.0:
+        return None
+    return _matmul(L.T, X[:, 0]), _sqrt(kf)
+
+
+_EYES: dict = {}
+
+
+def _eye(k: int) -> np.ndarray:
+    eye = _EYES.get(k)
+    if eye is None:
+        eye = _EYES[k] = np.eye(k)
+    return eye
+
+
 class NormalEquations:
     """
     :func:`normal_solve` for one work array ``W = [e | L]`` (``k × (n+1)``), called repeatedly.

@@ -35,7 +35,7 @@ import numpy as np
 
 from .control_features import FeatureSample
 from ..control.laws import (cond_from_singular_values, damped_pinv, InteractionChoice,
-                            NormalEquations, pinv_solve)
+                            NormalEquations, pinv_solve, row_space_solve)
 from ..control.partitioned import PartitionedLaw, VARIANTS
 from ..control.saturation import saturate_twist
 from ..control.status import ServoStatus
@@ -149,6 +149,7 @@ class ServoStage:
         self._dof = None if dof == list(range(6)) else dof
         self._gram_law = self._dof is None and law in _GRAM_LAWS
         self._normal_fast = cur['cond_norm'] == 'fro' and self._k >= 6
+        self._row_fast = cur['cond_norm'] == 'fro' and 0 < self._k < 6
         self._version = getattr(self, '_version', 0) + 1
         cur['dof'] = dof
         self._desired_inv = None
@@ -187,6 +188,7 @@ class ServoStage:
         # work arrays of the step: [e | L̂] (k × 7) and the dposv right-hand side [L̂ᵀe | I]
         self._k = s.size
         self._normal_fast = self._opts['cond_norm'] == 'fro' and self._k >= 6
+        self._row_fast = self._opts['cond_norm'] == 'fro' and self._k < 6
         self._gram_buf = np.zeros((s.size, 7))
         self._gram_views = (self._gram_buf[:, 1:], self._gram_buf[:, 0])     # L̂, e
         self._normal = NormalEquations(self._gram_buf)
@@ -465,7 +467,13 @@ class ServoStage:
         if sel is not None:            # a subset of the DOF (thesis 3.1–3.2): L's columns
             L = L[:, sel]
             dL = self._desired_L_sel
-        if gram_law:                   # ill-conditioned, k < 6 or exact κ₂ asked: SVD
+        r = None
+        if gram_law and self._row_fast:  # k < 6 features (a pair): L⁺ = Lᵀ(LLᵀ)⁻¹
+            r = row_space_solve(Wl, e, o['sv_threshold'])
+        if r is not None:
+            u, cond = r
+            rank = self._k
+        elif gram_law:                 # ill-conditioned, rank-deficient or exact κ₂ asked: SVD
             u, rank, cond = pinv_solve(Wl, e, o['sv_threshold'], o['cond_norm'])
         elif law == JPLUS_BANK:
             if self._bank is None:
