@@ -17,7 +17,7 @@ from vs_ros.core.stages.servo import ServoStage
 
 
 def _matrix(rng, k, n, cond):
-    """A ``k × n`` matrix with singular values spread from 1 to ``1/cond``."""
+    """Return a ``k × n`` matrix with singular values spread from 1 to ``1/cond``."""
     U, _ = np.linalg.qr(rng.normal(size=(k, k)))
     V, _ = np.linalg.qr(rng.normal(size=(n, n)))
     r = min(k, n)
