@@ -97,3 +97,17 @@ def test_pose_error_and_inverse():
     assert np.allclose(se3.inv(T) @ T, np.eye(4))
     dt, dr = se3.pose_error(T, se3.pose_from_tu([1.0, 2.0, 3.5], [0.0, 0.0, 0.0]))
     assert dt == pytest.approx(0.5) and dr == pytest.approx(0.5)
+
+
+@settings(max_examples=200, deadline=None)
+@given(axis=st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda a: sum(x * x for x in a) > 1e-6),
+       angle=st.one_of(st.floats(0.0, np.pi), st.floats(np.pi - 1e-6, np.pi),
+                       st.floats(0.0, 1e-5)))
+def test_plain_python_log_and_left_jacobian_are_the_numpy_ones(axis, angle):
+    """``log_so3_py`` is ``log_so3`` bit for bit (same branches); ``L_omega_minus_py`` to 1 ulp."""
+    a = np.array(axis) / np.linalg.norm(axis)
+    R = se3.exp_so3(angle * a)
+    tu = se3.log_so3(R)
+    assert np.array_equal(np.array(se3.log_so3_py(R.tolist())), tu)
+    np.testing.assert_allclose(np.array(se3.L_omega_minus_py(tuple(tu))), se3.L_omega_minus(tu),
+                               rtol=0, atol=4e-16)

@@ -19,7 +19,8 @@ from vs_ros.core.cameras.unified import UnifiedCamera
 from vs_ros.core.features.base import FeatureError
 from vs_ros.core.geometry import se3
 from vs_ros.core.kinds import make_family
-from vs_ros.core.kinds.points.families import _ONE_PASS, _PY_IMAGE_PLANE, PointControlFamily
+from vs_ros.core.kinds.points.families import (_ONE_PASS, _PY_IMAGE_PLANE, _PY_SPHERE_POINTS,
+                                               PointControlFamily)
 from vs_ros.core.kinds.target import Target
 from vs_ros.core.sim.scene import PointSet
 from vs_ros.core.stages.measurement import Measurement
@@ -27,9 +28,9 @@ from vs_ros.core.stages.measurement import Measurement
 INTR = Intrinsics(610.0, 590.0, 321.5, 243.0, 640, 480)
 PERSPECTIVE = PerspectiveCamera(INTR)
 UNIFIED = UnifiedCamera(INTR, 0.8)
-FAMILIES = _PY_IMAGE_PLANE + _ONE_PASS
+FAMILIES = _PY_IMAGE_PLANE + _ONE_PASS + _PY_SPHERE_POINTS
 #: the segment families take two points
-PAIRS = ('point_pair_segment', 'point_pair_normalised')
+PAIRS = ('point_pair_segment', 'point_pair_normalised', 'point_pair_distance_orientation')
 SOURCES = ('ground_truth', 'desired', 'constant')
 DESIRED = se3.pose_from_tu([0.01, -0.02, 0.7], [0.0, 0.0, 0.1])
 
@@ -41,7 +42,7 @@ def _camera(family):
 
 def _setup(family, source, n, seed, constant=0.9):
     rng = np.random.default_rng(seed)
-    n = 2 if family in PAIRS else n
+    n = 2 if family in PAIRS else max(n, 3) if family == 'point_cloud' else n
     P = np.column_stack([rng.uniform(-0.15, 0.15, (n, 2)), rng.uniform(-0.05, 0.05, n)])
     target = Target('points', 'points', PointSet(P))
     fam = make_family(family, target, depth_source=source, depth_constant=constant,

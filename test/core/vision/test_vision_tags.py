@@ -135,6 +135,10 @@ def test_repeated_id_is_dropped():
     assert [d.id for d in TagDetector().detect(img)] == [4]
 
 
+#: corners nearer than this to the image's edge (px) leave the tag's outline cut
+EDGE_PX = 3.0
+
+
 @pytest.mark.parametrize('cam_name', sorted(CAMERAS))
 @settings(max_examples=6, deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))
 @given(tx=st.floats(-0.08, 0.08), ty=st.floats(-0.06, 0.06), z=st.floats(0.5, 0.8),
@@ -146,7 +150,27 @@ def test_corners_through_every_camera_model(cam_name, tx, ty, z, rx, ry, rz):
     cTo = pose_from_tu([tx, ty, z], [rx, ry, rz])
     img, gt = _render(cam_name, board, cTo, supersample=4)
     det = TagDetector(camera=cam).detect(img)
-    if not gt.visible.all():
-        return                     # a corner outside the image: the tag may or may not decode
+    h, w = img.shape[:2]
+    inside = ((gt.uv >= EDGE_PX) & (gt.uv <= np.array([w - 1, h - 1]) - EDGE_PX)).all()
+    if not (gt.visible.all() and inside):
+        # a corner outside the image, or so close to its edge that the black square's
+        # outline is cut (a corner 0.85 px from the top, found by hypothesis): a detector
+        # needs the quad's outline whole; the tag may or may not decode
+        return
     assert [d.id for d in det] == [11]
     assert np.abs(det[0].corners - gt.uv).max() < 0.25
+
+
+def test_a_tag_touching_the_image_edge_is_skipped_by_the_property_above():
+    """Return nothing; the pose hypothesis found: corner 0 at v = 0.85 px, the outline cut."""
+    board = TagBoard.single('apriltag_36h11', 11, 0.2)
+    cTo = pose_from_tu([0.0, -0.053172759794884956, 0.614891408243905],
+                       [0.1727534758036141, -0.49221607637172937, 0.2])
+    img, gt = _render('perspective', board, cTo, supersample=4)
+    assert gt.visible.all() and gt.uv[:, 1].min() < EDGE_PX      # visible, but at the edge
+    # 3 mm lower (its top corner 3.1 px inside the image), the same tag decodes
+    cTo = pose_from_tu([0.0, -0.05, 0.614891408243905],
+                       [0.1727534758036141, -0.49221607637172937, 0.2])
+    img, gt = _render('perspective', board, cTo, supersample=4)
+    assert gt.uv[:, 1].min() >= EDGE_PX
+    assert [d.id for d in TagDetector(camera=CAMERAS['perspective']).detect(img)] == [11]

@@ -33,8 +33,9 @@ from typing import Sequence
 import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
-from .point_pairs import (_split_estimates, distance_translation_rows, orientation_frame,
-                          orientation_translation_matrix, projector)
+from .point_pairs import (_split_estimates, distance_row_py, distance_translation_rows,
+                          orientation_frame, orientation_translation_matrix,
+                          orientation_translation_py, projector, unit_py, zeta_py, zeta_rows_py)
 from .points import (as_unit_vectors, lift_image_points, SINGULAR_TOLERANCE,
                      spherical_projection)
 from ..geometry.se3 import L_omega_minus, log_so3
@@ -144,6 +145,59 @@ class PointCloudDecoupled(Feature):
                                             inv_n[self._ia], inv_n[self._ib])
         i, j = self.frame_pair
         return L_v, orientation_translation_matrix(ps[i], ps[j], inv_n[i], inv_n[j])
+
+    def value_rows_py(self, ps, P_hat) -> tuple[list, list] | None:
+        """
+        ``s_n`` and the rows of 3.4 as flat lists, in plain Python (the nodes' every frame).
+
+        ``ps``: the measured unit vectors (3-tuples); ``P_hat``: the estimated points.
+        :meth:`from_sphere` then :meth:`interaction_matrix` with the same formulas; None
+        where they would raise (no ``V*``, a singular frame or ``L_r``, coincident points,
+        a bad estimate).
+        """
+        if self.V_star is None:
+            return None
+        us = [unit_py(p) for p in ps]
+        hs = [unit_py(P) for P in P_hat]
+        if None in us or None in hs:
+            return None
+        n = self.n_points
+        i, j = self.frame_pair
+        p = [u[0] for u in us]
+        zeta = zeta_py(p[i], p[j], self.V_star.tolist())
+        if zeta is None:
+            return None
+        g = [sum(q[k] for q in p) / n for k in range(3)]
+        ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+        s = [math.sqrt(max(0.0, 1.0 - (2.0 * ng - 1.0) ** 2))]
+        for a, b in self.distance_pairs:
+            dx, dy, dz = p[a][0] - p[b][0], p[a][1] - p[b][1], p[a][2] - p[b][2]
+            s.append(math.sqrt(dx * dx + dy * dy + dz * dz))
+        s += zeta
+        # the matrix at the estimated points (blocks(), then 3.4)
+        e = [h[0] for h in hs]
+        inv = [h[1] for h in hs]
+        g = [sum(q[k] for q in e) / n for k in range(3)]
+        ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+        r2 = 1.0 - (2.0 * ng - 1.0) ** 2
+        if r2 < SINGULAR_TOLERANCE or ng < SINGULAR_TOLERANCE:
+            return None
+        coef = (2.0 / n) * (2.0 * ng - 1.0) / (math.sqrt(r2) * ng)
+        w = [0.0, 0.0, 0.0]                          # gᵀ Σ Γ_pi/‖cP_i‖
+        for q, iv in zip(e, inv):
+            gq = g[0] * q[0] + g[1] * q[1] + g[2] * q[2]
+            for k in range(3):
+                w[k] += iv * (g[k] - gq * q[k])
+        rows = [coef * w[0], coef * w[1], coef * w[2], 0.0, 0.0, 0.0]
+        for a, b in self.distance_pairs:
+            drow = distance_row_py(e[a], e[b], inv[a], inv[b])
+            if drow is None:
+                return None
+            rows += drow + [0.0, 0.0, 0.0]
+        L_wv = orientation_translation_py(e[i], e[j], inv[i], inv[j])
+        if L_wv is None:
+            return None
+        return s, rows + zeta_rows_py(zeta, L_wv)
 
     def interaction_matrix(self, s: np.ndarray, P_hat: np.ndarray) -> np.ndarray:
         """Thesis 3.4, exact ζ rows: ``[[L_v, 0], [Lω⁻ L_ωv, −Lω⁻]]``, ``Lω⁻ = L_ω⁻(ζ)``."""

@@ -25,7 +25,7 @@ import numpy as np
 from .base import Feature, FeatureError, SingularConfiguration
 from .points import (as_distances, as_points, as_unit_vectors, PointsXY, SINGULAR_TOLERANCE,
                      spherical_projection)
-from ..geometry.se3 import L_omega_minus, log_so3
+from ..geometry.se3 import L_omega_minus, L_omega_minus_py, log_so3, log_so3_py
 from ..geometry.vectors import cross, row_norms
 
 _EYE = np.eye(3)
@@ -280,6 +280,84 @@ def orientation_translation_matrix(p1s: np.ndarray, p2s: np.ndarray, inv_n1: flo
     G1, G2 = projector(p1s), projector(p2s)
     M = -inv_n2 * G1 @ G2 + inv_n1 * (float(p1s @ p2s) * _EYE + np.outer(p1s, p2s)) @ G1
     return np.outer(v1, v3 @ M) / nu + inv_n1 * (np.outer(v2, v3) - np.outer(v3, v2))
+
+
+# --- the same in plain Python, for the nodes' few points per frame (3-tuples, lists) ------
+def _dot3(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def unit_py(p) -> tuple | None:
+    """``p/‖p‖`` and ``1/‖p‖`` of a 3-tuple, or None unless ``0 < ‖p‖ < ∞``."""
+    n = math.sqrt(_dot3(p, p))
+    if not 0.0 < n < math.inf:
+        return None
+    return (p[0] / n, p[1] / n, p[2] / n), 1.0 / n
+
+
+def orientation_frame_py(p1, p2):
+    """:func:`orientation_frame` in plain Python: ``(v1, v2, v3, ‖u‖)``, or None if singular."""
+    c = _dot3(p1, p2)
+    u = (p2[0] - p1[0] * c, p2[1] - p1[1] * c, p2[2] - p1[2] * c)
+    nu = math.sqrt(_dot3(u, u))
+    if nu < SINGULAR_TOLERANCE:
+        return None
+    v2 = (u[0] / nu, u[1] / nu, u[2] / nu)
+    v3 = (p1[1] * v2[2] - p1[2] * v2[1], p1[2] * v2[0] - p1[0] * v2[2],
+          p1[0] * v2[1] - p1[1] * v2[0])
+    return p1, v2, v3, nu
+
+
+def zeta_py(p1, p2, V_star) -> tuple | None:
+    """``ζ = θu(V V*ᵀ)`` (2.20–2.21) in plain Python (``V_star``: rows); None if singular."""
+    f = orientation_frame_py(p1, p2)
+    if f is None:
+        return None
+    v1, v2, v3, _ = f
+    R = [[v1[i] * V_star[j][0] + v2[i] * V_star[j][1] + v3[i] * V_star[j][2]
+          for j in range(3)] for i in range(3)]
+    return log_so3_py(R)
+
+
+def distance_row_py(pa, pb, inv_na: float, inv_nb: float) -> list | None:
+    """Return the translation part of 2.19 in plain Python (:func:`distance_translation_rows`)."""
+    diff = (pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2])
+    d = math.sqrt(_dot3(diff, diff))
+    if d < SINGULAR_TOLERANCE:
+        return None
+    da, db = _dot3(diff, pa), _dot3(diff, pb)          # diffᵀΓ_p = diff − (diff·p) pᵀ
+    return [-(inv_na * (diff[j] - da * pa[j]) - inv_nb * (diff[j] - db * pb[j])) / d
+            for j in range(3)]
+
+
+def orientation_translation_py(p1, p2, inv_n1: float, inv_n2: float) -> list | None:
+    """:func:`orientation_translation_matrix` (2.22, A.22) in plain Python: 3 rows, or None."""
+    f = orientation_frame_py(p1, p2)
+    if f is None:
+        return None
+    v1, v2, v3, nu = f
+    c = _dot3(p1, p2)
+    # w = v3ᵀ M, M = −Γ1 Γ2/‖cP2‖ + ((p1·p2) I + p1 p2ᵀ) Γ1/‖cP1‖, Γ = I − p pᵀ
+    a3 = _dot3(v3, p1)
+    a = [v3[j] - a3 * p1[j] for j in range(3)]                       # v3ᵀ Γ1
+    ap2 = _dot3(a, p2)
+    b = [c * v3[j] + a3 * p2[j] for j in range(3)]                   # v3ᵀ (c I + p1 p2ᵀ)
+    bp1 = _dot3(b, p1)
+    w = [-inv_n2 * (a[j] - ap2 * p2[j]) + inv_n1 * (b[j] - bp1 * p1[j]) for j in range(3)]
+    return [[v1[i] * w[j] / nu + inv_n1 * (v2[i] * v3[j] - v3[i] * v2[j]) for j in range(3)]
+            for i in range(3)]
+
+
+def zeta_rows_py(zeta, L_wv) -> list:
+    """Return the rows of ``L_ω⁻(ζ)[L_ωv, −I3]`` (:func:`zeta_interaction_matrix`), flat."""
+    Lm = L_omega_minus_py(zeta)
+    rows = []
+    for i in range(3):
+        li = Lm[i]
+        rows += [li[0] * L_wv[0][j] + li[1] * L_wv[1][j] + li[2] * L_wv[2][j]
+                 for j in range(3)]
+        rows += (-li[0], -li[1], -li[2])
+    return rows
 
 
 def zeta_interaction_matrix(zeta: np.ndarray, L_wv: np.ndarray) -> np.ndarray:

@@ -15,6 +15,8 @@ Conventions (seed digest §6.1, thesis §1.1.2):
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
@@ -98,6 +100,35 @@ def log_so3(R: np.ndarray) -> np.ndarray:
         return np.zeros(3)
     theta = 2.0 * np.arctan2(nv, q[0])
     return theta * q[1:] / nv
+
+
+def log_so3_py(R) -> tuple[float, float, float]:
+    """:func:`log_so3` in plain Python for a 3×3 nested list (the same method and branches)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+    t = r00 + r11 + r22
+    cand = [t, r00, r11, r22]
+    k = cand.index(max(cand))
+    if k == 0:
+        s = 2.0 * math.sqrt(max(1.0 + t, _EPS))
+        q = (0.25 * s, (r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s)
+    elif k == 1:
+        s = 2.0 * math.sqrt(max(1.0 + 2 * r00 - t, _EPS))
+        q = ((r21 - r12) / s, 0.25 * s, (r01 + r10) / s, (r02 + r20) / s)
+    elif k == 2:
+        s = 2.0 * math.sqrt(max(1.0 + 2 * r11 - t, _EPS))
+        q = ((r02 - r20) / s, (r01 + r10) / s, 0.25 * s, (r12 + r21) / s)
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + 2 * r22 - t, _EPS))
+        q = ((r10 - r01) / s, (r02 + r20) / s, (r12 + r21) / s, 0.25 * s)
+    if q[0] < 0:
+        q = tuple(-x for x in q)
+    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
+    nv = math.sqrt(x * x + y * y + z * z)
+    if nv < 1e-15:
+        return (0.0, 0.0, 0.0)
+    theta = 2.0 * math.atan2(nv, w)
+    return (theta * x / nv, theta * y / nv, theta * z / nv)
 
 
 def rotation_angle(R: np.ndarray) -> float:
@@ -203,6 +234,24 @@ def _lw_coeff(theta: float) -> float:
     s = np.sin(theta) / theta
     h = np.sin(theta / 2) / (theta / 2)
     return 1.0 - s / h ** 2
+
+
+def L_omega_minus_py(tu) -> list:
+    """:func:`L_omega_minus` in plain Python: a 3×3 nested list."""
+    tx, ty, tz = tu
+    theta = math.sqrt(tx * tx + ty * ty + tz * tz)
+    if theta < 1e-12:
+        return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    ux, uy, uz = tx / theta, ty / theta, tz / theta
+    U = ((0.0, -uz, uy), (uz, 0.0, -ux), (-uy, ux, 0.0))
+    if theta < 1e-4:
+        c = theta ** 2 / 12.0
+    else:
+        c = 1.0 - (math.sin(theta) / theta) / (math.sin(theta / 2) / (theta / 2)) ** 2
+    h = 0.5 * theta
+    return [[(1.0 if i == j else 0.0) - h * U[i][j]
+             + c * (U[i][0] * U[0][j] + U[i][1] * U[1][j] + U[i][2] * U[2][j])
+             for j in range(3)] for i in range(3)]
 
 
 def L_omega(tu: np.ndarray) -> np.ndarray:

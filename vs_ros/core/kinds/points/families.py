@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..family import ControlFamily
-from ...features import points as fpoints
+from ...features import point_pairs as pp, points as fpoints
 from ...features.base import Feature, FeatureError
 from ...features.point_cloud import PointCloudDecoupled
 from ...features.point_pairs import (PointPairDistance, PointPairOrientation, PointPairSegment,
@@ -30,6 +30,8 @@ _isfinite, _sqrt, _INF = math.isfinite, math.sqrt, math.inf
 _PY_POINTS = fpoints._PY_POINTS
 #: image-plane families with a plain-Python path from the metric points
 _PY_IMAGE_PLANE = ('point_xy', 'point_pair_segment', 'point_pair_normalised')
+#: families on the sphere whose estimates are the points cP̂, with a plain-Python path
+_PY_SPHERE_POINTS = ('point_cloud', 'point_pair_distance_orientation')
 
 POINT_FAMILIES = ('point_xy', 'point_cylindrical', 'point_sphere', 'point_spherical',
                   'point_spherical_cartesian', 'point_catadioptric', 'point_cloud',
@@ -193,7 +195,8 @@ class PointControlFamily(ControlFamily):
         singular chart) returns None, and the numpy path raises its error.
         """
         name, n = self.name, self.target.n_points
-        if n > _PY_POINTS or not (name in _PY_IMAGE_PLANE or name in _ONE_PASS):
+        if n > _PY_POINTS or not (name in _PY_IMAGE_PLANE or name in _ONE_PASS
+                                  or name in _PY_SPHERE_POINTS):
             return None
         uv = meas.points_py(n)
         if uv is None:
@@ -212,6 +215,11 @@ class PointControlFamily(ControlFamily):
             s, rows = m, fpoints.PointsXY.rows_py(m, [1.0 / z for z in est])
         elif name in _PY_IMAGE_PLANE:               # the segment families (two points)
             out = self._feature.value_rows_py(m, est)
+            if out is None:
+                return None
+            s, rows = out
+        elif name in _PY_SPHERE_POINTS:             # estimates: the points cP̂
+            out = self._feature.value_rows_py(ps, est)
             if out is None:
                 return None
             s, rows = out
@@ -235,12 +243,11 @@ class PointControlFamily(ControlFamily):
             if kind == 'Z':
                 est = [r6 * x + r7 * y + r8 * z + t2 for x, y, z in P_o]
             else:
-                est = []
-                for x, y, z in P_o:
-                    px = r0 * x + r1 * y + r2 * z + t0
-                    py = r3 * x + r4 * y + r5 * z + t1
-                    pz = r6 * x + r7 * y + r8 * z + t2
-                    est.append(_sqrt(px * px + py * py + pz * pz))
+                P = [(r0 * x + r1 * y + r2 * z + t0, r3 * x + r4 * y + r5 * z + t1,
+                      r6 * x + r7 * y + r8 * z + t2) for x, y, z in P_o]
+                if kind == 'P':
+                    return P                  # the estimated points: the true ones
+                est = [_sqrt(px * px + py * py + pz * pz) for px, py, pz in P]
         elif src == 'desired':
             if self._P_star is None:
                 return None
@@ -255,7 +262,11 @@ class PointControlFamily(ControlFamily):
                 if min(abs(p[2]) for p in ps) < fpoints.SINGULAR_TOLERANCE:
                     return None
                 est = [c / abs(p[2]) for p in ps]
-        return est if all(0.0 < e < _INF for e in est) else None
+        if not all(0.0 < e < _INF for e in est):
+            return None
+        if kind == 'P':                # cP̂ = ‖cP̂‖ p_s along the measured rays
+            return [(p[0] * d, p[1] * d, p[2] * d) for p, d in zip(ps, est)]
+        return est
 
     @property
     def _points_o_py(self) -> list:
@@ -303,3 +314,25 @@ class PairDistanceOrientation(Feature):
         s = np.asarray(s, dtype=float)
         return np.vstack([self._d.interaction_matrix(s[:1], P_hat),
                           self._zeta.interaction_matrix(s[1:], P_hat)])
+
+    def value_rows_py(self, ps, P_hat) -> tuple[list, list] | None:
+        """
+        ``s`` and the rows of ``L`` as flat lists, in plain Python (the nodes' every frame).
+
+        ``ps``: the two measured unit vectors (3-tuples); ``P_hat``: the two estimated
+        points.  :meth:`from_sphere` then :meth:`interaction_matrix`; None where they
+        would raise (no ``V*``, a singular frame, coincident points, a bad estimate).
+        """
+        V_star = self._zeta.V_star
+        h = [pp.unit_py(p) for p in ps] + [pp.unit_py(P) for P in P_hat]
+        if V_star is None or None in h:
+            return None
+        (p1, _), (p2, _), (e1, i1), (e2, i2) = h
+        diff = (p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2])
+        zeta = pp.zeta_py(p1, p2, V_star.tolist())
+        drow = pp.distance_row_py(e1, e2, i1, i2)
+        L_wv = pp.orientation_translation_py(e1, e2, i1, i2)
+        if zeta is None or drow is None or L_wv is None:
+            return None
+        s = [_sqrt(diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2]), *zeta]
+        return s, drow + [0.0, 0.0, 0.0] + pp.zeta_rows_py(zeta, L_wv)
