@@ -1,9 +1,8 @@
 """
 The point families' plain-Python path (the nodes' every frame, issue 18) is the numpy path.
 
-``PointControlFamily.compute`` takes ``_compute_py`` for ``point_xy``, the two
-segment families and the one-pass families with up to 8 points on a camera with a
-scalar lift: it must be taken there (a fast path that silently falls back is no
+``PointControlFamily.compute`` takes ``_compute_py`` for every point family with up
+to 8 points on a camera with a scalar lift: it must be taken there (a fast path that silently falls back is no
 fast path), give the numpy path's ``s`` and ``L`` for every depth source, and leave
 every case the numpy path rejects to it, so that the same error is raised.
 """

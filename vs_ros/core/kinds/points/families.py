@@ -184,12 +184,14 @@ class PointControlFamily(ControlFamily):
         """
         :meth:`compute` in plain Python for a few points (the nodes' every frame), or None.
 
-        For ``point_xy``, the two segment families and the one-pass families
-        (:data:`_ONE_PASS`) with up to ``_PY_POINTS`` points and a camera with a scalar lift
+        For every point family (``point_xy`` and the segments from the metric points,
+        the one-pass families of :data:`_ONE_PASS` from the lifted points, ``point_cloud``
+        and ``point_pair_distance_orientation`` from the lifted and the estimated points)
+        with up to ``_PY_POINTS`` points and a camera with a scalar lift
         (:meth:`~vs_ros.core.cameras.base.CameraModel.lift_pixels_py`): the gather
         of the dots, the lift, the true points and the estimates, then the same
-        formulas as the numpy path (``PointsXY.rows_py``, ``value_rows_py`` of the
-        segments, ``_value_rows_py``), packed by one numpy call each for ``s`` and ``L`` —
+        formulas as the numpy path (``PointsXY.rows_py``, the features' ``value_rows_py``
+        and ``_value_rows_py``), packed by one numpy call each for ``s`` and ``L`` —
         no intermediate arrays.  Anything the numpy path would reject (a lost dot,
         a point behind the camera, an estimate that is not finite and > 0, a
         singular chart) returns None, and the numpy path raises its error.
