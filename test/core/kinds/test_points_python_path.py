@@ -2,9 +2,10 @@
 The point families' plain-Python path (the nodes' every frame, issue 18) is the numpy path.
 
 ``PointControlFamily.compute`` takes ``_compute_py`` for every point family with up
-to 8 points on a camera with a scalar lift: it must be taken there (a fast path that silently falls back is no
-fast path), give the numpy path's ``s`` and ``L`` for every depth source, and leave
-every case the numpy path rejects to it, so that the same error is raised.
+to 8 points on a camera with a scalar lift: it must be taken there (a fast path that
+silently falls back is no fast path), give the numpy path's ``s`` and ``L`` for every
+depth source, and leave every case the numpy path rejects to it, so that the same
+error is raised.
 """
 
 from hypothesis import given, settings, strategies as st
