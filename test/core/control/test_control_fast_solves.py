@@ -27,6 +27,18 @@ def _matrix(rng, k, n, cond):
     return U @ S @ V.T
 
 
+def _is_the_svd_solution(out, L, e) -> bool:
+    """Check a fast solve's ``(L⁺e, κ_F)`` against ``pinv_solve``; False if it stepped aside."""
+    x, _, c = pinv_solve(L, e, 1e-6, 'fro')
+    if c > FAST_MAX_COND:                   # κ_F ≥ κ₂: past the bound, the SVD decides
+        assert out is None
+        return False
+    assert out is not None
+    np.testing.assert_allclose(out[0], x, rtol=0, atol=1e-9 * max(1.0, np.abs(x).max()))
+    assert abs(out[1] - c) <= 1e-9 * c
+    return True
+
+
 @settings(max_examples=80, deadline=None)
 @given(seed=st.integers(0, 2 ** 32 - 1), k=st.integers(1, 5),
        cond=st.floats(1.0, 0.9 * FAST_MAX_COND))
@@ -35,14 +47,9 @@ def test_row_space_solve_is_the_svd_solution(seed, k, cond):
     L = _matrix(rng, k, 6, cond)
     e = rng.normal(size=k)
     out = row_space_solve(L, e)
-    x, rank, c = pinv_solve(L, e, 1e-6, 'fro')
-    assert rank == k
-    if c > FAST_MAX_COND:                   # κ_F ≥ κ₂: past the bound, the SVD decides
-        assert out is None
-        return
-    assert out is not None
-    np.testing.assert_allclose(out[0], x, rtol=0, atol=1e-9 * max(1.0, np.abs(x).max()))
-    assert abs(out[1] - c) <= 1e-9 * c
+    assert pinv_solve(L, e, 1e-6, 'fro')[1] == k
+    if not _is_the_svd_solution(out, L, e):
+        return                              # past the bound: the SVD decides
     sv = np.linalg.svd(L, compute_uv=False)
     assert abs(out[1] - cond_from_singular_values(sv, 'fro')) <= 1e-9 * out[1]
 
@@ -68,14 +75,7 @@ def test_normal_equations_are_the_svd_solution(seed, k, cond):
     W[:, 0], W[:, 1:] = e, L
     ne = NormalEquations(W)
     ne.gram()
-    out = ne.solve(1e-6)
-    x, _, c = pinv_solve(L, e, 1e-6, 'fro')
-    if c > FAST_MAX_COND:
-        assert out is None
-        return
-    assert out is not None
-    np.testing.assert_allclose(out[0], x, rtol=0, atol=1e-9 * max(1.0, np.abs(x).max()))
-    assert abs(out[1] - c) <= 1e-9 * c
+    _is_the_svd_solution(ne.solve(1e-6), L, e)
 
 
 @settings(max_examples=40, deadline=None)

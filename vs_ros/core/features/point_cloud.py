@@ -33,9 +33,10 @@ from typing import Sequence
 import numpy as np
 
 from .base import Feature, FeatureError, SingularConfiguration
-from .point_pairs import (_split_estimates, distance_row_py, distance_translation_rows,
-                          orientation_frame, orientation_translation_matrix,
-                          orientation_translation_py, projector, unit_py, zeta_py, zeta_rows_py)
+from .point_pairs import (_split_estimates, distance_py, distance_row_py,
+                          distance_translation_rows, dot3, orientation_frame,
+                          orientation_translation_matrix, orientation_translation_py, projector,
+                          unit_py, zeta_py, zeta_rows_py)
 from .points import (as_unit_vectors, lift_image_points, SINGULAR_TOLERANCE,
                      spherical_projection)
 from ..geometry.se3 import L_omega_minus, log_so3
@@ -50,6 +51,13 @@ def _check_pair(pair, n: int) -> tuple[int, int]:
     if not (0 <= i < n and 0 <= j < n) or i == j:
         raise ValueError(f'invalid point pair {pair!r} for {n} points')
     return i, j
+
+
+def _mean_and_norm_py(points) -> tuple[list, float]:
+    """``g = (1/N) Σ p_i`` and ``‖g‖`` of 3-tuples in plain Python."""
+    n = len(points)
+    g = [sum(q[k] for q in points) / n for k in range(3)]
+    return g, math.sqrt(dot3(g, g))
 
 
 class PointCloudDecoupled(Feature):
@@ -167,25 +175,21 @@ class PointCloudDecoupled(Feature):
         zeta = zeta_py(p[i], p[j], self.V_star.tolist())
         if zeta is None:
             return None
-        g = [sum(q[k] for q in p) / n for k in range(3)]
-        ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+        g, ng = _mean_and_norm_py(p)
         s = [math.sqrt(max(0.0, 1.0 - (2.0 * ng - 1.0) ** 2))]
-        for a, b in self.distance_pairs:
-            dx, dy, dz = p[a][0] - p[b][0], p[a][1] - p[b][1], p[a][2] - p[b][2]
-            s.append(math.sqrt(dx * dx + dy * dy + dz * dz))
+        s += [distance_py(p[a], p[b]) for a, b in self.distance_pairs]
         s += zeta
         # the matrix at the estimated points (blocks(), then 3.4)
         e = [h[0] for h in hs]
         inv = [h[1] for h in hs]
-        g = [sum(q[k] for q in e) / n for k in range(3)]
-        ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+        g, ng = _mean_and_norm_py(e)
         r2 = 1.0 - (2.0 * ng - 1.0) ** 2
         if r2 < SINGULAR_TOLERANCE or ng < SINGULAR_TOLERANCE:
             return None
         coef = (2.0 / n) * (2.0 * ng - 1.0) / (math.sqrt(r2) * ng)
         w = [0.0, 0.0, 0.0]                          # gᵀ Σ Γ_pi/‖cP_i‖
         for q, iv in zip(e, inv):
-            gq = g[0] * q[0] + g[1] * q[1] + g[2] * q[2]
+            gq = dot3(g, q)
             for k in range(3):
                 w[k] += iv * (g[k] - gq * q[k])
         rows = [coef * w[0], coef * w[1], coef * w[2], 0.0, 0.0, 0.0]

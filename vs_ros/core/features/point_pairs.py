@@ -283,13 +283,20 @@ def orientation_translation_matrix(p1s: np.ndarray, p2s: np.ndarray, inv_n1: flo
 
 
 # --- the same in plain Python, for the nodes' few points per frame (3-tuples, lists) ------
-def _dot3(a, b) -> float:
+def dot3(a, b) -> float:
+    """Return ``a · b`` of two 3-tuples, in plain Python."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def distance_py(a, b) -> float:
+    """Return ``‖a − b‖`` of two 3-tuples, in plain Python."""
+    d = (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+    return math.sqrt(dot3(d, d))
 
 
 def unit_py(p) -> tuple | None:
     """``p/‖p‖`` and ``1/‖p‖`` of a 3-tuple, or None unless ``0 < ‖p‖ < ∞``."""
-    n = math.sqrt(_dot3(p, p))
+    n = math.sqrt(dot3(p, p))
     if not 0.0 < n < math.inf:
         return None
     return (p[0] / n, p[1] / n, p[2] / n), 1.0 / n
@@ -297,9 +304,9 @@ def unit_py(p) -> tuple | None:
 
 def orientation_frame_py(p1, p2):
     """:func:`orientation_frame` in plain Python: ``(v1, v2, v3, ‖u‖)``, or None if singular."""
-    c = _dot3(p1, p2)
+    c = dot3(p1, p2)
     u = (p2[0] - p1[0] * c, p2[1] - p1[1] * c, p2[2] - p1[2] * c)
-    nu = math.sqrt(_dot3(u, u))
+    nu = math.sqrt(dot3(u, u))
     if nu < SINGULAR_TOLERANCE:
         return None
     v2 = (u[0] / nu, u[1] / nu, u[2] / nu)
@@ -322,10 +329,10 @@ def zeta_py(p1, p2, V_star) -> tuple | None:
 def distance_row_py(pa, pb, inv_na: float, inv_nb: float) -> list | None:
     """Return the translation part of 2.19 in plain Python (:func:`distance_translation_rows`)."""
     diff = (pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2])
-    d = math.sqrt(_dot3(diff, diff))
+    d = math.sqrt(dot3(diff, diff))
     if d < SINGULAR_TOLERANCE:
         return None
-    da, db = _dot3(diff, pa), _dot3(diff, pb)          # diffᵀΓ_p = diff − (diff·p) pᵀ
+    da, db = dot3(diff, pa), dot3(diff, pb)          # diffᵀΓ_p = diff − (diff·p) pᵀ
     return [-(inv_na * (diff[j] - da * pa[j]) - inv_nb * (diff[j] - db * pb[j])) / d
             for j in range(3)]
 
@@ -336,13 +343,13 @@ def orientation_translation_py(p1, p2, inv_n1: float, inv_n2: float) -> list | N
     if f is None:
         return None
     v1, v2, v3, nu = f
-    c = _dot3(p1, p2)
+    c = dot3(p1, p2)
     # w = v3ᵀ M, M = −Γ1 Γ2/‖cP2‖ + ((p1·p2) I + p1 p2ᵀ) Γ1/‖cP1‖, Γ = I − p pᵀ
-    a3 = _dot3(v3, p1)
+    a3 = dot3(v3, p1)
     a = [v3[j] - a3 * p1[j] for j in range(3)]                       # v3ᵀ Γ1
-    ap2 = _dot3(a, p2)
+    ap2 = dot3(a, p2)
     b = [c * v3[j] + a3 * p2[j] for j in range(3)]                   # v3ᵀ (c I + p1 p2ᵀ)
-    bp1 = _dot3(b, p1)
+    bp1 = dot3(b, p1)
     w = [-inv_n2 * (a[j] - ap2 * p2[j]) + inv_n1 * (b[j] - bp1 * p1[j]) for j in range(3)]
     return [[v1[i] * w[j] / nu + inv_n1 * (v2[i] * v3[j] - v3[i] * v2[j]) for j in range(3)]
             for i in range(3)]

@@ -213,23 +213,18 @@ class PointControlFamily(ControlFamily):
         est = self._estimates_py(ps, cTo_true, n)
         if est is None:
             return None
+        f = self._feature
         if name == 'point_xy':
-            s, rows = m, fpoints.PointsXY.rows_py(m, [1.0 / z for z in est])
+            out = m, fpoints.PointsXY.rows_py(m, [1.0 / z for z in est])
         elif name in _PY_IMAGE_PLANE:               # the segment families (two points)
-            out = self._feature.value_rows_py(m, est)
-            if out is None:
-                return None
-            s, rows = out
+            out = f.value_rows_py(m, est)
         elif name in _PY_SPHERE_POINTS:             # estimates: the points cP̂
-            out = self._feature.value_rows_py(ps, est)
-            if out is None:
-                return None
-            s, rows = out
+            out = f.value_rows_py(ps, est)
         else:
-            out = self._feature._value_rows_py(ps, est)
-            if out is None:
-                return None
-            s, rows = out
+            out = f._value_rows_py(ps, est)
+        if out is None:
+            return None
+        s, rows = out
         if not (_isfinite(sum(rows)) and _isfinite(sum(s))):
             return None
         return np.array(s), np.array(rows).reshape(-1, 6)
@@ -330,11 +325,10 @@ class PairDistanceOrientation(Feature):
         if V_star is None or None in h:
             return None
         (p1, _), (p2, _), (e1, i1), (e2, i2) = h
-        diff = (p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2])
         zeta = pp.zeta_py(p1, p2, V_star.tolist())
         drow = pp.distance_row_py(e1, e2, i1, i2)
         L_wv = pp.orientation_translation_py(e1, e2, i1, i2)
         if zeta is None or drow is None or L_wv is None:
             return None
-        s = [_sqrt(diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2]), *zeta]
+        s = [pp.distance_py(p1, p2), *zeta]
         return s, drow + [0.0, 0.0, 0.0] + pp.zeta_rows_py(zeta, L_wv)
