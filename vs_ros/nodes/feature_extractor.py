@@ -96,8 +96,24 @@ class FeatureExtractorNode(Node):
         self._cmds: OrderedDict = OrderedDict()
         self._prev_stamp = None
         self._cmd_logged = False
-        self.create_subscription(TwistStamped if self.params['cmd_type'] == 'twist_stamped'
-                                 else Twist, TOPIC_CMD, self._on_cmd, RELIABLE)
+        self._sub_cmd = None
+        self._subscribe_cmd(self.params['tracker.command_dt'] != 0)
+
+    def _subscribe_cmd(self, wanted: bool) -> None:
+        """
+        Subscribe to cmd_twist only while the gates follow it (``tracker.command_dt`` ≠ 0).
+
+        One message taken per frame costs ~0.5-0.8 ms of CPU here (issue 18);
+        the commands kept from an earlier subscription are forgotten (stale).
+        """
+        if wanted and self._sub_cmd is None:
+            self._sub_cmd = self.create_subscription(
+                TwistStamped if self.params['cmd_type'] == 'twist_stamped' else Twist,
+                TOPIC_CMD, self._on_cmd, RELIABLE)
+        elif not wanted and self._sub_cmd is not None:
+            self.destroy_subscription(self._sub_cmd)
+            self._sub_cmd = None
+            self._cmds.clear()
 
     def _on_cmd(self, msg) -> None:
         tw = msg_to_twist(msg)
@@ -131,6 +147,8 @@ class FeatureExtractorNode(Node):
         if {'overlay.rate_hz', 'overlay.trail_length'} & set(changed):
             self.overlay.configure(self.params['overlay.rate_hz'],
                                    self.params['overlay.trail_length'])
+        if 'tracker.command_dt' in changed:
+            self._subscribe_cmd(self.params['tracker.command_dt'] != 0)
         if 'overlay.goal' in changed:
             self.overlay.feed.set_desired(self._desired_shapes(self._camera))
         self.extraction = ExtractionConfig.from_params(self.params.values)

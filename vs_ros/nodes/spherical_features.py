@@ -61,13 +61,30 @@ class SphericalFeaturesNode(Node):
         self.pub_desired = self.create_publisher(JointState, TOPIC_DESIRED, LATCHED)
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, LATEST)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_camera_info, SENSOR)
-        self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose, RELIABLE)
+        self._sub_pose = None              # camera/pose, while the family reads it
         self._on_params({})
         self._publish_desired()
 
     def _on_params(self, changed: dict) -> None:
         # the typed part, validated by the same specs as the declared parameters
         self.stage.configure_from(FeaturesConfig.from_params(self.params.values))
+        self._subscribe_pose(self.stage.uses_pose())
+
+    def _subscribe_pose(self, wanted: bool) -> None:
+        """
+        Subscribe to camera/pose only while ``L`` uses it (``depth.source`` ground truth).
+
+        Each message taken costs about as much CPU as the features' own work
+        (issue 18), and a real camera has no such topic.  Poses kept from an
+        earlier subscription are forgotten: they would be stale.
+        """
+        if wanted and self._sub_pose is None:
+            self._sub_pose = self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose,
+                                                      RELIABLE)
+        elif not wanted and self._sub_pose is not None:
+            self.destroy_subscription(self._sub_pose)
+            self._sub_pose = None
+            self._poses.clear()
 
     def _publish_desired(self) -> None:
         d = self.stage.desired(pose_from_tu(self.params['desired_pose'][:3],
@@ -123,7 +140,7 @@ class SphericalFeaturesNode(Node):
             # if it lasts
             now = time.monotonic()
             self._first_measurement = self._first_measurement or now
-            waiting = self.camera is None or not self._poses
+            waiting = self.camera is None or (self._sub_pose is not None and not self._poses)
             if not waiting or now - self._first_measurement > NO_INFO_WARNING:
                 self._warn_once('m:' + str(exc)[:30], f'features not computed: {exc}')
             out = features_to_msg(lost_labels, np.full(len(lost_labels), np.nan))

@@ -76,6 +76,17 @@ class ControlFamily(ABC):
         self.radius_estimate = float(radius_estimate)
         self.depth_scale = float(depth_scale)
 
+    def uses_pose(self) -> bool:
+        """
+        Return True when :meth:`compute` reads the camera pose ``cTo_true``.
+
+        It does for the ``ground_truth`` depth (or plane, or line) estimate and
+        for nothing else; a family whose ``L`` comes from the image alone (the
+        spheres) overrides this.  The features node subscribes to the
+        simulator's pose only while this is True.
+        """
+        return self.depth_source == 'ground_truth'
+
     def check_camera(self, camera: CameraModel) -> None:
         """Raise FeatureError when the family cannot use this camera model."""
         if self.name in self.perspective_only and camera.name != 'perspective':

@@ -74,6 +74,10 @@ class ControlFeatureStage:
         """Change the estimates used in the current ``L``."""
         self.family.configure(depth_source, depth_constant, radius_estimate, depth_scale)
 
+    def uses_pose(self) -> bool:
+        """Return True when :meth:`compute` reads the pose (``depth.source`` ground truth)."""
+        return self.family.uses_pose()
+
     def labels(self) -> tuple[str, ...]:
         """Component labels of ``s``."""
         return self.family.labels()

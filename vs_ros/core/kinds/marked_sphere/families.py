@@ -33,6 +33,10 @@ class MarkedSphereControlFamily(ControlFamily):
             raise ValueError('marked_sphere_cowan (s_cc) needs a cc_sphere target')
         self._feature: Feature | None = None
 
+    def uses_pose(self) -> bool:
+        """Return False: ``L`` uses the measured sphere (and the radius estimate R̂) only."""
+        return False
+
     @property
     def feature(self) -> Feature:
         """Return the feature-library object (built from the desired image)."""

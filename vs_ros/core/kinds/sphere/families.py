@@ -54,6 +54,10 @@ class SphereControlFamily(ControlFamily):
         super().__init__(name, target, depth_source, depth_constant, radius_estimate)
         self._feature = self._CLASSES[name]()
 
+    def uses_pose(self) -> bool:
+        """Return False: ``L`` uses the measured sphere (and the radius estimate R̂) only."""
+        return False
+
     @property
     def feature(self) -> Feature:
         """Return the feature-library object."""
