@@ -9,6 +9,12 @@ Every row is printed with its **floor**, measured just before the row in the sam
 environment (executor, Fast DDS profile, image size, rate; :mod:`floor`): one DDS
 hop of each message of the loop (image, measurements, features, twist) between two
 processes that spin the nodes' executor, and the core work of each stage in-process.
+In realtime rows that work is measured as the nodes pay it (:func:`floor.measure_work`
+with ``gap``): each node's parts in order, once a frame, after an idle gap of the frame
+period (at most ``PACE_MAX_S``) - on this VM the same call costs ~2x after any idle
+gap of 1 ms or more (the extraction) and 4-10x for the features and control steps;
+the back-to-back figures and the ratios to them are printed beside.  Lockstep rows,
+whose nodes hardly idle, use the back-to-back work (the lower floor).
 The latency floor is ``hop(image) + extraction + hop(meas) + features + hop(features) +
 control + hop(twist)`` (medians); the row prints its p50 and p99 as multiples of it
 (targets of issue 18: p99 ≤ 1.5× at 30 and 100 Hz VGA, no drops up to 100 Hz, lockstep
@@ -81,6 +87,8 @@ NODE_ORDER = ('controller', 'spherical_features', 'feature_extractor', 'sim_robo
 CLK_TCK = os.sysconf('SC_CLK_TCK')
 #: after the window, how long the monitor still takes the commands of the window's frames (s)
 DRAIN_S = 0.5
+#: longest idle gap before each frame of the paced work (floor.measure_work)
+PACE_MAX_S = 0.01
 
 
 def spin_for(executor, seconds: float) -> float:
@@ -263,8 +271,12 @@ def run_floor(cfg: dict) -> dict:
     write_scenario(scen, cfg['width'], cfg['height'], cfg['mode'], cfg['rate_hz'])
     out = {}
     try:
-        out['work'] = floor_mod.measure_work(scen, calls=cfg.get('floor_calls', 100))
         rate = cfg['rate_hz'] if cfg['mode'] == 'realtime' else 100.0
+        # realtime: the work as the nodes pay it, each node's parts once a frame after an
+        # idle gap (the frame period, at most PACE_MAX_S: the cost is the same from 1 to
+        # 33 ms); lockstep keeps the nodes busy: the back-to-back work (the lower one)
+        gap = min(1.0 / rate, PACE_MAX_S) if cfg['mode'] == 'realtime' else 0.0
+        out['work'] = floor_mod.measure_work(scen, calls=cfg.get('floor_calls', 100), gap=gap)
         if cfg.get('compose'):
             # the composed loop's hops stay in its process but the last one: the twist
             # leaves it for the monitor (another process), as in the separate loop
@@ -286,7 +298,9 @@ def run_floor(cfg: dict) -> dict:
             out['cpu_hop'] = hops['cpu_hop']
         else:
             out['cpu_receive'], out['cpu_send'] = hops['cpu_receive'], hops['cpu_send']
-        out['floor_ms'] = floor_mod.latency_floor(hops, out['work']['stages']) * 1e3
+        out['floor_b2b_ms'] = floor_mod.latency_floor(hops, out['work']['stages']) * 1e3
+        out['floor_ms'] = (floor_mod.latency_floor(hops, out['work']['paced']['stages']) * 1e3
+                           if 'paced' in out['work'] else out['floor_b2b_ms'])
     except Exception as exc:  # noqa: BLE001 - reported in the table
         out['error'] = f'{type(exc).__name__}: {exc}'
     return out
@@ -297,21 +311,31 @@ def fmt_floor(r: dict, fl: dict) -> list[str]:
     if 'error' in fl:
         return [f'    floor: ERROR {fl["error"]}']
     h = fl['hops_ms']
-    st = fl['work']['stages']
+    paced = fl['work'].get('paced') or fl['work']     # lockstep: the back-to-back work
+    st, b2b = paced['stages'], fl['work']['stages']
     hop = ' '.join(f'{t[:5]} {v["p50"]:.2f}' if v else f'{t[:5]} -' for t, v in h.items())
     lines = [f'    floor {fl["floor_ms"]:6.2f} ms = hops p50 ({hop}) + work (extract '
              f'{st["extraction"] * 1e3:.2f} features {st["features"] * 1e3:.3f} control '
              f'{st["control"] * 1e3:.3f}) ms; render {st["render"] * 1e3:.2f} ms (not in the '
              f'latency)']
+    if 'gap' in paced:
+        lines.append(f'    (work once a frame after {paced["gap"] * 1e3:.0f} ms idle, as the '
+                     f'nodes run it; back to back: extract {b2b["extraction"] * 1e3:.2f} '
+                     f'features {b2b["features"] * 1e3:.3f} control {b2b["control"] * 1e3:.3f} '
+                     f'ms, floor {fl["floor_b2b_ms"]:.2f} ms)')
+    else:
+        lines.append('    (work back to back: the lockstep nodes hardly idle)')
     lat = r.get('lat_ms')
     if lat and fl['floor_ms'] > 0:
+        vs_b2b = (f'; against the back-to-back floor p50 {lat["p50"] / fl["floor_b2b_ms"]:.2f}x '
+                  f'p99 {lat["p99"] / fl["floor_b2b_ms"]:.2f}x' if 'gap' in paced else '')
         lines.append(f'    latency / floor: p50 {lat["p50"] / fl["floor_ms"]:.2f}x  '
-                     f'p99 {lat["p99"] / fl["floor_ms"]:.2f}x  (target p99 <= 1.5x)')
+                     f'p99 {lat["p99"] / fl["floor_ms"]:.2f}x  (target p99 <= 1.5x{vs_b2b})')
     fr = r.get('frames', 0)
     if fr and 'cpu_s' in r and r.get('compose'):
         # one process: its CPU per frame against the four nodes' work+ser, and + the
         # in-process transport of every message the loop sends (one send + one take each)
-        nodes = fl['work']['nodes']
+        nodes = paced['nodes']
         b = sum(sum(v.values()) for v in nodes.values()) * 1e3
         hop = fl.get('cpu_hop', float('nan'))
         n_msgs = sum(n_out for _n_in, n_out in floor_mod.MESSAGES_PER_FRAME.values())
@@ -323,7 +347,7 @@ def fmt_floor(r: dict, fl: dict) -> list[str]:
     elif fr and 'cpu_s' in r:
         parts = []
         rx, tx = fl.get('cpu_receive', float('nan')), fl.get('cpu_send', float('nan'))
-        for n, budget in fl['work']['nodes'].items():
+        for n, budget in paced['nodes'].items():
             b = sum(budget.values()) * 1e3
             n_in, n_out = floor_mod.MESSAGES_PER_FRAME[n]
             bt = b + (n_in * rx + n_out * tx) * 1e3

@@ -286,7 +286,46 @@ def _timed(fn, n: int) -> float:
     return float(np.median(out))
 
 
-def measure_work(scenario: Path, calls: int = 100) -> dict:
+#: (node, stage) of the three computations on the loop's latency path
+STAGE_NODES = (('feature_extractor', 'extraction'), ('spherical_features', 'features'),
+               ('controller', 'control'))
+
+
+def _paced(sequences: dict, n: int, gap: float) -> tuple[dict, dict]:
+    """
+    Median wall and CPU seconds of each part, run as a node runs them: in order, once a frame.
+
+    ``sequences`` = ``{node: [(part, fn), ...]}``; each of the ``n`` frames
+    sleeps ``gap`` seconds first (the node idles between frames).  On this VM a
+    call after an idle gap costs ~2x the same call repeated back to back (the
+    extraction: 2.1-2.5 against 1.1-1.2 ms, whatever the gap from 1 to 33 ms),
+    so the back-to-back figure is not what the loop's nodes can pay.
+    """
+    import gc
+    wall = {node: {part: np.empty(n) for part, _ in seq} for node, seq in sequences.items()}
+    cpu = {node: {part: np.empty(n) for part, _ in seq} for node, seq in sequences.items()}
+    for node, seq in sequences.items():
+        for _ in range(5):
+            for _part, fn in seq:
+                fn()
+        gc.disable()
+        try:
+            for i in range(n):
+                time.sleep(gap)
+                for part, fn in seq:
+                    c = time.process_time()
+                    t = time.perf_counter()
+                    fn()
+                    wall[node][part][i] = time.perf_counter() - t
+                    cpu[node][part][i] = time.process_time() - c
+        finally:
+            gc.enable()
+    med = {node: {part: float(np.median(v)) for part, v in d.items()} for node, d in wall.items()}
+    return med, {node: {part: float(np.median(v)) for part, v in d.items()}
+                 for node, d in cpu.items()}
+
+
+def measure_work(scenario: Path, calls: int = 100, gap: float = 0.0) -> dict:
     """
     Median seconds of each node's per-frame work, from the row's scenario file.
 
@@ -294,7 +333,10 @@ def measure_work(scenario: Path, calls: int = 100) -> dict:
     ``stages`` holds the wall time of the four core computations (for the latency
     floor), ``stages_cpu`` their CPU time; ``nodes`` lists, per node, the CPU time
     of its core work, its message conversions and the (de)serialisation of each
-    message it handles.
+    message it handles.  These are back to back (each part ``calls`` times in a
+    row).  With ``gap`` > 0, ``'paced'`` holds the same three dicts measured as
+    the loop runs them (:func:`_paced`: each node's parts in order, once a frame,
+    after ``gap`` s idle) - the floor the loop can reach on this machine.
     """
     from geometry_msgs.msg import PoseStamped, TwistStamped
     from rclpy.serialization import deserialize_message, serialize_message
@@ -385,53 +427,60 @@ def measure_work(scenario: Path, calls: int = 100) -> dict:
         _timed(fn, calls)
         return _CPU[-1]
 
-    stages = {
-        'render': _timed(sim.render, max(10, n // 4)),
-        'extraction': _timed(lambda: ext.process(as_gray(image_to_numpy(image_msg), 'mono8')),
-                             n),
-        'features': _timed(features, n),
-        'control': _timed(lambda: servo.step(sample_from_msg(feat_msg)), n),
+    # each node's parts, in the order it runs them per frame (the measurements' CameraInfo
+    # is sent only to a subscriber: none in the loop's rows)
+    work = {
+        'extraction': lambda: ext.process(as_gray(image_to_numpy(image_msg), 'mono8')),
+        'features': features,
+        'control': lambda: servo.step(sample_from_msg(feat_msg)),
     }
+    sequences = {
+        'sim_robot': [
+            ('deser TwistStamped', deser(tw_msg)), ('twist in', lambda: msg_to_twist(tw_msg)),
+            ('render', sim.render), ('image conversion', lambda: numpy_to_image(img, 'mono8')),
+            ('pose conversion', lambda: pose_to_msg(sim.pose)),
+            ('ser Image', ser(image_msg)), ('ser CameraInfo', ser(info_msg)),
+            ('ser PoseStamped', ser(pose_msg))],
+        'feature_extractor': [
+            ('deser Image', deser(image_msg)), ('deser CameraInfo', deser(info_msg)),
+            ('extraction', work['extraction']),
+            ('measurement conversion', lambda: features_to_msg(meas.labels, meas.values,
+                                                               velocity=meas.quality)),
+            ('ser JointState', ser(meas_msg))],
+        'spherical_features': [
+            ('deser JointState', deser(meas_msg)), ('deser CameraInfo', deser(info_msg)),
+            ('deser PoseStamped', deser(pose_msg)), ('pose in', lambda: msg_to_pose(pose_msg)),
+            ('features', work['features']),
+            ('features conversion', lambda: features_to_msg(sample.labels, sample.s,
+                                                            effort=sample.L, out=feat_out)),
+            ('ser JointState', ser(feat_msg))],
+        'controller': [
+            ('deser JointState', deser(feat_msg)), ('control', work['control']),
+            ('twist conversion', lambda: twist_to_msg(out.twist, stamped=True)),
+            ('ser TwistStamped', ser(tw_msg)), ('ser DiagnosticArray', ser(diag))],
+    }
+    stages = {'render': _timed(sim.render, max(10, n // 4)),
+              **{k: _timed(fn, n) for k, fn in work.items()}}
     stage_cpu = dict(zip(stages, _CPU[-4:]))
-    nodes = {
-        'sim_robot': {
-            'render': stage_cpu['render'],
-            'image conversion': T(lambda: numpy_to_image(img, 'mono8'), n),
-            'pose conversion': T(lambda: pose_to_msg(sim.pose), n),
-            'ser Image': T(ser(image_msg), n), 'ser CameraInfo': T(ser(info_msg), n),
-            'ser PoseStamped': T(ser(pose_msg), n),
-            'deser TwistStamped': T(deser(tw_msg), n),
-            'twist in': T(lambda: msg_to_twist(tw_msg), n),
-        },
-        'feature_extractor': {
-            'extraction': stage_cpu['extraction'],
-            'deser Image': T(deser(image_msg), n), 'deser CameraInfo': T(deser(info_msg), n),
-            'measurement conversion': T(lambda: features_to_msg(meas.labels, meas.values,
-                                                                velocity=meas.quality), n),
-            'ser JointState': T(ser(meas_msg), n), 'ser CameraInfo': T(ser(info_msg), n),
-        },
-        'spherical_features': {
-            'features': stage_cpu['features'],
-            'deser JointState': T(deser(meas_msg), n), 'deser CameraInfo': T(deser(info_msg), n),
-            'deser PoseStamped': T(deser(pose_msg), n),
-            'pose in': T(lambda: msg_to_pose(pose_msg), n),
-            'features conversion': T(lambda: features_to_msg(sample.labels, sample.s,
-                                                             effort=sample.L, out=feat_out), n),
-            'ser JointState': T(ser(feat_msg), n),
-        },
-        'controller': {
-            'control': stage_cpu['control'],
-            'deser JointState': T(deser(feat_msg), n),
-            'twist conversion': T(lambda: twist_to_msg(out.twist, stamped=True), n),
-            'ser TwistStamped': T(ser(tw_msg), n), 'ser DiagnosticArray': T(ser(diag), n),
-        },
-    }
+    nodes = {node: {part: stage_cpu[part] if part in stage_cpu else T(fn, n)
+                    for part, fn in seq} for node, seq in sequences.items()}
+    paced = None
+    if gap > 0:
+        wall, cpu = _paced(sequences, n, gap)
+        paced = {'gap': gap, 'stages': {'render': wall['sim_robot']['render'],
+                                        **{k: wall[nd][k] for nd, k in STAGE_NODES}},
+                 'stages_cpu': {'render': cpu['sim_robot']['render'],
+                                **{k: cpu[nd][k] for nd, k in STAGE_NODES}},
+                 'nodes': cpu}
     del JointState, CameraInfo, Image, PoseStamped, TwistStamped   # imported for the types
     if pub_node is not None:
         ctx = pub_node.context
         pub_node.destroy_node()
         ctx.try_shutdown()
-    return {'stages': stages, 'stages_cpu': stage_cpu, 'nodes': nodes}
+    out = {'stages': stages, 'stages_cpu': stage_cpu, 'nodes': nodes}
+    if paced is not None:
+        out['paced'] = paced
+    return out
 
 
 def _publish_context():
@@ -445,7 +494,7 @@ def _publish_context():
 
 
 #: messages a node takes and sends per frame in the 4-point loop (status: ≤ 10 Hz, not counted)
-MESSAGES_PER_FRAME = {'sim_robot': (1, 3), 'feature_extractor': (2, 2),
+MESSAGES_PER_FRAME = {'sim_robot': (1, 3), 'feature_extractor': (2, 1),
                       'spherical_features': (3, 1), 'controller': (1, 1)}
 
 
@@ -465,8 +514,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     ap.add_argument('--config', default=str(ROOT / 'config' / 'four_points_45deg.yaml'))
     ap.add_argument('--rate', type=float, default=30.0)
+    ap.add_argument('--gap', type=float, default=0.01,
+                    help='idle seconds before each frame of the paced work (0: none)')
     a = ap.parse_args(argv)
-    w = measure_work(Path(a.config))
+    w = measure_work(Path(a.config), gap=a.gap)
     print(json.dumps(w, indent=1))
     if os.environ.get('VS_ROS_IN_NETNS') == '1':
         hops = measure_hops(640, 480, a.rate)
