@@ -116,6 +116,8 @@ class FeatureExtractorNode(Node):
             self._cmds.clear()
 
     def _on_cmd(self, msg) -> None:
+        if self._sub_cmd is None:
+            return      # delivered after the subscription was destroyed (the executor's queue)
         tw = msg_to_twist(msg)
         if not np.isfinite(tw).all():
             return

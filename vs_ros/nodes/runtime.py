@@ -50,9 +50,9 @@ class WarnOnce:
             self._logger.warning(text)
 
 
-def make_executor():
+def make_executor(context=None):
     """
-    Return the executor the nodes spin in (run it with :func:`spin`).
+    Return the executor the nodes spin in (run it with :func:`spin`), in ``context``.
 
     rclpy's ``EventsExecutor`` (Jazzy, ``rclpy.experimental``) by default: it
     dispatches callbacks from middleware events in C++ instead of rebuilding a
@@ -67,8 +67,8 @@ def make_executor():
         except ImportError:
             pass
         else:
-            return EventsExecutor()
-    return SingleThreadedExecutor()
+            return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)
 
 
 class StopSignals:

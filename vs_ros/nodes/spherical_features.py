@@ -110,6 +110,8 @@ class SphericalFeaturesNode(Node):
         self.get_logger().info(f'camera: {self.camera!r}')
 
     def _on_pose(self, msg: PoseStamped) -> None:
+        if self._sub_pose is None:
+            return      # delivered after the subscription was destroyed (the executor's queue)
         try:
             T = msg_to_pose(msg)
         except ValueError as exc:
