@@ -47,6 +47,7 @@ they are re-acquired when they reappear.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 from typing import Callable
 
 import numpy as np
@@ -253,7 +254,7 @@ class DotTracker:
         then predicted inside (or, if it was already merged with the blob's
         owner at the previous frame, within the gate of) the fused blob.
         """
-        owner = {int(j): k for k, j in enumerate(assign) if j >= 0}
+        owner = {j: k for k, j in enumerate(assign.tolist()) if j >= 0}
         partner = np.full(self.n, -1, dtype=np.int64)
         for k, j in enumerate(assign):
             if j >= 0 or not np.isfinite(predicted[k]).all():
@@ -337,7 +338,8 @@ class DotTracker:
             predicted[given] = predicted_uv[given]
         assign = np.full(self.n, -1, dtype=np.int64)
         if len(det):
-            cost = np.linalg.norm(predicted[:, None, :] - det.centroids[None, :, :], axis=2)
+            d = predicted[:, None, :] - det.centroids[None, :, :]
+            cost = np.hypot(d[..., 0], d[..., 1])
             gated = np.where(cost <= self.max_jump_px, cost, _BIG)
             rows, cols = linear_sum_assignment(gated)
             ok = gated[rows, cols] < _BIG
@@ -348,17 +350,20 @@ class DotTracker:
         rel = np.full(self.n, np.nan)
         if matched.sum() >= 2:
             rel[matched] = self._relative_areas(areas[assign[matched]])
-        for k in range(self.n):
-            j = assign[k]
+        # the per-id tests on Python floats (numpy scalars cost ~1 µs an operation)
+        border, rel_now, rel_before = (det.touches_border.tolist(), rel.tolist(),
+                                       self._rel_area.tolist())
+        jump = self.area_jump_ratio
+        for k, j in enumerate(assign.tolist()):
+            r, r0 = rel_now[k], rel_before[k]
+            known = math.isfinite(r) and math.isfinite(r0)
             if j < 0:
                 reasons.append('missing')
-            elif det.touches_border[j]:
+            elif border[j]:
                 reasons.append('border')
-            elif np.isfinite(rel[k]) and np.isfinite(self._rel_area[k]) \
-                    and rel[k] > self.area_jump_ratio * self._rel_area[k]:
+            elif known and r > jump * r0:
                 reasons.append('merged')
-            elif np.isfinite(rel[k]) and np.isfinite(self._rel_area[k]) \
-                    and rel[k] * self.area_jump_ratio < self._rel_area[k]:
+            elif known and r * jump < r0:
                 reasons.append('shrunk')
             else:
                 reasons.append('ok')
