@@ -30,27 +30,29 @@ def _cases():
             yield name, family
 
 
-@pytest.mark.parametrize('depth', DEPTH_SOURCES)
 @pytest.mark.parametrize('scenario,family', list(_cases()))
-def test_uses_pose_says_whether_compute_reads_the_pose(scenario, family, depth):
+def test_uses_pose_says_whether_compute_reads_the_pose(scenario, family):
     params = load_scenario(CONFIG / f'{scenario}.yaml')
-    params['spherical_features'].update({'feature': family, 'depth.source': depth})
+    params['spherical_features']['feature'] = family
     try:
         sim, extract, feats, _ = build_stages(params)
     except (FeatureError, ValueError) as exc:
         pytest.skip(f'{family} does not apply to {scenario}: {exc}')
     meas = extract.process(sim.render())
     camera = sim.camera_estimate
-    try:
-        with_pose = feats.compute(meas, camera, sim.pose)
-    except FeatureError as exc:
-        pytest.skip(f'{family} on {scenario}: {exc}')
-    if feats.uses_pose():
-        assert depth == 'ground_truth'
-        with pytest.raises(FeatureError, match='pose'):
-            feats.compute(meas, camera, None)
-    else:
-        without = feats.compute(meas, camera, None)   # no pose needed: the same features
-        assert without.labels == with_pose.labels
-        assert (without.s == with_pose.s).all()
-        assert (without.L == with_pose.L).all()
+    fp = params['spherical_features']
+    for depth in DEPTH_SOURCES:     # one frame, every depth source (live changes do this)
+        feats.configure(depth, fp['depth.constant'], fp['radius.estimate'], fp['depth.scale'])
+        try:
+            with_pose = feats.compute(meas, camera, sim.pose)
+        except FeatureError as exc:
+            pytest.skip(f'{family} on {scenario}: {exc}')
+        if feats.uses_pose():
+            assert depth == 'ground_truth'
+            with pytest.raises(FeatureError, match='pose'):
+                feats.compute(meas, camera, None)
+        else:
+            without = feats.compute(meas, camera, None)   # no pose needed: the same features
+            assert without.labels == with_pose.labels
+            assert (without.s == with_pose.s).all()
+            assert (without.L == with_pose.L).all()
