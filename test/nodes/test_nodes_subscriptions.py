@@ -157,6 +157,7 @@ def test_subscriptions_toggle_live_while_their_messages_flood_in(which):
     stop, state = _spin_in_thread(node, ctx)
     probe = Probe('subscriptions_toggle_probe')
     flooding = threading.Event()
+    sender = None
     try:
         pub = probe.node.create_publisher(msg_type, topic, RELIABLE)
         client = probe.node.create_client(SetParameters, f'/{node.get_name()}/set_parameters')
@@ -185,6 +186,8 @@ def test_subscriptions_toggle_live_while_their_messages_flood_in(which):
                                  else {'image_raw', 'camera_info'})
     finally:
         flooding.set()
+        if sender is not None:
+            sender.join(timeout=5)    # no publish() while the probe's node is destroyed
         probe.close()
         error = stop()
         node.destroy_node()
