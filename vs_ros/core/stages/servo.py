@@ -148,8 +148,7 @@ class ServoStage:
             raise ValueError(f'dof must be a non-empty subset of 0..5, got {cur.get("dof")}')
         self._dof = None if dof == list(range(6)) else dof
         self._gram_law = self._dof is None and law in _GRAM_LAWS
-        self._normal_fast = cur['cond_norm'] == 'fro' and self._k >= 6
-        self._row_fast = cur['cond_norm'] == 'fro' and 0 < self._k < 6
+        self._select_fast_solves()
         self._version = getattr(self, '_version', 0) + 1
         cur['dof'] = dof
         self._desired_inv = None
@@ -161,6 +160,12 @@ class ServoStage:
         #: the law that computes the commands now (status ``active_law``): the law's name;
         #: for ``jplus_bank`` the bank entry the last step chose (``jplus_bank |e|<=0.4``)
         self.active_law = str(getattr(law, 'value', law))
+
+    def _select_fast_solves(self) -> None:
+        """Choose the Cholesky solves for the options and the ``k`` desired features (κ_F only)."""
+        fro = self._opts['cond_norm'] == 'fro'
+        self._normal_fast = fro and self._k >= 6          # normal equations (k ≥ 6)
+        self._row_fast = fro and 0 < self._k < 6          # the row space (a pair)
 
     def reset_memory(self) -> None:
         """Forget the state a law keeps between steps (the partitioned law's unwrapped θ)."""
@@ -187,8 +192,7 @@ class ServoStage:
         self._zeros_L = np.zeros(L.size)
         # work arrays of the step: [e | L̂] (k × 7) and the dposv right-hand side [L̂ᵀe | I]
         self._k = s.size
-        self._normal_fast = self._opts['cond_norm'] == 'fro' and self._k >= 6
-        self._row_fast = self._opts['cond_norm'] == 'fro' and self._k < 6
+        self._select_fast_solves()
         self._gram_buf = np.zeros((s.size, 7))
         self._gram_views = (self._gram_buf[:, 1:], self._gram_buf[:, 0])     # L̂, e
         self._normal = NormalEquations(self._gram_buf)

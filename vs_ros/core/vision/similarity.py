@@ -17,20 +17,20 @@ __all__ = ['IDENTITY', 'fit_similarity', 'apply_similarity', 'compose', 'to_comp
 IDENTITY = (1.0 + 0.0j, 0.0 + 0.0j)
 
 
+def _points(uv) -> np.ndarray:
+    return np.asarray(uv, dtype=float).reshape(-1, 2)
+
+
 def to_complex(uv: np.ndarray) -> np.ndarray:
     """Return ``u + i v`` for ``(N, 2)`` points."""
-    uv = np.asarray(uv, dtype=float).reshape(-1, 2)
-    return uv[:, 0] + 1j * uv[:, 1]
+    p = _points(uv)
+    return p[:, 0] + 1j * p[:, 1]
 
 
 #: up to this many points the transforms run on Python complex numbers: 5-10 µs instead of
 #: 15-50 µs of numpy calls on tiny arrays (the tracker fits and applies two a frame); the
 #: same formulas, results equal to the numpy path's to the last bits (≤ 1e-12 relative)
 SCALAR_MAX = 8
-
-
-def _points(uv) -> np.ndarray:
-    return np.asarray(uv, dtype=float).reshape(-1, 2)
 
 
 def fit_similarity(src: np.ndarray, dst: np.ndarray) -> tuple[complex, complex]:
@@ -49,7 +49,7 @@ def fit_similarity(src: np.ndarray, dst: np.ndarray) -> tuple[complex, complex]:
         return IDENTITY
     if ps.shape[0] <= SCALAR_MAX:
         return _fit_py(ps.tolist(), pd.tolist())
-    zs, zd = ps[:, 0] + 1j * ps[:, 1], pd[:, 0] + 1j * pd[:, 1]
+    zs, zd = to_complex(ps), to_complex(pd)
     ms, md = zs.mean(), zd.mean()
     z, w = zs - ms, zd - md
     den = float(np.sum(np.abs(z) ** 2))
@@ -96,7 +96,7 @@ def apply_similarity(sim: tuple[complex, complex], uv: np.ndarray) -> np.ndarray
             z = a * complex(u, v) + t
             out.append((z.real, z.imag))
         return np.array(out, dtype=float).reshape(-1, 2)
-    z = a * (p[:, 0] + 1j * p[:, 1]) + t
+    z = a * to_complex(p) + t
     return np.stack([z.real, z.imag], axis=-1)
 
 
