@@ -28,8 +28,8 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 
-from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_MEASUREMENTS,
-                      WarnOnce)
+from .runtime import (main_for, OptionalSubscription, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE,
+                      TOPIC_MEASUREMENTS, WarnOnce)
 from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                         undistort_pixels)
 from ..core.kinds import make_target
@@ -96,28 +96,13 @@ class FeatureExtractorNode(Node):
         self._cmds: OrderedDict = OrderedDict()
         self._prev_stamp = None
         self._cmd_logged = False
-        self._sub_cmd = None
-        self._subscribe_cmd(self.params['tracker.command_dt'] != 0)
-
-    def _subscribe_cmd(self, wanted: bool) -> None:
-        """
-        Subscribe to cmd_twist only while the gates follow it (``tracker.command_dt`` ≠ 0).
-
-        One message taken per frame costs ~0.5-0.8 ms of CPU here (issue 18);
-        the commands kept from an earlier subscription are forgotten (stale).
-        """
-        if wanted and self._sub_cmd is None:
-            self._sub_cmd = self.create_subscription(
-                TwistStamped if self.params['cmd_type'] == 'twist_stamped' else Twist,
-                TOPIC_CMD, self._on_cmd, RELIABLE)
-        elif not wanted and self._sub_cmd is not None:
-            self.destroy_subscription(self._sub_cmd)
-            self._sub_cmd = None
-            self._cmds.clear()
+        # cmd_twist only while the gates follow it (tracker.command_dt ≠ 0)
+        self._sub_cmd = OptionalSubscription(
+            self, TwistStamped if self.params['cmd_type'] == 'twist_stamped' else Twist,
+            TOPIC_CMD, self._on_cmd, RELIABLE, on_drop=self._cmds.clear)
+        self._sub_cmd.want(self.params['tracker.command_dt'] != 0)
 
     def _on_cmd(self, msg) -> None:
-        if self._sub_cmd is None:
-            return      # delivered after the subscription was destroyed (the executor's queue)
         tw = msg_to_twist(msg)
         if not np.isfinite(tw).all():
             return
@@ -150,7 +135,7 @@ class FeatureExtractorNode(Node):
             self.overlay.configure(self.params['overlay.rate_hz'],
                                    self.params['overlay.trail_length'])
         if 'tracker.command_dt' in changed:
-            self._subscribe_cmd(self.params['tracker.command_dt'] != 0)
+            self._sub_cmd.want(self.params['tracker.command_dt'] != 0)
         if 'overlay.goal' in changed:
             self.overlay.feed.set_desired(self._desired_shapes(self._camera))
         self.extraction = ExtractionConfig.from_params(self.params.values)

@@ -30,6 +30,43 @@ TOPIC_STATUS = 'status'
 EXECUTOR_ENV = 'VS_ROS_EXECUTOR'
 
 
+class OptionalSubscription:
+    """
+    A subscription that exists only while wanted (a live parameter), made and dropped in place.
+
+    Each message a node takes costs 0.5-0.8 ms of CPU here (issue 18), so a node does
+    not subscribe to what its configuration does not read.  ``callback`` is not called
+    for a message the executor delivers after the subscription was destroyed (the
+    events executor does so for a message or two); ``on_drop`` runs when it is
+    dropped, to forget what it fed (stale once it is back).
+    """
+
+    def __init__(self, node: Node, msg_type, topic: str, callback, qos,
+                 on_drop: Callable[[], None] | None = None):
+        self._node, self._args = node, (msg_type, topic, self._deliver, qos)
+        self._callback, self._on_drop = callback, on_drop
+        self._sub = None
+
+    @property
+    def active(self) -> bool:
+        """Return True while subscribed."""
+        return self._sub is not None
+
+    def want(self, wanted: bool) -> None:
+        """Subscribe when ``wanted`` and not subscribed; unsubscribe (and ``on_drop``) when not."""
+        if wanted and self._sub is None:
+            self._sub = self._node.create_subscription(*self._args)
+        elif not wanted and self._sub is not None:
+            self._node.destroy_subscription(self._sub)
+            self._sub = None
+            if self._on_drop is not None:
+                self._on_drop()
+
+    def _deliver(self, msg) -> None:
+        if self._sub is not None:
+            self._callback(msg)
+
+
 class WarnOnce:
     """
     Log a warning once per *cause*, not once per message.

@@ -22,8 +22,8 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, JointState
 
-from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_DESIRED, TOPIC_FEATURES,
-                      TOPIC_MEASUREMENTS, TOPIC_POSE, WarnOnce)
+from .runtime import (main_for, OptionalSubscription, TOPIC_CAMERA_INFO, TOPIC_DESIRED,
+                      TOPIC_FEATURES, TOPIC_MEASUREMENTS, TOPIC_POSE, WarnOnce)
 from ..core.features.base import FeatureError
 from ..core.geometry.se3 import pose_from_tu
 from ..core.kinds import make_target
@@ -61,30 +61,16 @@ class SphericalFeaturesNode(Node):
         self.pub_desired = self.create_publisher(JointState, TOPIC_DESIRED, LATCHED)
         self.create_subscription(JointState, TOPIC_MEASUREMENTS, self._on_measurement, LATEST)
         self.create_subscription(CameraInfo, TOPIC_CAMERA_INFO, self._on_camera_info, SENSOR)
-        self._sub_pose = None              # camera/pose, while the family reads it
+        # camera/pose only while L reads it (depth.source ground truth; a real camera has none)
+        self._sub_pose = OptionalSubscription(self, PoseStamped, TOPIC_POSE, self._on_pose,
+                                              RELIABLE, on_drop=self._poses.clear)
         self._on_params({})
         self._publish_desired()
 
     def _on_params(self, changed: dict) -> None:
         # the typed part, validated by the same specs as the declared parameters
         self.stage.configure_from(FeaturesConfig.from_params(self.params.values))
-        self._subscribe_pose(self.stage.uses_pose())
-
-    def _subscribe_pose(self, wanted: bool) -> None:
-        """
-        Subscribe to camera/pose only while ``L`` uses it (``depth.source`` ground truth).
-
-        Each message taken costs about as much CPU as the features' own work
-        (issue 18), and a real camera has no such topic.  Poses kept from an
-        earlier subscription are forgotten: they would be stale.
-        """
-        if wanted and self._sub_pose is None:
-            self._sub_pose = self.create_subscription(PoseStamped, TOPIC_POSE, self._on_pose,
-                                                      RELIABLE)
-        elif not wanted and self._sub_pose is not None:
-            self.destroy_subscription(self._sub_pose)
-            self._sub_pose = None
-            self._poses.clear()
+        self._sub_pose.want(self.stage.uses_pose())
 
     def _publish_desired(self) -> None:
         d = self.stage.desired(pose_from_tu(self.params['desired_pose'][:3],
@@ -110,8 +96,6 @@ class SphericalFeaturesNode(Node):
         self.get_logger().info(f'camera: {self.camera!r}')
 
     def _on_pose(self, msg: PoseStamped) -> None:
-        if self._sub_pose is None:
-            return      # delivered after the subscription was destroyed (the executor's queue)
         try:
             T = msg_to_pose(msg)
         except ValueError as exc:
@@ -142,7 +126,7 @@ class SphericalFeaturesNode(Node):
             # if it lasts
             now = time.monotonic()
             self._first_measurement = self._first_measurement or now
-            waiting = self.camera is None or (self._sub_pose is not None and not self._poses)
+            waiting = self.camera is None or (self._sub_pose.active and not self._poses)
             if not waiting or now - self._first_measurement > NO_INFO_WARNING:
                 self._warn_once('m:' + str(exc)[:30], f'features not computed: {exc}')
             out = features_to_msg(lost_labels, np.full(len(lost_labels), np.nan))
