@@ -367,6 +367,11 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
                 # the recorder discover the other nodes' publishers first (it then only
                 # has to discover the simulator's, as the extractor does)
                 _wait_for_publishers(executor, node, _NODE_TOPICS, 20.0)
+            if n == 'sim_robot' and recorder is None:
+                # the progress lines read the controller's status: a fast loop converged
+                # before it was discovered (~2.5 s at worst here) printed "waiting for the
+                # controller" while the robot moved, and never "running"
+                _wait_for_publishers(executor, node, ('status',), 20.0)
             if n == 'sim_robot' and params['feature_extractor']['tracker.command_dt'] != 0:
                 # the extractor predicts each frame from the command before it: let the
                 # controller's cmd_twist and the extractor's subscription be discovered
