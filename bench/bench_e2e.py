@@ -72,12 +72,16 @@ import sys
 import tempfile
 import time
 
-import numpy as np
-import yaml
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
+
+# the node processes' thread limits (one OpenBLAS and one OpenCV thread, unless the user set
+# them), before numpy and cv2 load: the floor measured here and every child inherit them
+import vs_ros.nodes  # noqa: E402, F401, I100, I202
+
+import numpy as np  # noqa: E402, I100
+import yaml  # noqa: E402
 
 import floor as floor_mod  # noqa: E402, I100
 from machine import machine_info  # noqa: E402

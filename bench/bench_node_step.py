@@ -26,19 +26,18 @@ twist (checked before timing).
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 import sys
-
-# as in the node processes (vs_ros/nodes/__init__.py): one BLAS thread, set before numpy loads
-if not any(os.environ.get(v) for v in ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS')):
-    os.environ['OPENBLAS_NUM_THREADS'] = '1'
-
-import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
+
+# as in the node processes (vs_ros/nodes/__init__.py): one BLAS (and OpenCV) thread, set
+# before numpy loads
+import vs_ros.nodes  # noqa: E402, F401, I100
+
+import numpy as np  # noqa: E402, I100
 
 from machine import floor_line, interleaved, machine_info, numpy_floor  # noqa: E402, I100
 

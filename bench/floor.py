@@ -38,11 +38,14 @@ import subprocess
 import sys
 import time
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
+
+# the node processes' thread limits (vs_ros/nodes/__init__.py), before numpy and cv2 load
+import vs_ros.nodes  # noqa: E402, F401, I100, I202
+
+import numpy as np  # noqa: E402, I100
 
 HOP_TOPICS = ('image', 'measurements', 'features', 'twist')
 

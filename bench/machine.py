@@ -43,7 +43,8 @@ def machine_info(extra: Sequence[str] = ()) -> str:
     except ImportError:
         pass
     parts.append(f'load average {load_average()}')
-    for var in ('OPENBLAS_CORETYPE', 'OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS'):
+    for var in ('OPENBLAS_CORETYPE', 'OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS',
+                'OPENCV_FOR_THREADS_NUM'):
         if os.environ.get(var):
             parts.append(f'{var}={os.environ[var]}')
     parts.extend(extra)
