@@ -56,14 +56,14 @@ def run_many(cfg: dict) -> dict:
     from rclpy.experimental import EventsExecutor
 
     from vs_ros.launcher import NodeProcesses
-    from vs_ros.ros.qos import RELIABLE
 
     tmp = Path(cfg['tmp'])
     n = cfg['loops']
     rclpy.init(args=[])
     node = rclpy.create_node('bench_concurrent_monitor')
     clock = node.get_clock()
-    st = [{'frames': {}, 'n_frames': 0, 'lat': [], 'first': None} for _ in range(n)]
+    st = [{'frames': {}, 'n_frames': 0, 'lat': [], 'first': None, 'first_pose': None}
+          for _ in range(n)]
     measuring = {'on': False, 'draining': False}    # commands counted in both
 
     def key(s):
@@ -71,8 +71,10 @@ def run_many(cfg: dict) -> dict:
 
     def on_pose(i):
         def cb(msg):
+            if st[i]['first_pose'] is None:
+                st[i]['first_pose'] = time.monotonic()
             if measuring['on']:
-                st[i]['frames'][key(msg.header.stamp)] = 1
+                st[i]['frames'][key(msg.header.stamp)] = time.monotonic()
                 st[i]['n_frames'] += 1
         return cb
 
@@ -93,8 +95,9 @@ def run_many(cfg: dict) -> dict:
             ns = f'loop{i}'
             scen = tmp / f'{ns}_{n}.yaml'
             write_namespaced(scen, ns, cfg['rate_hz'])
-            node.create_subscription(PoseStamped, f'/{ns}/camera/pose', on_pose(i), RELIABLE)
-            node.create_subscription(TwistStamped, f'/{ns}/cmd_twist', on_cmd(i), RELIABLE)
+            qos = bench_e2e.monitor_qos()
+            node.create_subscription(PoseStamped, f'/{ns}/camera/pose', on_pose(i), qos)
+            node.create_subscription(TwistStamped, f'/{ns}/cmd_twist', on_cmd(i), qos)
             for name in bench_e2e.NODE_ORDER:
                 procs.procs[f'{ns}/{name}'] = procs.start(
                     name, scen, tmp / f'logs_{n}_{ns}', extra=['-r', f'__ns:=/{ns}'])
@@ -102,15 +105,20 @@ def run_many(cfg: dict) -> dict:
         ex = EventsExecutor()
         ex.add_node(node)
         t0 = time.monotonic()
-        while (any(s['first'] is None for s in st)
+        # every loop's command and pose: the monitor discovers each loop's controller and
+        # simulator separately (a window opened before a pose matched counted ~1.4 s without
+        # frames, which read as a loop below 30 Hz)
+        while (any(s['first'] is None or s['first_pose'] is None for s in st)
                and time.monotonic() - t0 < cfg['startup_timeout']):
             ex.spin_once(timeout_sec=0.05)
             if procs.dead():
                 raise RuntimeError(f'node(s) exited: {procs.dead()}')
-        if any(s['first'] is None for s in st):
-            raise RuntimeError('not every loop commanded within the start-up timeout')
+        if any(s['first'] is None or s['first_pose'] is None for s in st):
+            raise RuntimeError('not every loop commanded (and was seen) within the start-up '
+                               'timeout')
         bench_e2e.spin_for(ex, 1.0)
         measuring['on'] = True
+        t_open = time.monotonic()
         wall = bench_e2e.spin_for(ex, cfg['seconds'])
         measuring['on'], measuring['draining'] = False, True
         bench_e2e.spin_for(ex, bench_e2e.DRAIN_S)     # the window's last frames' commands
@@ -120,6 +128,10 @@ def run_many(cfg: dict) -> dict:
             a = np.array(s['lat']) * 1e3
             fr = s['n_frames']
             rows.append({'fps': fr / wall, 'cps': len(a) / wall,
+                         'gaps': bench_e2e.stamp_gaps(s['frames'], cfg['rate_hz']),
+                         'edges': ((min(s['frames'].values()) - t_open,
+                                    t_open + wall - max(s['frames'].values()))
+                                   if s['frames'] else None),
                          'drop': 100.0 * (1.0 - len(a) / fr) if fr else float('nan'),
                          'p50': float(np.percentile(a, 50)) if a.size else float('nan'),
                          'p99': float(np.percentile(a, 99)) if a.size else float('nan')})
@@ -185,7 +197,11 @@ def main(argv=None) -> int:
         print(f'{n} loop(s): {hold}/{n} hold {a.rate:g} Hz with < 1 % drops | worst p99 '
               f'{p99:7.2f} ms{fl} | load after {res["load"][0]:.1f}', flush=True)
         for i, r in enumerate(rows):
-            print(f'    loop{i}: frames {r["fps"]:5.1f}/s cmds {r["cps"]:5.1f}/s drop '
+            gaps = f' ({r["gaps"]} frame periods without a frame)' if r.get('gaps') else ''
+            if r.get('edges') and max(r['edges']) > 2.0 / a.rate:
+                gaps += (' (no frame in the first {:.2f} s / the last {:.2f} s of the window)'
+                         .format(*r['edges']))
+            print(f'    loop{i}: frames {r["fps"]:5.1f}/s{gaps} cmds {r["cps"]:5.1f}/s drop '
                   f'{r["drop"]:5.1f}% p50 {r["p50"]:7.2f} p99 {r["p99"]:7.2f} ms', flush=True)
     return 0
 

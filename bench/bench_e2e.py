@@ -89,10 +89,28 @@ from machine import machine_info  # noqa: E402
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
 NODE_ORDER = ('controller', 'spherical_features', 'feature_extractor', 'sim_robot')
 CLK_TCK = os.sysconf('SC_CLK_TCK')
+#: the monitor's history per topic: ~10 s of frames at 200 Hz (a reliable reader's KEEP_LAST
+#: history overflows while its process stalls; the default 10 lost frames, which then read as
+#: a slow loop)
+MONITOR_DEPTH = 2000
 #: after the window, how long the monitor still takes the commands of the window's frames (s)
 DRAIN_S = 0.5
 #: longest idle gap before each frame of the paced work (floor.measure_work)
 PACE_MAX_S = 0.01
+
+
+def monitor_qos():
+    """Reliable, with a history the monitor cannot overflow while its process stalls."""
+    from vs_ros.ros.qos import keep_last
+    return keep_last(MONITOR_DEPTH)
+
+
+def stamp_gaps(stamps, rate_hz: float) -> int:
+    """Frame periods with no frame between the first and last stamp (ns) of a realtime window."""
+    if rate_hz <= 0 or len(stamps) < 2:
+        return 0
+    t = np.sort(np.fromiter(stamps, dtype=np.int64)) * 1e-9
+    return int(np.round(np.diff(t) * rate_hz).clip(min=1).sum() - (t.size - 1))
 
 
 def spin_for(executor, seconds: float) -> float:
@@ -167,8 +185,8 @@ def run_one(cfg: dict) -> dict:
     from geometry_msgs.msg import PoseStamped, TwistStamped
     from vs_ros.launcher import NodeProcesses
     from vs_ros.nodes.runtime import make_executor
-    from vs_ros.ros.qos import RELIABLE
 
+    MONITOR_QOS = monitor_qos()
     tmp = Path(cfg['tmp'])
     scen = tmp / f'scenario_{cfg["name"]}.yaml'
     write_scenario(scen, cfg['width'], cfg['height'], cfg['mode'], cfg['rate_hz'])
@@ -178,13 +196,15 @@ def run_one(cfg: dict) -> dict:
     frames: dict[int, float] = {}
     lat: list[float] = []
     # frames are counted while 'measuring'; their commands while 'measuring' or 'draining'
-    state = {'measuring': False, 'draining': False, 'first_cmd': None, 'frames': 0, 'cmds': 0,
-             'other': 0}
+    state = {'measuring': False, 'draining': False, 'first_cmd': None, 'first_pose': None,
+             'frames': 0, 'cmds': 0, 'other': 0}
 
     def key(stamp) -> int:
         return stamp.sec * 1_000_000_000 + stamp.nanosec
 
     def on_pose(msg):
+        if state['first_pose'] is None:
+            state['first_pose'] = time.monotonic()
         if state['measuring']:
             frames[key(msg.header.stamp)] = 1.0
             state['frames'] += 1
@@ -213,9 +233,9 @@ def run_one(cfg: dict) -> dict:
     if cfg.get('stages'):
         from sensor_msgs.msg import JointState
         for topic in stage_lat:
-            node.create_subscription(JointState, topic, on_stage(topic), RELIABLE)
-    node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
-    node.create_subscription(TwistStamped, 'cmd_twist', on_cmd, RELIABLE)
+            node.create_subscription(JointState, topic, on_stage(topic), MONITOR_QOS)
+    node.create_subscription(PoseStamped, 'camera/pose', on_pose, MONITOR_QOS)
+    node.create_subscription(TwistStamped, 'cmd_twist', on_cmd, MONITOR_QOS)
     # the nodes' executor, as the floor's receiver spins it (bench/floor.py): a monitor on
     # the SingleThreadedExecutor took 8-16 % of a core from the loop and measured its
     # latency with a slower reception than the floor's
@@ -227,12 +247,15 @@ def run_one(cfg: dict) -> dict:
         for n in (('compose',) if cfg.get('compose') else NODE_ORDER):
             procs.start(n, scen, tmp / f'logs_{cfg["name"]}')
         t0 = time.monotonic()
-        while state['first_cmd'] is None and time.monotonic() - t0 < cfg['startup_timeout']:
+        # a command and a pose: the monitor discovers the controller and the simulator
+        # separately (a window opened before the pose matched counted ~1.4 s of no frames)
+        while ((state['first_cmd'] is None or state['first_pose'] is None)
+               and time.monotonic() - t0 < cfg['startup_timeout']):
             ex.spin_once(timeout_sec=0.05)
             if procs.dead():
                 raise RuntimeError(f'node(s) exited: {procs.dead()}')
-        if state['first_cmd'] is None:
-            raise RuntimeError('no command within the start-up timeout')
+        if state['first_cmd'] is None or state['first_pose'] is None:
+            raise RuntimeError('no command and pose within the start-up timeout')
         spin_for(ex, 1.0)                              # let the loop settle
         pg = {n: p.pid for n, p in procs.procs.items()}
         cpu0 = {n: cpu_seconds(pid) for n, pid in pg.items()}
@@ -252,6 +275,7 @@ def run_one(cfg: dict) -> dict:
         out['rss_mb'] = {n: rss_mb(pid) for n, pid in pg.items()}
         out['wall'] = wall
         out['frames'] = state['frames']
+        out['stamp_gaps'] = stamp_gaps(frames, cfg['rate_hz'] if cfg['mode'] == 'realtime' else 0)
         out['cmds'] = state['cmds']
         out['other_cmds'] = state['other']
         a = np.array(lat) * 1e3
@@ -423,7 +447,9 @@ def fmt_row(r: dict) -> str:
     cpu = ' '.join(f'{n[:4]} {v:4.0f}%' for n, v in r['cpu_pct'].items())
     rss = ' '.join(f'{n[:4]} {v:4.0f}' for n, v in r['rss_mb'].items())
     st = ''.join(f' | p50 stamp→{t} {v:5.2f} ms' for t, v in r.get('stage_ms', {}).items())
-    return (f'{head} frames {fr / w:6.1f}/s cmds {cm / w:6.1f}/s drop {drop:5.1f}% | '
+    gaps = (f' ({r["stamp_gaps"]} frame periods without a frame)'
+            if r.get('stamp_gaps') else '')
+    return (f'{head} frames {fr / w:6.1f}/s{gaps} cmds {cm / w:6.1f}/s drop {drop:5.1f}% | '
             f'{lat_s} | CPU {cpu} | RSS MB {rss}{st}')
 
 
