@@ -90,12 +90,12 @@ def run_many(cfg: dict) -> dict:
 
     procs = NodeProcesses()
     out = {'loops': n}
+    qos = bench_e2e.monitor_qos()
     try:
         for i in range(n):
             ns = f'loop{i}'
             scen = tmp / f'{ns}_{n}.yaml'
             write_namespaced(scen, ns, cfg['rate_hz'])
-            qos = bench_e2e.monitor_qos()
             node.create_subscription(PoseStamped, f'/{ns}/camera/pose', on_pose(i), qos)
             node.create_subscription(TwistStamped, f'/{ns}/cmd_twist', on_cmd(i), qos)
             for name in bench_e2e.NODE_ORDER:
@@ -104,16 +104,12 @@ def run_many(cfg: dict) -> dict:
                 procs.procs.pop(name, None)
         ex = EventsExecutor()
         ex.add_node(node)
-        t0 = time.monotonic()
         # every loop's command and pose: the monitor discovers each loop's controller and
         # simulator separately (a window opened before a pose matched counted ~1.4 s without
         # frames, which read as a loop below 30 Hz)
-        while (any(s['first'] is None or s['first_pose'] is None for s in st)
-               and time.monotonic() - t0 < cfg['startup_timeout']):
-            ex.spin_once(timeout_sec=0.05)
-            if procs.dead():
-                raise RuntimeError(f'node(s) exited: {procs.dead()}')
-        if any(s['first'] is None or s['first_pose'] is None for s in st):
+        if not bench_e2e.spin_until(
+                ex, lambda: all(s['first'] is not None and s['first_pose'] is not None
+                                for s in st), cfg['startup_timeout'], procs):
             raise RuntimeError('not every loop commanded (and was seen) within the start-up '
                                'timeout')
         bench_e2e.spin_for(ex, 1.0)

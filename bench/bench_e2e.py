@@ -113,6 +113,16 @@ def stamp_gaps(stamps, rate_hz: float) -> int:
     return int(np.round(np.diff(t) * rate_hz).clip(min=1).sum() - (t.size - 1))
 
 
+def spin_until(executor, done, timeout: float, procs) -> bool:
+    """Spin until ``done()`` or ``timeout`` s; raise when a node process of ``procs`` exited."""
+    t0 = time.monotonic()
+    while not done() and time.monotonic() - t0 < timeout:
+        executor.spin_once(timeout_sec=0.05)
+        if procs.dead():
+            raise RuntimeError(f'node(s) exited: {procs.dead()}')
+    return done()
+
+
 def spin_for(executor, seconds: float) -> float:
     """Spin ``executor`` for ``seconds`` of wall time; return the time actually spun."""
     t0 = time.monotonic()
@@ -186,7 +196,7 @@ def run_one(cfg: dict) -> dict:
     from vs_ros.launcher import NodeProcesses
     from vs_ros.nodes.runtime import make_executor
 
-    MONITOR_QOS = monitor_qos()
+    qos = monitor_qos()
     tmp = Path(cfg['tmp'])
     scen = tmp / f'scenario_{cfg["name"]}.yaml'
     write_scenario(scen, cfg['width'], cfg['height'], cfg['mode'], cfg['rate_hz'])
@@ -233,9 +243,9 @@ def run_one(cfg: dict) -> dict:
     if cfg.get('stages'):
         from sensor_msgs.msg import JointState
         for topic in stage_lat:
-            node.create_subscription(JointState, topic, on_stage(topic), MONITOR_QOS)
-    node.create_subscription(PoseStamped, 'camera/pose', on_pose, MONITOR_QOS)
-    node.create_subscription(TwistStamped, 'cmd_twist', on_cmd, MONITOR_QOS)
+            node.create_subscription(JointState, topic, on_stage(topic), qos)
+    node.create_subscription(PoseStamped, 'camera/pose', on_pose, qos)
+    node.create_subscription(TwistStamped, 'cmd_twist', on_cmd, qos)
     # the nodes' executor, as the floor's receiver spins it (bench/floor.py): a monitor on
     # the SingleThreadedExecutor took 8-16 % of a core from the loop and measured its
     # latency with a slower reception than the floor's
@@ -246,15 +256,11 @@ def run_one(cfg: dict) -> dict:
     try:
         for n in (('compose',) if cfg.get('compose') else NODE_ORDER):
             procs.start(n, scen, tmp / f'logs_{cfg["name"]}')
-        t0 = time.monotonic()
         # a command and a pose: the monitor discovers the controller and the simulator
         # separately (a window opened before the pose matched counted ~1.4 s of no frames)
-        while ((state['first_cmd'] is None or state['first_pose'] is None)
-               and time.monotonic() - t0 < cfg['startup_timeout']):
-            ex.spin_once(timeout_sec=0.05)
-            if procs.dead():
-                raise RuntimeError(f'node(s) exited: {procs.dead()}')
-        if state['first_cmd'] is None or state['first_pose'] is None:
+        if not spin_until(ex, lambda: state['first_cmd'] is not None
+                          and state['first_pose'] is not None,
+                          cfg['startup_timeout'], procs):
             raise RuntimeError('no command and pose within the start-up timeout')
         spin_for(ex, 1.0)                              # let the loop settle
         pg = {n: p.pid for n, p in procs.procs.items()}
