@@ -22,6 +22,16 @@ control + hop(twist)`` (medians); the row prints its p50 and p99 as multiples of
 is printed beside its floor: the node's core work plus the conversion and
 (de)serialisation of the messages it takes and sends (target ≤ 1.5×).
 
+Beside the median floor, each row prints **the floor with its parts' own spread**
+(:func:`floor.latency_floor_spread`: every hop's and stage's samples summed as
+independent draws): its p99 is the p99 a loop that paid only its parts would have,
+so ``latency p99 / this p99`` is the tail the loop adds of its own (its processes
+meeting on the cores, messages it waits for that the floor does not count).  With
+``--stages`` the monitor also takes each frame's measurements and features (more
+work in the loop's window) and splits the latency into three **segments** (stamp →
+measurements, → features, → command): p50, p99, and their mean over the slowest 2 %
+of frames against all frames, i.e. where the tail accrues.
+
 For each configuration (image size, ``sim_robot`` mode and rate, Fast DDS profile) the
 benchmark writes a temporary copy of ``config/four_points_45deg.yaml`` with
 ``camera.width/height`` (principal point at the centre), ``mode`` and ``rate_hz``
@@ -111,6 +121,34 @@ def stamp_gaps(stamps, rate_hz: float) -> int:
         return 0
     t = np.sort(np.fromiter(stamps, dtype=np.int64)) * 1e-9
     return int(np.round(np.diff(t) * rate_hz).clip(min=1).sum() - (t.size - 1))
+
+
+#: the loop's latency in three segments (``--stages``): stamp → measurements, → features,
+#: → command
+SEGMENTS = ('image+extract', 'features', 'control+twist')
+
+
+def latency_segments(meas: dict, feat: dict, cmd: dict, worst: float = 2.0) -> dict | None:
+    """
+    Where the latency of the slowest frames accrues: each segment at p50 and in the worst.
+
+    ``meas``, ``feat``, ``cmd``: stamp → seconds from the stamp to the reception of
+    the frame's measurements, features and command.  Returns, in ms, the p50 and p99
+    of each segment over the frames seen on all three, and the segments' means over
+    the ``worst`` % of frames by total latency against their means over all frames
+    (``n`` frames, ``n_worst`` in the tail); None without such frames.
+    """
+    keys = [k for k in cmd if k in meas and k in feat]
+    if not keys:
+        return None
+    m = np.array([[meas[k], feat[k] - meas[k], cmd[k] - feat[k]] for k in keys]) * 1e3
+    total = m.sum(axis=1)
+    n_worst = max(1, int(round(len(keys) * worst / 100.0)))
+    tail = m[np.argsort(total)[-n_worst:]]
+    return {'n': len(keys), 'n_worst': n_worst,
+            **{name: {'p50': float(np.median(m[:, i])), 'p99': float(np.percentile(m[:, i], 99)),
+                      'mean': float(m[:, i].mean()), 'worst_mean': float(tail[:, i].mean())}
+               for i, name in enumerate(SEGMENTS)}}
 
 
 def spin_until(executor, done, timeout: float, procs) -> bool:
@@ -228,16 +266,20 @@ def run_one(cfg: dict) -> dict:
         k = key(msg.header.stamp)
         if k in frames:
             lat.append((now - k) * 1e-9)
+            lat_by_frame[k] = lat[-1]
             state['cmds'] += 1
         else:
             state['other'] += 1       # answers a frame from before the window, or watchdog
 
-    stage_lat: dict[str, list[float]] = {'measurements': [], 'features': []}
+    # --stages: stamp → reception of each frame's measurements and features (s), by stamp
+    stage_lat: dict[str, dict[int, float]] = {'measurements': {}, 'features': {}}
+    lat_by_frame: dict[int, float] = {}
 
     def on_stage(topic):
         def cb(msg):
-            if (state['measuring'] or state['draining']) and key(msg.header.stamp) in frames:
-                stage_lat[topic].append((clock.now().nanoseconds - key(msg.header.stamp)) * 1e-9)
+            k = key(msg.header.stamp)
+            if (state['measuring'] or state['draining']) and k in frames:
+                stage_lat[topic][k] = (clock.now().nanoseconds - k) * 1e-9
         return cb
 
     if cfg.get('stages'):
@@ -287,8 +329,11 @@ def run_one(cfg: dict) -> dict:
         a = np.array(lat) * 1e3
         out['lat_ms'] = ({'p50': float(np.percentile(a, 50)), 'p99': float(np.percentile(a, 99)),
                           'min': float(a.min()), 'max': float(a.max())} if a.size else None)
-        out['stage_ms'] = {t: float(np.percentile(np.array(v) * 1e3, 50))
+        out['stage_ms'] = {t: float(np.percentile(np.array(list(v.values())) * 1e3, 50))
                            for t, v in stage_lat.items() if v}
+        if cfg.get('stages'):
+            out['segments'] = latency_segments(stage_lat['measurements'],
+                                               stage_lat['features'], lat_by_frame)
     except Exception as exc:  # noqa: BLE001 - reported in the table
         out['error'] = f'{type(exc).__name__}: {exc}'
     finally:
@@ -335,6 +380,10 @@ def run_floor(cfg: dict) -> dict:
         out['floor_b2b_ms'] = floor_mod.latency_floor(hops, out['work']['stages']) * 1e3
         out['floor_ms'] = (floor_mod.latency_floor(hops, out['work']['paced']['stages']) * 1e3
                            if 'paced' in out['work'] else out['floor_b2b_ms'])
+        # the same parts with their own spread: what p99 a loop paying only them would have
+        w = out['work'].get('paced') or out['work']
+        out['floor_spread_ms'] = {k: v * 1e3 for k, v in floor_mod.latency_floor_spread(
+            hops, w['stage_samples']).items()}
     except Exception as exc:  # noqa: BLE001 - reported in the table
         out['error'] = f'{type(exc).__name__}: {exc}'
     return out
@@ -365,6 +414,12 @@ def fmt_floor(r: dict, fl: dict) -> list[str]:
                   f'p99 {lat["p99"] / fl["floor_b2b_ms"]:.2f}x' if 'gap' in paced else '')
         lines.append(f'    latency / floor: p50 {lat["p50"] / fl["floor_ms"]:.2f}x  '
                      f'p99 {lat["p99"] / fl["floor_ms"]:.2f}x  (target p99 <= 1.5x{vs_b2b})')
+        sp = fl.get('floor_spread_ms')
+        if sp and sp['p99'] > 0:
+            lines.append(f"    the floor with its parts' own spread (their samples summed as "
+                         f'independent draws): p50 {sp["p50"]:.2f} p99 {sp["p99"]:.2f} ms = '
+                         f'{sp["p99"] / fl["floor_ms"]:.2f}x the floor; latency p99 / this '
+                         f'p99 {lat["p99"] / sp["p99"]:.2f}x')
     fr = r.get('frames', 0)
     if fr and 'cpu_s' in r and r.get('compose'):
         # one process: its CPU per frame against the four nodes' work+ser, and + the
@@ -455,6 +510,13 @@ def fmt_row(r: dict) -> str:
     st = ''.join(f' | p50 stamp→{t} {v:5.2f} ms' for t, v in r.get('stage_ms', {}).items())
     gaps = (f' ({r["stamp_gaps"]} frame periods without a frame)'
             if r.get('stamp_gaps') else '')
+    seg = r.get('segments')
+    if seg:
+        st += (f'\n    segments (ms; p50 / p99 / mean of the worst {seg["n_worst"]} of '
+               f'{seg["n"]} frames against all frames\' mean): ' + ', '.join(
+                   f'{name} {seg[name]["p50"]:.2f} / {seg[name]["p99"]:.2f} / '
+                   f'{seg[name]["worst_mean"]:.2f} vs {seg[name]["mean"]:.2f}'
+                   for name in SEGMENTS))
     return (f'{head} frames {fr / w:6.1f}/s{gaps} cmds {cm / w:6.1f}/s drop {drop:5.1f}% | '
             f'{lat_s} | CPU {cpu} | RSS MB {rss}{st}')
 
@@ -468,7 +530,8 @@ def main(argv=None) -> int:
     ap.add_argument('--compare', action='store_true',
                     help='each configuration with every variant of COMPARE, interleaved')
     ap.add_argument('--stages', action='store_true',
-                    help='also time the measurements and features topics (stamp → reception)')
+                    help='also take the measurements and features topics: the latency by '
+                    'segment, and where its tail accrues')
     ap.add_argument('--no-floor', action='store_true', help='skip the floors (faster)')
     ap.add_argument('--one', help=argparse.SUPPRESS)
     ap.add_argument('--floor', help=argparse.SUPPRESS)

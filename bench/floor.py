@@ -260,6 +260,7 @@ def measure_hops_in_process(width: int, height: int, rate_hz: float, samples: in
 
 # ------------------------------------------------------------------ core work
 _CPU = []      # (wall, cpu) medians of the last measure_work, in call order
+_WALL = []     # the wall-time samples (s) of the same calls, in call order
 
 
 def _timed(fn, n: int) -> float:
@@ -286,6 +287,7 @@ def _timed(fn, n: int) -> float:
     finally:
         gc.enable()
     _CPU.append(float(np.median(cpu)))
+    _WALL.append(out)
     return float(np.median(out))
 
 
@@ -294,9 +296,11 @@ STAGE_NODES = (('feature_extractor', 'extraction'), ('spherical_features', 'feat
                ('controller', 'control'))
 
 
-def _paced(sequences: dict, n: int, gap: float) -> tuple[dict, dict]:
+def _paced(sequences: dict, n: int, gap: float) -> tuple[dict, dict, dict]:
     """
     Median wall and CPU seconds of each part, run as a node runs them: in order, once a frame.
+
+    Returns ``(wall medians, CPU medians, wall samples)``, each ``{node: {part: …}}``.
 
     ``sequences`` = ``{node: [(part, fn), ...]}``; each of the ``n`` frames
     sleeps ``gap`` seconds first (the node idles between frames).  On this VM a
@@ -325,7 +329,7 @@ def _paced(sequences: dict, n: int, gap: float) -> tuple[dict, dict]:
             gc.enable()
     med = {node: {part: float(np.median(v)) for part, v in d.items()} for node, d in wall.items()}
     return med, {node: {part: float(np.median(v)) for part, v in d.items()}
-                 for node, d in cpu.items()}
+                 for node, d in cpu.items()}, wall
 
 
 def measure_work(scenario: Path, calls: int = 100, gap: float = 0.0) -> dict:
@@ -465,13 +469,16 @@ def measure_work(scenario: Path, calls: int = 100, gap: float = 0.0) -> dict:
     stages = {'render': _timed(sim.render, max(10, n // 4)),
               **{k: _timed(fn, n) for k, fn in work.items()}}
     stage_cpu = dict(zip(stages, _CPU[-4:]))
+    samples = {k: v.tolist() for k, v in zip(stages, _WALL[-4:]) if k != 'render'}
+    del _WALL[:]
     nodes = {node: {part: stage_cpu[part] if part in stage_cpu else T(fn, n)
                     for part, fn in seq} for node, seq in sequences.items()}
     paced = None
     if gap > 0:
-        wall, cpu = _paced(sequences, n, gap)
+        wall, cpu, wall_samples = _paced(sequences, n, gap)
         paced = {'gap': gap, 'stages': {'render': wall['sim_robot']['render'],
                                         **{k: wall[nd][k] for nd, k in STAGE_NODES}},
+                 'stage_samples': {k: wall_samples[nd][k].tolist() for nd, k in STAGE_NODES},
                  'stages_cpu': {'render': cpu['sim_robot']['render'],
                                 **{k: cpu[nd][k] for nd, k in STAGE_NODES}},
                  'nodes': cpu}
@@ -480,7 +487,8 @@ def measure_work(scenario: Path, calls: int = 100, gap: float = 0.0) -> dict:
         ctx = pub_node.context
         pub_node.destroy_node()
         ctx.try_shutdown()
-    out = {'stages': stages, 'stages_cpu': stage_cpu, 'nodes': nodes}
+    out = {'stages': stages, 'stages_cpu': stage_cpu, 'nodes': nodes,
+           'stage_samples': samples}
     if paced is not None:
         out['paced'] = paced
     return out
@@ -508,6 +516,28 @@ def latency_floor(hops: dict, stages: dict) -> float:
             + h['features'] + stages['control'] + h['twist'])
 
 
+def latency_floor_spread(hops: dict, stage_samples: dict, quantiles=(50.0, 99.0),
+                         draws: int = 20000, seed: int = 0) -> dict:
+    """
+    Percentiles (s) of the latency floor with each part's own spread, not only its median.
+
+    The floor's parts are sampled separately (each hop ``hops[t]``, each stage's
+    ``stage_samples[stage]``, seconds); a loop that paid exactly these parts, each
+    with its own variability, would have the latency of a sum of independent draws,
+    one from each part.  ``draws`` such sums (a fixed ``seed``: the same samples give
+    the same figures) give its percentiles: the p99 the loop would have with nothing
+    of its own added.  ``{'p50': …, 'p99': …}`` for the default ``quantiles``.
+    """
+    parts = [np.asarray(hops[t], dtype=float) for t in HOP_TOPICS]
+    parts += [np.asarray(stage_samples[k], dtype=float)
+              for k in ('extraction', 'features', 'control')]
+    if any(p.size == 0 for p in parts):
+        return {f'p{q:g}': float('nan') for q in quantiles}
+    rng = np.random.default_rng(seed)
+    total = sum(p[rng.integers(0, p.size, draws)] for p in parts)
+    return {f'p{q:g}': float(np.percentile(total, q)) for q in quantiles}
+
+
 def main(argv=None) -> int:
     """Child entry points (``--receiver``), or print the floors of a scenario."""
     argv = sys.argv[1:] if argv is None else argv
@@ -521,6 +551,8 @@ def main(argv=None) -> int:
                     help='idle seconds before each frame of the paced work (0: none)')
     a = ap.parse_args(argv)
     w = measure_work(Path(a.config), gap=a.gap)
+    w.pop('stage_samples')
+    w.get('paced', {}).pop('stage_samples', None)
     print(json.dumps(w, indent=1))
     if os.environ.get('VS_ROS_IN_NETNS') == '1':
         hops = measure_hops(640, 480, a.rate)
