@@ -24,7 +24,8 @@ Two kinds, both with the nodes' own code, executor and Fast DDS profile:
   executor's take).
 
 The loop's latency floor is ``hop(image) + extraction + hop(measurements) +
-features + hop(features) + control + hop(twist)`` (medians); a node's CPU floor
+features + hop(features) + control + hop(twist)`` (medians; :func:`latency_floor_spread`
+gives its percentiles with each part's own spread); a node's CPU floor
 per frame is its core work plus the (de)serialisation of its messages, and, as a
 second floor, plus the transport CPU of each message it takes and sends.
 """
