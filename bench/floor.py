@@ -530,8 +530,7 @@ def latency_floor_spread(hops: dict, stage_samples: dict, quantiles=(50.0, 99.0)
     of its own added.  ``{'p50': …, 'p99': …}`` for the default ``quantiles``.
     """
     parts = [np.asarray(hops[t], dtype=float) for t in HOP_TOPICS]
-    parts += [np.asarray(stage_samples[k], dtype=float)
-              for k in ('extraction', 'features', 'control')]
+    parts += [np.asarray(stage_samples[k], dtype=float) for _node, k in STAGE_NODES]
     if any(p.size == 0 for p in parts):
         return {f'p{q:g}': float('nan') for q in quantiles}
     rng = np.random.default_rng(seed)
