@@ -104,10 +104,23 @@ def test_pose_error_and_inverse():
        angle=st.one_of(st.floats(0.0, np.pi), st.floats(np.pi - 1e-6, np.pi),
                        st.floats(0.0, 1e-5)))
 def test_plain_python_log_and_left_jacobian_are_the_numpy_ones(axis, angle):
-    """``log_so3_py`` is ``log_so3`` bit for bit (same branches); ``L_omega_minus_py`` to 1 ulp."""
+    """
+    ``log_so3_py`` is ``log_so3`` to 8 ulps per component, ``L_omega_minus_py`` to 16 eps.
+
+    Not bit for bit (issue 29): the quaternion is the same IEEE arithmetic in both
+    (exact, same branches), but its norm is BLAS ``ddot`` against a Python sum (order
+    and FMA: ≤ 2 ulps) and numpy's ``arctan2``/``sin`` use SIMD code on some CPUs
+    (AVX-512: SVML, ≤ 4 ulps) against libm (< 1 ulp).  θu = 2 atan2(‖q_v‖, w) q_v/‖q_v‖ is a
+    product of those: relative error ≤ 4 (atan2) + 1 (its inputs' ratio) + 3 (the three
+    roundings after) = 8 ulps of each component, whatever its size.  L = I − θ/2 [u]× +
+    c [u]×², c = 1 − sinc θ / sinc²(θ/2): the three SIMD ``sin`` and five roundings give
+    c to 14.5 ulps of sinc θ / sinc²(θ/2) ≤ 1, θ and u add ≤ 2: 16 eps absolute on the
+    entries (|entries| ≤ 1 + π/2 + 1).
+    """
+    eps = np.finfo(float).eps
     a = np.array(axis) / np.linalg.norm(axis)
     R = se3.exp_so3(angle * a)
     tu = se3.log_so3(R)
-    assert np.array_equal(np.array(se3.log_so3_py(R.tolist())), tu)
+    np.testing.assert_allclose(np.array(se3.log_so3_py(R.tolist())), tu, rtol=8 * eps, atol=0)
     np.testing.assert_allclose(np.array(se3.L_omega_minus_py(tuple(tu))), se3.L_omega_minus(tu),
-                               rtol=0, atol=4e-16)
+                               rtol=0, atol=16 * eps)
