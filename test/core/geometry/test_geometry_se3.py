@@ -1,6 +1,6 @@
 """SE(3) conventions: exp/log round trips, θu near π, exact twist integration."""
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -103,6 +103,7 @@ def test_pose_error_and_inverse():
 @given(axis=st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda a: sum(x * x for x in a) > 1e-6),
        angle=st.one_of(st.floats(0.0, np.pi), st.floats(np.pi - 1e-6, np.pi),
                        st.floats(0.0, 1e-5)))
+@example(axis=(0.779296875, 0.779296875, 1.0), angle=0.779296875)    # 1 ulp off with AVX-512
 def test_plain_python_log_and_left_jacobian_are_the_numpy_ones(axis, angle):
     """
     ``log_so3_py`` is ``log_so3`` to 8 ulps per component, ``L_omega_minus_py`` to 16 eps.
