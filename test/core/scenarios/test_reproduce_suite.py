@@ -4,6 +4,7 @@ from pathlib import Path
 
 import pytest
 
+from vs_ros.core.report_format import DIGITS, figures_in, FLOOR, same_figures
 from vs_ros.core.scenarios import reproduce
 from vs_ros.core.scenarios.schema import load_scenario
 
@@ -80,14 +81,61 @@ def test_sphere_radius_underestimate_is_slow_and_unicycle_lower_gain_is_smoother
     assert u['case 4 λ=0.05']['max_jump'] < u['case 4 λ=0.1']['max_jump']
 
 
+def _report_rows(text):
+    """``{experiment: {label: row}}`` of the results tables in the report's text."""
+    rows, exp, table = {}, None, False
+    for line in text.splitlines():
+        if line.startswith('## '):
+            exp, table = line[3:].strip(), False
+        elif line.startswith('| run |'):
+            table = True
+        elif table and line.startswith('| '):
+            rows.setdefault(exp, {})[line.split(' | ')[0][2:]] = line
+    return rows
+
+
 def test_committed_report_was_generated_by_the_command_and_matches_a_fresh_quick_run(quick):
+    """
+    Every row of a fresh quick run is in the report, to the report's precision.
+
+    Not as text: the figures (3 significant digits, dust below ``report_format.FLOOR``)
+    of a row computed here must be within one unit of their last digit of the committed
+    ones; other machines differ from the one that wrote the report by ~1e-12 (issue 29),
+    which moves a 3-digit figure by at most that unit.  Labels, statuses and counts
+    (iterations, successes) are exact.
+    """
     text = REPORT.read_text(encoding='utf-8')
     assert text.startswith(reproduce.MARKER)
     assert '`vs-ros reproduce --full`' in text
-    rows = [row for _, outs in quick[1] for row in reproduce.format_rows(outs)]
-    assert rows
-    missing = [r for r in rows if r not in text]
+    committed = _report_rows(text)
+    assert quick[1]
+    missing, differ = [], []
+    for exp, outs in quick[1]:
+        for row in reproduce.format_rows(outs):
+            label = row.split(' | ')[0][2:]
+            old = committed.get(exp.name, {}).get(label)
+            if old is None:
+                missing.append(f'{exp.name}: {row}')
+            elif not same_figures(row, old):
+                differ.append(f'{exp.name}:\n  fresh     {row}\n  committed {old}')
     assert not missing, f'rows of a fresh quick run not in {REPORT.name}: {missing[:3]}'
+    assert not differ, f'rows of a fresh quick run that differ from {REPORT.name}: ' + \
+        '\n'.join(differ[:3])
+
+
+def test_the_report_prints_no_figure_below_the_floor_nor_beyond_three_digits():
+    """The committed report is what any IEEE-754 machine writes: no dust, no 4th digit."""
+    text = REPORT.read_text(encoding='utf-8')
+    tables = [row for rows in _report_rows(text).values() for row in rows.values()]
+    assert len(tables) > 50
+    for row in tables:
+        for cell in row.strip('| ').split(' | ')[2:]:      # iterations … notes
+            for f in figures_in(cell):
+                if f in ('0', f'< {FLOOR:.0e}', 'nan', 'inf', '-inf') or f.isdigit():
+                    continue            # zero, dust, counts (and floats of 100-999)
+                assert FLOOR <= abs(float(f)), (f, row)
+                digits = f.split('e')[0].lstrip('-').replace('.', '').lstrip('0')
+                assert len(digits) == DIGITS, (f, row)
 
 
 def test_expectation_checks_parse_and_compare():

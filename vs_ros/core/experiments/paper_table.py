@@ -9,7 +9,6 @@ parameterisations, and our designs (multi-scale J⊕, J⊕ then ``J_i⁺``).
 from __future__ import annotations
 
 import argparse
-import math
 from typing import Iterable
 
 import numpy as np
@@ -23,6 +22,7 @@ from ..learning.jplus import learn_pose_inverse
 from ..learning.multiscale import learn_multiscale
 from ..learning.pose_params import pose_from_params
 from ..loop.engine import Result
+from ..report_format import figure as _fmt   # 3 significant digits, dust below a floor
 
 
 def build_laws(feature, n_samples: int = 1000, seed: int = 0, gain: float = PAPER_GAIN,
@@ -88,12 +88,6 @@ def format_table(rows) -> str:
                      f'{_fmt(r.path_length)} | {_fmt(r.max_excursion)} | '
                      f'{_fmt(r.min_distance)} |')
     return '\n'.join(lines)
-
-
-def _fmt(x: float) -> str:
-    if not math.isfinite(x):
-        return str(x)
-    return f'{x:.2e}' if (abs(x) < 1e-2 and x != 0) or abs(x) >= 1e4 else f'{x:.2f}'
 
 
 def main(argv=None) -> None:

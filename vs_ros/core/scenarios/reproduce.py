@@ -50,7 +50,6 @@ import math
 from pathlib import Path
 import re
 import sys
-from typing import Any
 
 import numpy as np
 import yaml
@@ -60,6 +59,7 @@ from ..geometry.se3 import exp_so3, make_pose, pose_from_tu
 from ..kinds import kind_of_type
 from ..loop.observers import AxisAngle, DepthScale, FieldOfView, TeachDesired
 from ..loop.scenario import run
+from ..report_format import DIGITS, figure as _fmt, FLOOR   # 3 significant digits, a floor
 
 REPO = Path(__file__).resolve().parents[3]
 SCENARIO_DIR = REPO / 'config' / 'scenarios'
@@ -395,20 +395,6 @@ def _value(term: str, by: dict):
 
 
 # --------------------------------------------------------------------------- report
-def _fmt(x: Any) -> str:
-    if isinstance(x, bool):
-        return 'yes' if x else 'no'
-    if isinstance(x, (int, np.integer)):
-        return str(int(x))
-    if isinstance(x, float):
-        if not math.isfinite(x):
-            return str(x)
-        if x != 0 and (abs(x) < 1e-2 or abs(x) >= 1e4):
-            return f'{x:.2e}'
-        return f'{x:.3f}'
-    return str(x)
-
-
 def format_rows(outcomes: list[Outcome]) -> list[str]:
     """Markdown rows of the results table (what the CI test compares with the report)."""
     rows = []
@@ -449,7 +435,10 @@ def report(results: list[tuple[Experiment, list[Outcome]]], quick: bool,
              'a run says `measurement=image` (rendered and extracted every frame; needed for '
              'calibration errors, which only act through the image).  Seeds: **[T]** Tatsambon '
              'Fomena 2008 (thesis), **[L]** Lapresté, Jurie, Dhome, Chaumette (J⊕ paper).  '
-             'Metrics are defined in `vs_ros/core/scenarios/reproduce.py`.', '',
+             'Metrics are defined in `vs_ros/core/scenarios/reproduce.py`.  Figures have '
+             f'{DIGITS} significant digits and a magnitude below {FLOOR:.0e} (rounding dust, or '
+             f'an exact 0) reads `< {FLOOR:.0e}` (`vs_ros/core/report_format.py`): the report '
+             'is the same on any IEEE-754 machine.', '',
              '## Claims', '', '| experiment | claim | source | verdict |', '|---|---|---|---|']
     for exp, outs in results:
         for c in exp.claims:
