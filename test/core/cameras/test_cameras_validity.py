@@ -24,20 +24,26 @@ def test_unified_fov_limit_is_psz_plus_xi_positive(xi):
 
 
 def test_unified_max_angle_and_dead_zones():
+    # the masks are decided by other arithmetic than the test's (cos against arctan2, rays
+    # against pixels, a lift round trip): they agree away from the limits, where rounding
+    # (< 1e-13 rad or px here) cannot move a ray across; 1e-9 leaves out ~0 of 4000 rays
     P = rays(np.random.default_rng(1), 4000, np.pi)
     a = _angle(P)
     cam = UnifiedCamera(INTR, 1.0, max_angle=2.0, dead_zone_angle=0.3)
-    np.testing.assert_array_equal(cam.sees(P), (a <= 2.0) & (a >= 0.3))
+    away = (np.abs(a - 2.0) > 1e-9) & (np.abs(a - 0.3) > 1e-9)
+    assert away.sum() > 3990
+    np.testing.assert_array_equal(cam.sees(P)[away], ((a <= 2.0) & (a >= 0.3))[away])
     px = UnifiedCamera(INTR, 1.0, dead_zone_px=60.0)
     uv = px.project(P[px.sees(P)])
-    assert np.all(np.hypot(uv[:, 0] - INTR.u0, uv[:, 1] - INTR.v0) >= 60.0)
+    assert np.all(np.hypot(uv[:, 0] - INTR.u0, uv[:, 1] - INTR.v0) >= 60.0 - 1e-9)
     r = np.hypot(*(UnifiedCamera(INTR, 1.0).project(P) - [INTR.u0, INTR.v0]).T)
-    np.testing.assert_array_equal(px.sees(P), r >= 60.0)
+    away_px = np.abs(r - 60.0) > 1e-9
+    np.testing.assert_array_equal(px.sees(P)[away_px], (r >= 60.0)[away_px])
     # the image-side mask agrees with the ray-side one
-    for c in (cam, px):
+    for c, far in ((cam, away), (px, away_px)):
         ok = c.sees(P)
         m = UnifiedCamera(INTR, 1.0).project_metric(P)
-        np.testing.assert_array_equal(c.can_lift_metric(m), ok)
+        np.testing.assert_array_equal(c.can_lift_metric(m)[far], ok[far])
 
 
 def test_visible_combines_sees_and_image_bounds():
@@ -56,7 +62,8 @@ def test_fisheye_validity_follows_the_monotonic_range():
     assert monotonic_limit(cam.k) == pytest.approx(lim)
     assert cam.max_angle == pytest.approx(lim)
     P = rays(np.random.default_rng(3), 2000, np.pi)
-    np.testing.assert_array_equal(cam.sees(P), _angle(P) < lim)
+    # exact: sees() takes this arctan2 of these coordinates and compares it with its limit
+    np.testing.assert_array_equal(cam.sees(P), _angle(P) < cam.max_angle)
     narrow = FisheyeCamera(INTR, (1.0,), max_angle=np.radians(95))
     np.testing.assert_array_equal(narrow.sees(P), _angle(P) < np.radians(95))
     assert FisheyeCamera(INTR, (1.0,)).max_angle == pytest.approx(np.pi)

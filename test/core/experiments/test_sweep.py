@@ -37,7 +37,7 @@ def test_sweep_in_two_processes_equals_one(tmp_path):
               if s.name in ('roll 90', 'roll 180', 'roll 180 +1mm')]
     one = sweep(params, ['desired', 'partitioned'], starts, 'geometry', 200, workers=1)
     two = sweep(params, ['desired', 'partitioned'], starts, 'geometry', 200, workers=2)
-    assert one == two
+    assert one == two       # exact: the same runs on the same machine, only split in processes
     s = {x.law: x for x in summarise(one)}
     assert s['partitioned'].successes == 3
     # the desired-L law goes through the object plane at 180° (ViSP's failure)

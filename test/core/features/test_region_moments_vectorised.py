@@ -140,7 +140,9 @@ def test_moment_rows_equal_the_per_moment_formula(seed, order, kind, n_samples):
     L_new = moments.moments_interaction(m_ref, n, kind, order)
     assert list(L_ref) == list(L_new)
     for e in L_ref:
-        assert np.array_equal(L_ref[e], L_new[e]), e      # same sums in the same order
+        # exact on any IEEE-754 CPU: the same elementwise products and sums, in the same
+        # order (no reduction, no BLAS), each correctly rounded
+        assert np.array_equal(L_ref[e], L_new[e]), e
         assert _close(L_ref[e], moments.moment_interaction_matrix(m_ref, e, n, kind))
 
 

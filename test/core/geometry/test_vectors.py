@@ -1,4 +1,11 @@
-"""``geometry.vectors``: the fast cross product and row norms are numpy's, bit for bit."""
+"""
+``geometry.vectors``: the fast cross product and row norms are numpy's, bit for bit.
+
+Exact by construction on any IEEE-754 CPU (issue 29): ``cross`` does np.cross's
+products and differences (each correctly rounded, no fused multiply-add between
+separate ufunc or Python float operations), ``row_norms`` calls the very
+``sqrt(add.reduce(P * P, axis=-1))`` of ``np.linalg.norm(P, axis=-1)`` on the same layout.
+"""
 
 from hypothesis import given, settings, strategies as st
 from hypothesis.extra.numpy import arrays

@@ -75,7 +75,8 @@ def test_the_node_path_equals_the_staged_path_for_every_point_family(seed, famil
     # pixels are a projection of the truth: the same s and L up to the round trip
     np.testing.assert_allclose(sample.s, truth.s, rtol=0, atol=1e-9)
     np.testing.assert_allclose(sample.L, truth.L, rtol=1e-7, atol=1e-8)
-    # through the messages of the two nodes: the same twist, bit for bit
+    # through the messages of the two nodes: the same twist, bit for bit (exact: the
+    # messages carry float64 unchanged, and the same law runs on the same values)
     servo = ServoStage(law='current', lam=0.5)
     servo.set_desired(desired)
     direct = servo.step(sample)

@@ -72,7 +72,7 @@ def test_python_path_is_taken_and_equals_the_numpy_path(seed, family, source, n,
     fast = fam._compute_py(meas, cam, cTo)
     assert fast is not None, 'the fast path fell back on a regular frame'
     s, L = fam.compute(meas, cam, cTo)
-    assert np.array_equal(s, fast[0]) and np.array_equal(L, fast[1])
+    assert np.array_equal(s, fast[0]) and np.array_equal(L, fast[1])   # compute() took it
     s_np, L_np = _numpy_path(fam, meas, cam, cTo, monkeypatch_module)
     assert s.shape == s_np.shape and L.shape == L_np.shape
     np.testing.assert_allclose(s, s_np, rtol=1e-13, atol=1e-15)
@@ -153,6 +153,7 @@ def test_a_reordered_measurement_is_gathered_by_label():
     shuffled = Measurement(tuple(meas.labels[i] for i in order), meas.values[order],
                            meas.quality[order])
     a, b = fam._compute_py(meas, cam, cTo), fam._compute_py(shuffled, cam, cTo)
+    # exact: gathered by label, the same values go through the same operations
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
 
 

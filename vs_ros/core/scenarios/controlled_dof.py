@@ -97,7 +97,8 @@ def controlled_dof(L_star: np.ndarray, dof=range(6), rel_tol: float = 1e-6) -> C
 
 
 def _fmt(x) -> str:
-    return '(' + ', '.join(f'{v:.3f}' for v in np.asarray(x, float) + 0.0) + ')'
+    # rounded first: a zero of the null space at −1e-17 prints 0.000, not −0.000, on every CPU
+    return '(' + ', '.join(f'{v:.3f}' for v in np.round(np.asarray(x, float), 3) + 0.0) + ')'
 
 
 def _describe_null(N: np.ndarray) -> str:
