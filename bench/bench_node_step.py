@@ -64,7 +64,7 @@ def _grid(n: int, side: float = 0.2) -> np.ndarray:
 def build(family: str, n_points: int = 4):
     """Return ``{candidate: fn}`` and a twist check for one family and number of points."""
     from vs_ros.core.stages.control_features import ControlFeatureStage
-    from vs_ros.core.stages.measurement import Measurement
+    from vs_ros.core.vision.measurement import Measurement
     from vs_ros.core.stages.servo import ServoStage
     from vs_ros.core.stages.simulation import camera_from_params, pose_param
     from vs_ros.core.kinds import make_target

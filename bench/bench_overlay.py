@@ -21,13 +21,13 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from machine import floor_line, interleaved, machine_info, numpy_floor, stats  # noqa: E402, I100
+from vs_ros.core.kinds import target_shapes  # noqa: E402
 from vs_ros.core.scenarios.schema import load_scenario  # noqa: E402
 from vs_ros.core.stages.extraction import make_extraction  # noqa: E402
 from vs_ros.core.stages.simulation import pose_param, SimulationStage  # noqa: E402
 from vs_ros.core.vision.overlay import draw_overlay, OverlayStatus, Trails  # noqa: E402
 from vs_ros.core.vision.overlay import shapes_from_measurement  # noqa: E402
 from vs_ros.core.vision.overlay_feed import OverlayFeed  # noqa: E402
-from vs_ros.core.vision.target_outline import target_shapes  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 CONFIG = os.path.join(ROOT, 'config', 'four_points_45deg.yaml')

@@ -354,7 +354,7 @@ def measure_work(scenario: Path, calls: int = 100, gap: float = 0.0) -> dict:
     from vs_ros.core.scenarios.schema import load_scenario
     from vs_ros.core.stages.control_features import ControlFeatureStage
     from vs_ros.core.stages.extraction import make_extraction
-    from vs_ros.core.stages.measurement import Measurement
+    from vs_ros.core.vision.measurement import Measurement
     from vs_ros.core.stages.servo import ServoStage
     from vs_ros.core.stages.simulation import pose_param, SimulationStage
     from vs_ros.core.vision.image_input import as_gray

@@ -180,7 +180,7 @@ def test_marker_fallback_draws_the_same_target(kind):
     from vs_ros.bag.plot_scene import draw_markers, TARGET_3D
     from vs_ros.bag.scene import scenario_of
     from vs_ros.core.kinds import make_target
-    from vs_ros.core.sim.markers import target_markers
+    from vs_ros.core.kinds import target_markers
     text = (REPO / 'config' / f'{KINDS[kind]}.yaml').read_text()
     target = make_target(scenario_of({'vs_ros.scenario_yaml': text})['controller'])
     fig = plt.figure()

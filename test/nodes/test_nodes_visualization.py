@@ -19,11 +19,11 @@ sys.path.insert(0, str(Path(__file__).parent))
 from dds_probe import Probe  # noqa: E402, I100
 
 from vs_ros.core.kinds import make_target  # noqa: E402
+from vs_ros.core.kinds import target_shapes  # noqa: E402
 from vs_ros.core.scenarios.schema import load_scenario  # noqa: E402
 from vs_ros.core.stages.simulation import pose_param, SimulationStage  # noqa: E402
 from vs_ros.core.vision.overlay import (CONVERGED_COLOUR, DESIRED_COLOUR,  # noqa: E402
                                         DETECTION_COLOUR, LOST_COLOUR)
-from vs_ros.core.vision.target_outline import target_shapes  # noqa: E402
 from vs_ros.launcher import NodeProcesses  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]

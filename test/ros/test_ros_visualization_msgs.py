@@ -5,8 +5,9 @@ import pytest
 
 from vs_ros.core.geometry.se3 import pose_from_tu
 from vs_ros.core.kinds import make_target
+from vs_ros.core.kinds import target_markers
 from vs_ros.core.scenarios.schema import node_schema
-from vs_ros.core.sim.markers import MarkerSpec, target_markers
+from vs_ros.core.sim.markers import MarkerSpec
 
 
 def test_marker_array_decodes_to_the_target_model():

@@ -156,7 +156,7 @@ def draw_target_3d(ax, data: BagData, scene, log) -> np.ndarray:
         if fn is not None:
             return np.asarray(fn(ax, scene.target), float).reshape(-1, 3)
         try:
-            from ..core.sim.markers import target_markers
+            from ..core.kinds import target_markers
             return draw_markers(ax, target_markers(scene.target))
         except (ImportError, ValueError) as exc:
             log(f'no 3D drawing for target kind {scene.target.kind!r}: {exc}')

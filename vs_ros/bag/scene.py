@@ -64,7 +64,7 @@ class RunScene:
 
     def desired_shapes(self):
         """Project the target at the desired pose (:mod:`vs_ros.core.vision.target_outline`)."""
-        from ..core.vision.target_outline import target_shapes
+        from ..core.kinds import target_shapes
         return target_shapes(self.target, self.camera, self.cTo_desired)
 
     def render(self, oTc: np.ndarray) -> np.ndarray:

@@ -32,7 +32,7 @@ from .runtime import (main_for, OptionalSubscription, TOPIC_CAMERA_INFO, TOPIC_C
                       TOPIC_MEASUREMENTS, WarnOnce)
 from ..core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                         undistort_pixels)
-from ..core.kinds import make_target
+from ..core.kinds import make_target, target_shapes
 from ..core.scenarios.schema import node_schema
 from ..core.scenarios.typed import ExtractionConfig, TargetConfig
 from ..core.stages.extraction import (configure_extraction, extractor_kind, lost_measurement,
@@ -41,7 +41,7 @@ from ..core.stages.measurement import Measurement
 from ..core.stages.simulation import pose_param
 from ..core.vision import assignment
 from ..core.vision.image_input import as_gray
-from ..core.vision.target_outline import distorted, target_shapes
+from ..core.vision.target_outline import distorted
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
 from ..ros.compressed import compressed_to_gray, StampSync
 from ..ros.conversions import features_to_msg, image_to_numpy, msg_to_twist, stamp_to_sec

@@ -55,9 +55,10 @@ from sensor_msgs.msg import CameraInfo, Image
 from visualization_msgs.msg import MarkerArray
 
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
+from ..core.kinds import target_markers
 from ..core.scenarios.schema import node_schema
 from ..core.scenarios.typed import RenderConfig, RobotConfig
-from ..core.sim.markers import DESIRED_FRUSTUM_RGBA, frustum_marker, target_markers
+from ..core.sim.markers import DESIRED_FRUSTUM_RGBA, frustum_marker
 from ..core.stages.simulation import SimulationStage
 from ..core.vision.overlay_feed import RateLimit
 from ..ros.authority import SinglePublisher

@@ -14,7 +14,7 @@ from vs_ros.core.kinds.points import POINT_FAMILIES
 from vs_ros.core.kinds.points.extraction import ExtractionStage
 from vs_ros.core.kinds.sphere.extraction import SphereExtractionStage
 from vs_ros.core.sim.render import Renderer
-from vs_ros.core.stages.measurement import Measurement
+from vs_ros.core.vision.measurement import Measurement
 
 CAMERAS = {
     'perspective': {'model': 'perspective', 'fu': 500.0, 'width': 640, 'height': 480},

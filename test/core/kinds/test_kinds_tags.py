@@ -18,8 +18,8 @@ from vs_ros.core.scenarios.schema import load_parameter_file, scenario_parameter
 from vs_ros.core.scenarios.typed import ExtractionConfig
 from vs_ros.core.sim.render import Renderer
 from vs_ros.core.stages.control_features import ControlFeatureStage, FeatureSample
-from vs_ros.core.stages.measurement import Measurement
 from vs_ros.core.stages.servo import ServoStage
+from vs_ros.core.vision.measurement import Measurement
 
 TAG = {'target.type': 'tag', 'target.tag_dictionary': 'apriltag_36h11', 'target.tag_id': 4,
        'target.tag_side': 0.2, 'target.tag_margin': 1, 'target.tags': list(BOARD)}

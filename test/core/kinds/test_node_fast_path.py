@@ -20,10 +20,10 @@ from vs_ros.core.kinds import make_target
 from vs_ros.core.kinds.points.families import POINT_FAMILIES
 from vs_ros.core.scenarios.schema import load_scenario
 from vs_ros.core.stages.control_features import ControlFeatureStage
-from vs_ros.core.stages.measurement import Measurement
 from vs_ros.core.stages.point_servo import PointServo
 from vs_ros.core.stages.servo import ServoStage
 from vs_ros.core.stages.simulation import camera_from_params, pose_param
+from vs_ros.core.vision.measurement import Measurement
 from vs_ros.nodes.controller import sample_from_msg
 from vs_ros.ros.conversions import features_to_msg, msg_to_features
 

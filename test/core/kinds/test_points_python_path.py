@@ -19,11 +19,11 @@ from vs_ros.core.cameras.unified import UnifiedCamera
 from vs_ros.core.features.base import FeatureError
 from vs_ros.core.geometry import se3
 from vs_ros.core.kinds import make_family
+from vs_ros.core.kinds.base.target import Target
 from vs_ros.core.kinds.points.families import (_ONE_PASS, _PY_IMAGE_PLANE, _PY_SPHERE_POINTS,
                                                PointControlFamily)
-from vs_ros.core.kinds.target import Target
 from vs_ros.core.sim.scene import PointSet
-from vs_ros.core.stages.measurement import Measurement
+from vs_ros.core.vision.measurement import Measurement
 
 INTR = Intrinsics(610.0, 590.0, 321.5, 243.0, 640, 480)
 PERSPECTIVE = PerspectiveCamera(INTR)

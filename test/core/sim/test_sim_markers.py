@@ -5,10 +5,9 @@ import pytest
 
 from vs_ros.core.cameras.factory import make_camera
 from vs_ros.core.geometry.se3 import pose_from_tu
-from vs_ros.core.kinds import KINDS, make_target, TARGET_TYPES
+from vs_ros.core.kinds import KINDS, make_target, target_markers, TARGET_TYPES
 from vs_ros.core.scenarios.schema import node_schema
-from vs_ros.core.sim.markers import (frame_with_z, frustum_marker, frustum_points,
-                                     target_markers, triangulate)
+from vs_ros.core.sim.markers import frame_with_z, frustum_marker, frustum_points, triangulate
 
 
 def _target(type_, **extra):

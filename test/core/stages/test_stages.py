@@ -13,9 +13,9 @@ from vs_ros.core.kinds.points.extraction import ExtractionStage
 from vs_ros.core.loop.scenario import build_stages, run
 from vs_ros.core.scenarios.schema import load_scenario, scenario_parameters
 from vs_ros.core.stages.control_features import ControlFeatureStage, FeatureSample
-from vs_ros.core.stages.measurement import Measurement
 from vs_ros.core.stages.servo import ServoStage
 from vs_ros.core.stages.simulation import SimulationStage
+from vs_ros.core.vision.measurement import Measurement
 
 ROOT = Path(__file__).resolve().parents[3]
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'

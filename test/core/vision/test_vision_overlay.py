@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vs_ros.core.stages.measurement import Measurement
+from vs_ros.core.vision.measurement import Measurement
 from vs_ros.core.vision.overlay import (CONVERGED_COLOUR, DESIRED_COLOUR, DETECTION_COLOUR,
                                         draw_overlay, LOST_COLOUR, OverlayStatus, Shapes,
                                         shapes_from_measurement, to_rgb8, TRAIL_COLOUR, Trails)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vs_ros.core.stages.measurement import Measurement
+from vs_ros.core.vision.measurement import Measurement
 from vs_ros.core.vision.overlay import DETECTION_COLOUR, LOST_COLOUR, Shapes
 from vs_ros.core.vision.overlay_feed import OverlayFeed, RateLimit
 

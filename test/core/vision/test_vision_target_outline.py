@@ -6,9 +6,10 @@ import pytest
 from vs_ros.core.cameras.factory import make_camera
 from vs_ros.core.geometry.se3 import pose_from_tu
 from vs_ros.core.kinds import KINDS, make_target, TARGET_TYPES
+from vs_ros.core.kinds import target_shapes
 from vs_ros.core.scenarios.schema import node_schema
 from vs_ros.core.vision.overlay import DESIRED_COLOUR, draw_overlay
-from vs_ros.core.vision.target_outline import circle_samples, sphere_rim, target_shapes
+from vs_ros.core.vision.target_outline import circle_samples, sphere_rim
 
 CTO = pose_from_tu(np.array([0.02, -0.01, 1.2]), np.array([0.1, -0.05, 0.3]))
 

@@ -19,12 +19,8 @@ from typing import Any, Mapping
 import yaml
 
 from ..cameras.factory import MODELS
-from ..kinds import EXTRACTORS, FAMILIES, TARGET_TYPES
-from ..kinds.lines import RECTANGLE_LINES
-from ..kinds.polygon import PENTAGON
-from ..kinds.tags import BOARD as TAG_BOARD
+from ..kinds import EXTRACTORS, FAMILIES, KINDS, TARGET_TYPE
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
-from ..vision.tags import DICTIONARIES as TAG_DICTIONARIES, REFINEMENTS as TAG_REFINEMENTS
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
@@ -33,52 +29,26 @@ REPRODUCE_SECTION = 'reproduce'
 
 POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame in the camera frame'
 
+
+def kind_params(attr: str) -> list[ParamSpec]:
+    """
+    Return every registered kind's specs of ``attr`` (``target_params``, ``extraction_params``).
+
+    In the kinds' order, each once: a spec several kinds read (``target.radius``)
+    is one object declared by one kind; two different specs of one name are an
+    error.
+    """
+    out: dict[str, ParamSpec] = {}
+    for kind in KINDS.values():
+        for spec in getattr(kind, attr):
+            if out.setdefault(spec.name, spec) is not spec:
+                raise TypeError(f'kind {kind.name!r} declares {spec.name!r} again, differently')
+    return list(out.values())
+
+
 SHARED = ParamSchema([
-    ParamSpec('target.type', 'square', "target model: the paper's planar square of 4 points, "
-              'custom points, the thesis Table 3.1 sets (cs, ca, ns, na), a sphere, a '
-              'marked sphere (thesis §3.4), a 3D circle (thesis §2.5), 3D lines (§2.2), a '
-              'planar polygon region (§2.4), one AprilTag/ArUco tag or a board of tags '
-              '(their corners are the points, docs/TAGS.md)',
-              choices=TARGET_TYPES),
-    ParamSpec('target.side', 1.0, 'side of the square target (m)', min=0.0, min_exclusive=True),
-    ParamSpec('target.points', [0.0], 'custom target points in the object frame, flat '
-              '[x0, y0, z0, x1, …] (m); used when target.type = points'),
-    ParamSpec('target.radius', 0.1, 'sphere or circle radius R (m)', min=0.0,
-              min_exclusive=True),
-    ParamSpec('target.center', [0.0, 0.0, 0.0], 'circle: centre in the object frame (m)',
-              length=3),
-    ParamSpec('target.normal', [0.0, 0.0, 1.0], "circle: normal of the circle's plane in the "
-              'object frame (normalised)', length=3),
-    ParamSpec('target.width', 0.01, 'circle: width of the drawn ring inside its outer edge of '
-              'radius R (m); 0 = a filled disc', min=0.0),
-    ParamSpec('target.lines', list(RECTANGLE_LINES), 'lines: 3D lines in the object frame, '
-              'flat [px, py, pz, ux, uy, uz, …] (a point and a direction per line, m); the '
-              'default is the sides of a 0.4 m × 0.3 m rectangle'),
-    ParamSpec('target.line_length', 0.24, 'lines: drawn length of each line, centred on its '
-              'point (m)', min=0.0, min_exclusive=True),
-    ParamSpec('target.line_width', 0.01, 'lines: drawn width (diameter) of each line (m)',
-              min=0.0, min_exclusive=True),
-    ParamSpec('target.polygon', list(PENTAGON), 'polygon: vertices of a filled planar polygon '
-              'in the object frame, in boundary order, flat [x0, y0, z0, x1, …] (m); the '
-              'default is an irregular non-convex pentagon in z = 0 (no symmetry: 6 DOF)'),
-    ParamSpec('target.mark_distance', 0.0, 'CC sphere: |P1P3| along the tangent (m); 0 = R/2',
-              min=0.0),
-    ParamSpec('target.mark_angle', 0.7853981633974483, 'special sphere: angle β between the '
-              'marks seen from the centre (rad)', min=0.0, min_exclusive=True,
-              max=3.141592653589793),
-    ParamSpec('target.tag_dictionary', 'apriltag_36h11', 'tag, tag_board: the AprilTag / '
-              'ArUco dictionary (OpenCV predefined, lower case)',
-              choices=tuple(TAG_DICTIONARIES)),
-    ParamSpec('target.tag_id', 0, 'tag: the tag id', min=0, max=4095),
-    ParamSpec('target.tag_side', 0.2, "tag: side of the tag's outer black border (m), centred "
-              'at the origin of the plane z = 0, printed face towards −z', min=0.0,
-              min_exclusive=True),
-    ParamSpec('target.tags', list(TAG_BOARD), 'tag_board: the tags on the plane z = 0, flat '
-              '[id, x, y, side, angle, …] (5 per tag: centre (m), border side (m), in-plane '
-              'rotation (rad); a double array: ids written 0.0, 1.0, …); the default is four '
-              '10 cm tags at the corners of a 30 cm square'),
-    ParamSpec('target.tag_margin', 1, 'tag, tag_board: white quiet zone drawn around each tag '
-              '(cells)', min=1, max=8),
+    TARGET_TYPE,
+    *kind_params('target_params'),
     ParamSpec('desired_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.0], 'desired pose ' + POSE_HELP,
               length=6),
     ParamSpec('frames.camera', 'camera_optical_frame', 'frame id of the camera optical '
@@ -173,46 +143,7 @@ FEATURE_EXTRACTOR = ParamSchema([
               'points, sphere moments, sphere moments + marks, circle image and spherical '
               'moments, tags for tag targets)',
               choices=('auto',) + EXTRACTORS),
-    ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
-              'lost, or fit an ellipse to the visible edge (a circle is always reported lost)',
-              choices=('lost', 'fit'),
-              dynamic=True),
-    ParamSpec('sphere.min_area', 20, 'smallest sphere or circle image kept (px)', min=1,
-              dynamic=True),
-    ParamSpec('lines.min_area', 30, 'smallest line blob kept (px)', min=1, dynamic=True),
-    ParamSpec('lines.max_width_ratio', 0.2, 'a blob whose RMS width across its fitted great '
-              'circle exceeds this fraction of its RMS length is not one line (lost)',
-              min=0.0, min_exclusive=True, max=1.0, dynamic=True),
-    ParamSpec('dots.threshold', -1.0, 'binarisation threshold (grey level); -1 = Otsu',
-              min=-1.0, max=65535.0, dynamic=True),
-    ParamSpec('dots.min_area', 3, 'smallest blob kept (px)', min=1, dynamic=True),
-    ParamSpec('dots.max_area', 0, 'largest blob kept (px), 0 = no limit', min=0, dynamic=True),
-    ParamSpec('tags.refine', 'edges', 'tag corner refinement: edges (border edges fitted as '
-              "great circles through the camera model, docs/TAGS.md), or OpenCV's subpix, "
-              'apriltag, contour, none', choices=TAG_REFINEMENTS, dynamic=True),
-    ParamSpec('tags.adaptive_win', [3, 23, 10], 'tag detection: adaptive-threshold window '
-              '[min, max, step] (px)', type='int[]', length=3, min=1, max=1001, dynamic=True),
-    ParamSpec('tags.min_perimeter_rate', 0.03, 'smallest tag perimeter kept, as a fraction of '
-              'the larger image side', min=0.0, min_exclusive=True, max=4.0, dynamic=True),
-    ParamSpec('tags.max_perimeter_rate', 4.0, 'largest tag perimeter kept, as a fraction of '
-              'the larger image side', min=0.0, min_exclusive=True, max=16.0, dynamic=True),
-    ParamSpec('tags.error_correction_rate', 0.6, "fraction of the dictionary's bit-error "
-              'correction used when decoding', min=0.0, max=1.0, dynamic=True),
-    ParamSpec('tags.edge_window', 0.0, 'edges refinement: half width of the edge search '
-              '(px); 0 = a third of a cell', min=0.0, max=50.0, dynamic=True),
-    ParamSpec('tags.min_marker_distance_rate', -1.0, "OpenCV's minMarkerDistanceRate; -1 = "
-              '0.01 with the edges refinement (large tags on a dark background), 0.125 '
-              'otherwise', min=-1.0, max=1.0, dynamic=True),
-    ParamSpec('tracker.initial', 'marked', 'first assignment of blobs to target points: '
-              'marked (largest blob is point 0, then the desired angular order), nearest '
-              'desired projection, given order, or best rigid (similarity) fit',
-              choices=('marked', 'nearest', 'order', 'rigid')),
-    ParamSpec('tracker.max_jump_px', 40.0, 'largest motion of a dot between frames after '
-              'prediction (px)', min=0.0, min_exclusive=True, dynamic=True),
-    ParamSpec('tracker.command_dt', 0.0, "centre each dot's gate on its position predicted "
-              "from the controller's last command on cmd_twist held for this long (s; lockstep "
-              'sim: its dt); -1 = the interval between image stamps; 0 = no prediction, the '
-              'constant-velocity guess (docs/LARGE_ROTATION.md)', min=-1.0, dynamic=True),
+    *kind_params('extraction_params'),
     ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command it listens to '
               '(tracker.command_dt)', choices=('twist_stamped', 'twist')),
     ParamSpec('image.transport', 'raw', 'raw: sensor_msgs/Image on camera/image_raw; '

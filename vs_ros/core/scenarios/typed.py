@@ -2,8 +2,10 @@
 The scenario as small frozen dataclasses, generated from the one schema and validated once.
 
 Each part of a scenario is one frozen dataclass whose fields are generated
-from the :class:`~..params.ParamSpec` declarations of
-:mod:`.schema` (a field per parameter, its default the spec's default):
+(:func:`vs_ros.core.parts.make_part`) from the :class:`~..params.ParamSpec`
+declarations of :mod:`.schema` — itself composed from the registered kinds'
+own specs for ``target.*`` and the extractor settings — a field per
+parameter, its default the spec's default:
 
 ============================  ==============================================================
 :class:`CameraConfig`         ``camera.*`` (+ ``camera_info.error`` → ``info_error``)
@@ -32,90 +34,27 @@ overlays, frames, teaching files) stay node parameters.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, make_dataclass
-import keyword
+from dataclasses import dataclass, fields
 from typing import Any, Mapping
 
 from .schema import NODE_SCHEMAS, SHARED
 from ..params import ParamSpec
+from ..parts import ConfigPart, make_part
 
 _ALL_SPECS: dict[str, ParamSpec] = {}
 for _schema in [SHARED] + list(NODE_SCHEMAS.values()):
     for _spec in _schema:
         _ALL_SPECS.setdefault(_spec.name, _spec)
 
-
-class _Part:
-    """Common methods of the generated parts (``from_params``, ``to_params``, ``spec``)."""
-
-    #: field name → parameter name
-    PARAMS: dict[str, str] = {}
-
-    @classmethod
-    def from_params(cls, values: Mapping[str, Any]):
-        """Validate the part's parameters of ``values`` (missing ones: the defaults)."""
-        kw = {}
-        for f, name in cls.PARAMS.items():
-            spec = _ALL_SPECS[name]
-            kw[f] = _frozen(spec.validate(values[name]) if name in values else spec.default)
-        return cls(**kw)
-
-    @classmethod
-    def parse(cls, value):
-        """Return ``value`` if it is this part, else parse it (a parameter mapping) into one."""
-        if isinstance(value, cls):
-            return value
-        if not isinstance(value, Mapping):
-            raise TypeError(f'expected a {cls.__name__} or a parameter mapping, got '
-                            f'{type(value).__name__}')
-        return cls.from_params(value)
-
-    def to_params(self) -> dict[str, Any]:
-        """Return ``{parameter name: value}`` (lists for array parameters)."""
-        return {name: _thawed(getattr(self, f)) for f, name in self.PARAMS.items()}
-
-    def replace(self, **changes):
-        """Return a copy with fields changed, validated like :meth:`from_params`."""
-        p = self.to_params()
-        for f, v in changes.items():
-            if f not in self.PARAMS:
-                raise TypeError(f'{type(self).__name__} has no field {f!r}')
-            p[self.PARAMS[f]] = v
-        return type(self).from_params(p)
-
-    @classmethod
-    def spec(cls, field_name: str) -> ParamSpec:
-        """Return the declaration of a field."""
-        return _ALL_SPECS[cls.PARAMS[field_name]]
-
-
-def _frozen(v):
-    return tuple(v) if isinstance(v, list) else v
-
-
-def _thawed(v):
-    return list(v) if isinstance(v, tuple) else v
-
-
-def _field_name(param: str, prefix: str, renames: Mapping[str, str]) -> str:
-    if param in renames:
-        return renames[param]
-    name = param[len(prefix):] if prefix and param.startswith(prefix) else param
-    name = name.replace('.', '_')
-    return name + '_' if keyword.iskeyword(name) else name
+#: the base of every part (:mod:`vs_ros.core.parts`)
+Part = ConfigPart
 
 
 def _part(cls_name: str, doc: str, params: list[str], prefix: str = '',
           renames: Mapping[str, str] | None = None) -> type:
     """Generate a frozen dataclass part with one field per parameter (the spec's default)."""
-    renames = dict(renames or {})
-    mapping = {_field_name(p, prefix, renames): p for p in params}
-    cls = make_dataclass(cls_name, [(f, Any, _frozen(_ALL_SPECS[p].default))
-                                    for f, p in mapping.items()],
-                         bases=(_Part,), frozen=True, namespace={'PARAMS': mapping,
-                                                                 '__doc__': doc})
-    cls.__module__ = __name__
-    return cls
+    return make_part(cls_name, doc, [_ALL_SPECS[p] for p in params], prefix, renames,
+                     module=__name__)
 
 
 def _with_prefix(*prefixes: str) -> list[str]:

@@ -7,9 +7,9 @@ pose (4×4, in the world frame, which is the target's own frame), a scale,
 an RGBA colour and the marker's points in its own frame — that
 :mod:`vs_ros.ros.markers` turns into a ``MarkerArray``.
 
-One builder per target kind in :data:`MARKERS_OF_KIND`, taking the target
-model (:class:`vs_ros.core.kinds.target.Target`, duck-typed); a new
-kind adds ``MARKERS_OF_KIND['tag'] = fn`` returning its specs.  The pose of
+The pieces here know no target kind: each kind's ``view.markers``
+(``kinds/<kind>/view.py``) builds its specs from them, and the registry's
+:func:`vs_ros.core.kinds.target_markers` dispatches on the kind.  The pose of
 a marker is the pose of the object it shows: a sphere's marker sits at its
 centre, a circle's at its centre with z along its normal; point sets, lines
 and polygons are given in the target frame (identity pose).
@@ -133,21 +133,6 @@ def sphere_marker(centre, R: float) -> MarkerSpec:
     T = np.eye(4)
     T[:3, 3] = centre
     return MarkerSpec('SPHERE', 'target', 0, T, (2 * R, 2 * R, 2 * R), SPHERE_RGBA)
-
-
-def target_markers(target) -> list[MarkerSpec]:
-    """
-    Return the RViz markers of a target model (world = target frame).
-
-    The kind's own ``markers`` (``kinds/<kind>/view.py``, bound in its
-    :class:`~vs_ros.core.kinds.kind.TargetKind`) builds them; ValueError
-    when the kind has none.
-    """
-    from ..kinds import KINDS
-    kind = KINDS.get(target.kind)
-    if kind is None or kind.markers is None:
-        raise ValueError(f'no RViz markers for a {target.kind!r} target')
-    return kind.markers(target)
 
 
 def frustum_points(camera, depth: float, per_side: int = 8) -> np.ndarray:

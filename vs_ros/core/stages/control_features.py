@@ -14,11 +14,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .measurement import Measurement
 from ..cameras.base import CameraModel
 from ..geometry.se3 import inv
 from ..kinds import ControlFamily, DEPTH_SOURCES, family_kind, make_family, Target
 from ..scenarios.typed import FeaturesConfig
+from ..vision.measurement import Measurement
 
 __all__ = ['ControlFeatureStage', 'DEPTH_SOURCES', 'FeatureSample']
 

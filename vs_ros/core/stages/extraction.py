@@ -15,9 +15,9 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from .measurement import Measurement
 from ..kinds import KINDS, Target
 from ..scenarios.typed import ExtractionConfig
+from ..vision.measurement import Measurement
 
 
 def extractor_kind(name: str, target_kind: str) -> str:

@@ -1,20 +1,20 @@
 """
 Where the target should appear: the desired image of a target model, as overlay shapes.
 
-:func:`target_shapes` projects the target's geometry at a pose ``cTo``
-through any central camera model and returns :class:`~.overlay.Shapes` in
-pixels — the "goal" drawn on the overlay.  Curves are sampled in 3D and each
+The helpers here project a target's geometry at a pose ``cTo`` through any
+central camera model into :class:`~.overlay.Shapes` in pixels — the "goal"
+drawn on the overlay; each kind's ``view.outline`` (``kinds/<kind>/view.py``)
+uses them, and :func:`vs_ros.core.kinds.target_shapes` dispatches on the
+kind (this module knows no kind).  Curves are sampled in 3D and each
 sample projected, so a straight line or a circle keeps its true (bent) image
 in a fish-eye or catadioptric camera; samples the camera does not image are
 NaN (gaps in the drawing).  A sphere's outline is its rim circle, the circle
 of tangency of the cone from the camera centre (thesis §2.3: centre
 ``O (1 − R²/‖O‖²)``, radius ``R √(1 − R²/‖O‖²)``, normal ``O/‖O‖``).
 
-One function per target kind in :data:`OUTLINE_OF_KIND`; a new kind adds
-its own (``OUTLINE_OF_KIND['tag'] = fn``) taking ``(target, camera, cTo)``.
 The target is duck-typed (``kind``, ``camera_points``, ``line_points``,
 ``circle_in_camera``, ``polygon_in_camera``, ``sphere_in_camera``, as
-:class:`vs_ros.core.kinds.target.Target` offers).
+:class:`vs_ros.core.kinds.base.target.Target` offers).
 """
 
 from __future__ import annotations
@@ -81,24 +81,6 @@ def sphere_outline(camera, cO, R: float) -> Shapes:
     uv = project_where_seen(camera, circle_samples(*rim))
     centre = project_where_seen(camera, np.asarray(cO, dtype=float)[None])
     return Shapes(centre, ('sphere',), [uv], [True], ['sphere'])
-
-
-def target_shapes(target, camera, cTo: np.ndarray) -> Shapes:
-    """
-    Return the image of ``target`` at pose ``cTo`` (object in camera frame) as shapes.
-
-    The kind's own ``outline`` (``kinds/<kind>/view.py``, bound in its
-    :class:`~vs_ros.core.kinds.kind.TargetKind`) does the work; ValueError
-    when the pose is not finite or the kind has none.
-    """
-    from ..kinds import KINDS
-    cTo = np.asarray(cTo, dtype=float)
-    if cTo.shape != (4, 4) or not np.isfinite(cTo).all():
-        raise ValueError(f'cTo must be a finite 4x4 pose, got shape {cTo.shape}')
-    kind = KINDS.get(target.kind)
-    if kind is None or kind.outline is None:
-        raise ValueError(f'no outline for a {target.kind!r} target')
-    return kind.outline(target, camera, cTo)
 
 
 def distorted(shapes: Shapes, k, d) -> Shapes:

@@ -11,26 +11,23 @@ moments of the region); families :data:`.families.CIRCLE_FAMILIES`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from . import view
+from .config import CircleExtractionConfig, CircleTargetConfig
 from .extraction import CircleExtractionStage, lost_region
 from .families import CIRCLE_FAMILIES, CircleControlFamily
-from ..kind import TargetKind
-from ..target import Target
+from ..base.kind import TargetKind
+from ..base.target import Target
 from ...features.circles import Circle3D as CircleGeometry
 from ...params import ParameterError
 from ...sim.scene import Circle3D
 
-if TYPE_CHECKING:
-    from ...scenarios.typed import ExtractionConfig, TargetConfig
 
 __all__ = ['CIRCLE_FAMILIES', 'CircleControlFamily', 'CircleExtractionStage', 'KIND']
 
 
-def build_target(kind: str, t: TargetConfig) -> Target:
+def build_target(kind: str, t: CircleTargetConfig) -> Target:
     """Return a filled disc (``target.width`` = 0) or a ring whose outer edge has radius R."""
     R = float(t.radius)
     centre = np.asarray(t.center, dtype=float)
@@ -51,7 +48,7 @@ def build_target(kind: str, t: TargetConfig) -> Target:
     return Target('circle', 'circle', scene, radius=R, circle=CircleGeometry(centre, normal, R))
 
 
-def make_region_extraction(e: ExtractionConfig, target: Target, camera, cTo_desired,
+def make_region_extraction(e: CircleExtractionConfig, target: Target, camera, cTo_desired,
                            stage=CircleExtractionStage, what: str = 'circle'):
     """Return a planar-region extractor (a region cut by the border is always lost)."""
     if e.sphere_truncated != 'lost':
@@ -60,7 +57,7 @@ def make_region_extraction(e: ExtractionConfig, target: Target, camera, cTo_desi
     return stage(camera, threshold=e.dots_threshold, min_area=e.sphere_min_area)
 
 
-def configure_extraction(stage: CircleExtractionStage, e: ExtractionConfig) -> None:
+def configure_extraction(stage: CircleExtractionStage, e: CircleExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
     stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area)
 
@@ -79,4 +76,5 @@ def target_distance(target: Target, cTo: np.ndarray) -> float:
 KIND = TargetKind('circle', ('circle',), build_target, (CircleControlFamily,), 'circle',
                   make_region_extraction, configure_extraction, lost_measurement,
                   target_distance,
-                  outline=view.outline, markers=view.markers)
+                  outline=view.outline, markers=view.markers,
+                  target_config=CircleTargetConfig, extraction_config=CircleExtractionConfig)

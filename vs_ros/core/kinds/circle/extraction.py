@@ -27,8 +27,8 @@ import cv2
 import numpy as np
 
 from ...features.moments import moment_exponents
-from ...stages.measurement import Measurement
 from ...vision.blobs import edge_points, extract_region, fit_ellipse, region_moments
+from ...vision.measurement import Measurement
 from ...vision.spherical_moments import spherical_moments
 
 #: the disc's image moments in pixels

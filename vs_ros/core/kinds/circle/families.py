@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from .extraction import CIRCLE_LABELS, moments_from_measurement
-from ..family import ControlFamily
+from ..base.family import ControlFamily
 from ...features.base import Feature, FeatureError
 from ...features.circles import (circle_plane, circle_spherical_moments, CircleEllipseMoments,
                                  CircleSphericalMoments)

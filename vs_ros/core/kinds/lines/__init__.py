@@ -10,31 +10,24 @@ points per line, stable identities); families :data:`.families.LINE_FAMILIES`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from . import view
+from .config import LineExtractionConfig, LineTargetConfig, RECTANGLE_LINES
 from .extraction import LineExtractionStage, lines_measurement
 from .families import LINE_FAMILIES, LineControlFamily
-from ..kind import TargetKind
-from ..target import Target
+from ..base.kind import TargetKind
+from ..base.target import Target
 from ...features.lines import line_planes
 from ...params import ParameterError
 from ...sim.scene import Line3D, Scene
 
-if TYPE_CHECKING:
-    from ...scenarios.typed import ExtractionConfig, TargetConfig
-
-#: default ``target.lines``: the sides of a 0.4 m × 0.3 m rectangle in z = 0, anticlockwise
-RECTANGLE_LINES = (0.0, -0.15, 0.0, 1.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0, 1.0, 0.0,
-                   0.0, 0.15, 0.0, -1.0, 0.0, 0.0, -0.2, 0.0, 0.0, 0.0, -1.0, 0.0)
 
 __all__ = ['KIND', 'LINE_FAMILIES', 'LineControlFamily', 'LineExtractionStage',
            'RECTANGLE_LINES']
 
 
-def build_target(kind: str, t: TargetConfig) -> Target:
+def build_target(kind: str, t: LineTargetConfig) -> Target:
     """Return the :class:`Line3D` objects of ``target.lines`` (6 values per line)."""
     flat = np.asarray(t.lines, dtype=float)
     if flat.size < 6 or flat.size % 6 or not np.isfinite(flat).all():
@@ -51,7 +44,7 @@ def build_target(kind: str, t: TargetConfig) -> Target:
     return Target('lines', kind, scene)
 
 
-def make_extraction(e: ExtractionConfig, target: Target, camera,
+def make_extraction(e: LineExtractionConfig, target: Target, camera,
                     cTo_desired) -> LineExtractionStage:
     """Return the line extractor, its reference the desired image of the target's lines."""
     P = target.line_points(cTo_desired)
@@ -65,7 +58,7 @@ def make_extraction(e: ExtractionConfig, target: Target, camera,
                                max_jump_px=e.tracker_max_jump_px)
 
 
-def configure_extraction(stage: LineExtractionStage, e: ExtractionConfig) -> None:
+def configure_extraction(stage: LineExtractionStage, e: LineExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
     stage.configure(threshold=e.dots_threshold, min_area=e.lines_min_area,
                     max_width_ratio=e.lines_max_width_ratio,
@@ -85,4 +78,5 @@ def target_distance(target: Target, cTo: np.ndarray) -> float:
 
 KIND = TargetKind('lines', ('lines',), build_target, (LineControlFamily,), 'lines',
                   make_extraction, configure_extraction, lost_measurement, target_distance,
-                  outline=view.outline, markers=view.markers)
+                  outline=view.outline, markers=view.markers,
+                  target_config=LineTargetConfig, extraction_config=LineExtractionConfig)

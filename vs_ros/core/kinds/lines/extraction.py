@@ -28,9 +28,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...stages.measurement import Measurement
 from ...vision.assignment import linear_sum_assignment
 from ...vision.line_blobs import arc_point, detect_line_blobs
+from ...vision.measurement import Measurement
 
 #: an alternative assignment this close (× the best total cost, + px) makes a match ambiguous
 AMBIGUITY_RATIO = 1.5

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from .extraction import measured_lines
-from ..family import ControlFamily
+from ..base.family import ControlFamily
 from ...features import lines as flines
 from ...features.base import Feature, FeatureError, SingularConfiguration
 from ...features.points import SINGULAR_TOLERANCE

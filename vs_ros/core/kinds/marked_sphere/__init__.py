@@ -11,28 +11,25 @@ same frame (a test checks it).  Extractor ``marked_sphere``
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from . import view
+from .config import MarkedSphereExtractionConfig, MarkedSphereTargetConfig
 from .extraction import MarkedSphereExtractionStage
 from .families import MARKED_FAMILIES, MarkedSphereControlFamily
-from ..kind import TargetKind
+from ..base.kind import TargetKind
+from ..base.target import Target
 from ..sphere import target_distance
 from ..sphere.extraction import lost_sphere
-from ..target import Target
 from ...features.marked_spheres import MarkedSphere
 from ...sim.scene import CCSphere, SpecialSphere
-from ...stages.measurement import Measurement
+from ...vision.measurement import Measurement
 
-if TYPE_CHECKING:
-    from ...scenarios.typed import ExtractionConfig, TargetConfig
 
 __all__ = ['KIND', 'MARKED_FAMILIES', 'MarkedSphereControlFamily', 'MarkedSphereExtractionStage']
 
 
-def build_target(kind: str, t: TargetConfig) -> Target:
+def build_target(kind: str, t: MarkedSphereTargetConfig) -> Target:
     """Return the CC or special marked sphere of ``target.*``."""
     R = float(t.radius)
     if kind == 'cc_sphere':
@@ -44,7 +41,7 @@ def build_target(kind: str, t: TargetConfig) -> Target:
                   marked=MarkedSphere.special(R, beta))
 
 
-def make_extraction(e: ExtractionConfig, target: Target, camera,
+def make_extraction(e: MarkedSphereExtractionConfig, target: Target, camera,
                     cTo_desired) -> MarkedSphereExtractionStage:
     """Return the marked-sphere extractor, its reference the desired image of the marks."""
     ref = camera.project(target.camera_points(cTo_desired))
@@ -56,7 +53,8 @@ def make_extraction(e: ExtractionConfig, target: Target, camera,
                                        truncated=e.sphere_truncated)
 
 
-def configure_extraction(stage: MarkedSphereExtractionStage, e: ExtractionConfig) -> None:
+def configure_extraction(stage: MarkedSphereExtractionStage,
+                         e: MarkedSphereExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
     stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area,
                     truncated=e.sphere_truncated)
@@ -80,4 +78,6 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
 KIND = TargetKind('marked_sphere', ('cc_sphere', 'special_sphere'), build_target,
                   (MarkedSphereControlFamily,), 'marked_sphere', make_extraction,
                   configure_extraction, lost_measurement, target_distance, in_view=in_view,
-                  outline=view.outline, markers=view.markers)
+                  outline=view.outline, markers=view.markers,
+                  target_config=MarkedSphereTargetConfig,
+                  extraction_config=MarkedSphereExtractionConfig)

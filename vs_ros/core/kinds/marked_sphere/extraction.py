@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..sphere.extraction import SphereExtractionStage
-from ...stages.measurement import Measurement
 from ...vision.assignment import linear_sum_assignment
 from ...vision.blobs import extract_region
 from ...vision.marks import detect_marks
+from ...vision.measurement import Measurement
 
 
 class MarkedSphereExtractionStage(SphereExtractionStage):

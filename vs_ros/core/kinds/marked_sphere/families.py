@@ -8,7 +8,7 @@ The measurement is the sphere's ellipse moments plus the two marks
 
 from __future__ import annotations
 
-from ..family import ControlFamily
+from ..base.family import ControlFamily
 from ..sphere.families import sphere_centre_from_measurement
 from ...features.base import Feature, FeatureError
 from ...features.marked_spheres import (MarkedSphereCowan, MarkedSphereImage, MarkedSphereSn,

@@ -9,28 +9,23 @@ identity tracking); families :data:`.families.POINT_FAMILIES`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from . import view
+from .config import POINT_TYPES, PointExtractionConfig, PointTargetConfig
 from .extraction import ExtractionStage
 from .families import POINT_FAMILIES, PointControlFamily
-from ..kind import TargetKind
-from ..target import Target
+from ..base.kind import TargetKind
+from ..base.target import Target
 from ...params import ParameterError
 from ...sim.scene import PointSet
-from ...stages.measurement import Measurement
-
-if TYPE_CHECKING:
-    from ...scenarios.typed import ExtractionConfig, TargetConfig
-
-POINT_KINDS = ('square', 'points', 'cs', 'ca', 'ns', 'na')
-
-__all__ = ['ExtractionStage', 'KIND', 'POINT_FAMILIES', 'POINT_KINDS', 'PointControlFamily']
+from ...vision.measurement import Measurement
 
 
-def build_target(kind: str, t: TargetConfig) -> Target:
+__all__ = ['ExtractionStage', 'KIND', 'POINT_FAMILIES', 'POINT_TYPES', 'PointControlFamily']
+
+
+def build_target(kind: str, t: PointTargetConfig) -> Target:
     """Return the point target of ``target.type`` = ``kind``."""
     if kind == 'square':
         return Target('points', kind, PointSet.square(t.side))
@@ -42,7 +37,8 @@ def build_target(kind: str, t: TargetConfig) -> Target:
     return Target('points', kind, PointSet.table_3_1(kind.upper()))
 
 
-def make_extraction(e: ExtractionConfig, target: Target, camera, cTo_desired) -> ExtractionStage:
+def make_extraction(e: PointExtractionConfig, target: Target, camera,
+                    cTo_desired) -> ExtractionStage:
     """Return the dot extractor, its reference the desired image of the points."""
     ref = camera.project(target.camera_points(cTo_desired))
     if not np.isfinite(ref).all():
@@ -54,7 +50,7 @@ def make_extraction(e: ExtractionConfig, target: Target, camera, cTo_desired) ->
                            camera=camera, reference_distances=dist)
 
 
-def configure_extraction(stage: ExtractionStage, e: ExtractionConfig) -> None:
+def configure_extraction(stage: ExtractionStage, e: PointExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
     stage.configure(threshold=e.dots_threshold, min_area=e.dots_min_area,
                     max_area=e.dots_max_area, max_jump_px=e.tracker_max_jump_px)
@@ -88,7 +84,8 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
     return bool(np.all(camera.visible(target.camera_points(cTo))))
 
 
-KIND = TargetKind('points', POINT_KINDS, build_target, (PointControlFamily,), 'dots',
+KIND = TargetKind('points', POINT_TYPES, build_target, (PointControlFamily,), 'dots',
                   make_extraction, configure_extraction, lost_measurement, target_distance,
                   family_options, in_view,
-                  outline=view.outline, markers=view.markers)
+                  outline=view.outline, markers=view.markers,
+                  target_config=PointTargetConfig, extraction_config=PointExtractionConfig)

@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...stages.measurement import Measurement
 from ...vision.dots import detect_dots
+from ...vision.measurement import Measurement
 from ...vision.motion_prediction import predict_pixels, scaled_distances
 from ...vision.tracking import angular_order, DotTracker, TrackResult
 

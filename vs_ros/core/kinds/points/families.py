@@ -9,7 +9,7 @@ Point feature families (thesis §2.1, J⊕ paper): measured dots lifted to the s
 ``point_pair_segment``, ``point_pair_normalised`` and
 ``point_pair_distance_orientation`` (thesis 2.19–2.22).  The 3D estimates of
 ``L`` (depth ``Z``, distance ``‖P‖`` or the points) come from the
-``depth.source`` of :mod:`vs_ros.core.kinds.family`.
+``depth.source`` of :mod:`vs_ros.core.kinds.base.family`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ..family import ControlFamily
+from ..base.family import ControlFamily
 from ...features import point_pairs as pp, points as fpoints
 from ...features.base import Feature, FeatureError
 from ...features.point_cloud import PointCloudDecoupled

@@ -11,33 +11,26 @@ image moments in :mod:`.image_moment_families`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from . import view
+from .config import PENTAGON, PolygonExtractionConfig, PolygonTargetConfig
 from .extraction import lost_polygon, PolygonExtractionStage
 from .families import POLYGON_FAMILIES, PolygonControlFamily
 from .image_moment_families import PolygonImageMomentFamily
+from ..base.kind import TargetKind
+from ..base.target import Target
 from ..circle import configure_extraction, make_region_extraction
-from ..kind import TargetKind
-from ..target import Target
 from ...features.planar_regions import polygon_plane
 from ...params import ParameterError
 from ...sim.scene import Polygon3D
 
-if TYPE_CHECKING:
-    from ...scenarios.typed import ExtractionConfig, TargetConfig
-
-#: default ``target.polygon``: an irregular non-convex pentagon in z = 0 (m), about 26 × 21 cm
-PENTAGON = (-0.12, -0.08, 0.0, 0.10, -0.10, 0.0, 0.14, 0.06, 0.0, -0.02, 0.0, 0.0,
-            -0.06, 0.11, 0.0)
 
 __all__ = ['KIND', 'PENTAGON', 'POLYGON_FAMILIES', 'PolygonControlFamily',
            'PolygonExtractionStage', 'PolygonImageMomentFamily']
 
 
-def build_target(kind: str, t: TargetConfig) -> Target:
+def build_target(kind: str, t: PolygonTargetConfig) -> Target:
     """Return the filled planar polygon of ``target.polygon`` (3 values per vertex)."""
     flat = np.asarray(t.polygon, dtype=float)
     if flat.size < 9 or flat.size % 3 or not np.isfinite(flat).all():
@@ -51,7 +44,7 @@ def build_target(kind: str, t: TargetConfig) -> Target:
     return Target('polygon', 'polygon', scene, polygon=V)
 
 
-def make_extraction(e: ExtractionConfig, target: Target, camera,
+def make_extraction(e: PolygonExtractionConfig, target: Target, camera,
                     cTo_desired) -> PolygonExtractionStage:
     """Return the polygon-region extractor."""
     return make_region_extraction(e, target, camera, cTo_desired, PolygonExtractionStage,
@@ -71,4 +64,5 @@ def target_distance(target: Target, cTo: np.ndarray) -> float:
 KIND = TargetKind('polygon', ('polygon',), build_target,
                   (PolygonControlFamily, PolygonImageMomentFamily), 'polygon', make_extraction,
                   configure_extraction, lost_measurement, target_distance,
-                  outline=view.outline, markers=view.markers)
+                  outline=view.outline, markers=view.markers,
+                  target_config=PolygonTargetConfig, extraction_config=PolygonExtractionConfig)

@@ -30,8 +30,8 @@ from ..circle.extraction import CircleExtractionStage
 from ...features.image_moments import image_moment_exponents
 from ...features.moments import moment_exponents
 from ...features.planar_regions import MOMENT_ORDER
-from ...stages.measurement import Measurement
 from ...vision.blobs import extract_region
+from ...vision.measurement import Measurement
 from ...vision.spherical_moments import spherical_moments
 
 POLYGON_EXPONENTS = tuple(moment_exponents(MOMENT_ORDER))

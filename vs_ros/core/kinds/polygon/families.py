@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from .extraction import polygon_moments_from_measurement
-from ..family import ControlFamily
+from ..base.family import ControlFamily
 from ...features.base import Feature, FeatureError
 from ...features.planar_regions import (MOMENT_ORDER, PlanarRegionSphericalMoments,
                                         RigidPolygonMoments)

@@ -7,38 +7,35 @@ families :data:`.families.SPHERE_FAMILIES`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from . import view
+from .config import SphereExtractionConfig, SphereTargetConfig
 from .extraction import lost_sphere, SphereExtractionStage
 from .families import SPHERE_FAMILIES, SPHERE_LABELS, SphereControlFamily
-from ..kind import TargetKind
-from ..target import Target
+from ..base.kind import TargetKind
+from ..base.target import Target
 from ...sim.scene import Sphere
 
-if TYPE_CHECKING:
-    from ...scenarios.typed import ExtractionConfig, TargetConfig
 
 __all__ = ['KIND', 'SPHERE_FAMILIES', 'SPHERE_LABELS', 'SphereControlFamily',
            'SphereExtractionStage']
 
 
-def build_target(kind: str, t: TargetConfig) -> Target:
+def build_target(kind: str, t: SphereTargetConfig) -> Target:
     """Return the sphere of radius ``target.radius`` at the origin."""
     R = float(t.radius)
     return Target('sphere', kind, Sphere(np.zeros(3), R), radius=R)
 
 
-def make_extraction(e: ExtractionConfig, target: Target, camera,
+def make_extraction(e: SphereExtractionConfig, target: Target, camera,
                     cTo_desired) -> SphereExtractionStage:
     """Return the sphere extractor."""
     return SphereExtractionStage(threshold=e.dots_threshold, min_area=e.sphere_min_area,
                                  truncated=e.sphere_truncated)
 
 
-def configure_extraction(stage: SphereExtractionStage, e: ExtractionConfig) -> None:
+def configure_extraction(stage: SphereExtractionStage, e: SphereExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
     stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area,
                     truncated=e.sphere_truncated)
@@ -62,4 +59,5 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
 KIND = TargetKind('sphere', ('sphere',), build_target, (SphereControlFamily,), 'sphere',
                   make_extraction, configure_extraction, lost_measurement, target_distance,
                   in_view=in_view,
-                  outline=view.outline, markers=view.markers)
+                  outline=view.outline, markers=view.markers,
+                  target_config=SphereTargetConfig, extraction_config=SphereExtractionConfig)

@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from .families import SPHERE_LABELS
-from ...stages.measurement import Measurement
 from ...vision.blobs import measure_blob
+from ...vision.measurement import Measurement
 
 
 def lost_sphere() -> Measurement:

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..family import ControlFamily
+from ..base.family import ControlFamily
 from ...cameras.base import CameraModel
 from ...features.base import Feature, FeatureError
 from ...features.spheres import (EllipseMomentEstimates, limb_plane,
                                  sphere_centre_from_ellipse_moments, sphere_ellipse_moments,
                                  SphereCentre, SphereCylindrical, SphereEllipseMoments)
-from ...stages.measurement import Measurement
+from ...vision.measurement import Measurement
 
 SPHERE_FAMILIES = ('sphere_centre', 'sphere_cylindrical', 'sphere_s1')
 SPHERE_LABELS = ('sphere.gu', 'sphere.gv', 'sphere.n20', 'sphere.n11', 'sphere.n02')

@@ -21,33 +21,24 @@ Extractor ``tags`` (:mod:`.extraction`); families :data:`.families.TAG_FAMILIES`
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from . import view
+from .config import BOARD, TAG_TYPES, TagExtractionConfig, TagTargetConfig
 from .extraction import detector_settings, TagExtractionStage
 from .families import TAG_FAMILIES, TagPointFamily
-from ..kind import TargetKind
-from ..target import Target
+from ..base.kind import TargetKind
+from ..base.target import Target
 from ...params import ParameterError
 from ...sim.tag_scene import TagBoard
-from ...stages.measurement import Measurement
+from ...vision.measurement import Measurement
 
-if TYPE_CHECKING:
-    from ...scenarios.typed import ExtractionConfig, TargetConfig
-
-TAG_TYPES = ('tag', 'tag_board')
-#: default ``target.tags``: four 36h11 tags of 10 cm at the corners of a 30 cm square
-#: (all floats: a ROS double array, the ids written 0.0, 1.0, …)
-BOARD = (0.0, -0.15, -0.15, 0.1, 0.0, 1.0, 0.15, -0.15, 0.1, 0.0,
-         2.0, 0.15, 0.15, 0.1, 0.0, 3.0, -0.15, 0.15, 0.1, 0.0)
 
 __all__ = ['BOARD', 'KIND', 'TAG_FAMILIES', 'TAG_TYPES', 'TagExtractionStage', 'TagPointFamily',
            'detector_settings', 'target_tag_ids']
 
 
-def build_target(kind: str, t: TargetConfig) -> Target:
+def build_target(kind: str, t: TagTargetConfig) -> Target:
     """Return the tag or tag-board target of the ``target.*`` parameters."""
     name = t.tag_dictionary
     margin = int(t.tag_margin)
@@ -71,7 +62,7 @@ def build_target(kind: str, t: TargetConfig) -> Target:
     return Target('tags', kind, board)
 
 
-def target_tag_ids(t: TargetConfig) -> list[int]:
+def target_tag_ids(t: TagTargetConfig) -> list[int]:
     """Return the tag ids of the ``target.*`` parameters, in target order."""
     if t.type == 'tag':
         return [int(t.tag_id)]
@@ -79,14 +70,14 @@ def target_tag_ids(t: TargetConfig) -> list[int]:
     return [int(i) for i in flat[:, 0]]
 
 
-def make_extraction(e: ExtractionConfig, target: Target, camera,
+def make_extraction(e: TagExtractionConfig, target: Target, camera,
                     cTo_desired) -> TagExtractionStage:
     """Return the tag extractor of the target's dictionary and ids, refining through ``camera``."""
     board = target.scene_object
     return TagExtractionStage(board.dictionary_name, board.ids, camera, **detector_settings(e))
 
 
-def configure_extraction(stage: TagExtractionStage, e: ExtractionConfig) -> None:
+def configure_extraction(stage: TagExtractionStage, e: TagExtractionConfig) -> None:
     """Apply the live-changeable ``tags.*`` parameters."""
     stage.configure(**detector_settings(e))
 
@@ -109,4 +100,5 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
 
 KIND = TargetKind('tags', TAG_TYPES, build_target, (TagPointFamily,), 'tags', make_extraction,
                   configure_extraction, lost_measurement, target_distance, in_view=in_view,
-                  outline=view.outline, markers=view.markers)
+                  outline=view.outline, markers=view.markers,
+                  target_config=TagTargetConfig, extraction_config=TagExtractionConfig)

@@ -14,20 +14,18 @@ the same camera model as dots.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...stages.measurement import Measurement
+from .config import TagExtractionConfig
+from ...vision.measurement import Measurement
 from ...vision.tags import REFINEMENTS, TagDetection, TagDetector
 
-if TYPE_CHECKING:
-    from ...scenarios.typed import ExtractionConfig
 
 __all__ = ['TagExtractionStage', 'detector_settings', 'REFINEMENTS']
 
 
-def detector_settings(e: ExtractionConfig) -> dict:
+def detector_settings(e: TagExtractionConfig) -> dict:
     """Return the :class:`TagDetector` keyword settings of the typed ``tags.*`` settings."""
     rate = float(e.tags_min_marker_distance_rate)
     return {'refine': e.tags_refine, 'adaptive_win': tuple(e.tags_adaptive_win),

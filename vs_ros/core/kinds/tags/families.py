@@ -14,7 +14,7 @@ commands zero velocity when those rows no longer have the task's rank.  A
 single ``tag`` needs its four corners (it is decoded whole or not at all).
 
 The 3D estimates of ``L`` follow ``depth.source`` as for dots
-(:mod:`vs_ros.core.kinds.family`): true depths / distances, the desired ones
+(:mod:`vs_ros.core.kinds.base.family`): true depths / distances, the desired ones
 (× ``depth.scale``), or the constant guess ``depth.constant``.
 """
 
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..family import ControlFamily
+from ..base.family import ControlFamily
 from ...features import points as fpoints
 from ...features.base import Feature, FeatureError
 

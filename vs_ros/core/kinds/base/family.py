@@ -4,7 +4,7 @@ The base of every control family: value from measurements, L with estimates.
 Each :class:`ControlFamily` wraps one feature class of :mod:`vs_ros.core.features`
 for one target kind (its subclasses live in the kind's package,
 :mod:`vs_ros.core.kinds`) and knows (a) how to turn the extractor's
-:class:`~vs_ros.core.stages.measurement.Measurement` into ``s`` through the
+:class:`~vs_ros.core.vision.measurement.Measurement` into ``s`` through the
 camera model (image points are lifted to the unit sphere, which makes the
 spherical families camera-agnostic), (b) ``s`` from ground-truth geometry, and
 (c) the 3D estimates its interaction matrix needs, from one of three sources:
@@ -23,9 +23,9 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from .target import Target
-from ..cameras.base import CameraModel
-from ..features.base import Feature, FeatureError
-from ..stages.measurement import Measurement
+from ...cameras.base import CameraModel
+from ...features.base import Feature, FeatureError
+from ...vision.measurement import Measurement
 
 DEPTH_SOURCES = ('ground_truth', 'constant', 'desired')
 

@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from ..features.circles import Circle3D as CircleGeometry
-from ..features.marked_spheres import MarkedSphere, MarkedSphereView
+from ...features.circles import Circle3D as CircleGeometry
+from ...features.marked_spheres import MarkedSphere, MarkedSphereView
 
 
 #: kinds whose scene object is a set of points (dots; the corners of tags)

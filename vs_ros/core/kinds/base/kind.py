@@ -4,9 +4,8 @@ What a target kind provides: one :class:`TargetKind` entry of the registry.
 A target kind (points, sphere, marked sphere, circle, lines, polygon, …) is
 one package under :mod:`vs_ros.core.kinds` that builds its
 :class:`~.target.Target` from the typed ``target.*`` part
-(:class:`~vs_ros.core.scenarios.typed.TargetConfig`), binds its extractor
-(stage 1, configured by the typed
-:class:`~vs_ros.core.scenarios.typed.ExtractionConfig`), says what an
+(its own ``target.*`` part, ``kinds/<kind>/config.py``), binds its extractor
+(stage 1, configured by its typed extraction part), says what an
 all-lost measurement looks like, and holds its control families (stage 2).
 A kind never sees a YAML key name: the parts are parsed at the boundary.
 Its ``__init__`` exports one ``KIND``; the table
@@ -63,6 +62,26 @@ class TargetKind:
     #: ``target → list[core.sim.markers.MarkerSpec]``: the target's RViz markers
     #: (``kinds/<kind>/view.py``); None: the simulator publishes none
     markers: Callable[[Target], list] | None = None
+    #: the kind's typed target part (``kinds/<kind>/config.py``, :func:`.config.target_config`):
+    #: ``target.type`` and the ``target.*`` specs it reads; the schema composes them
+    target_config: type | None = None
+    #: the kind's typed extraction part (:func:`.config.extraction_config`): the extractor
+    #: settings it reads
+    extraction_config: type | None = None
+
+    @property
+    def target_params(self) -> tuple:
+        """Return the ``target.*`` specs of the kind (``target.type`` aside)."""
+        if self.target_config is None:
+            return ()
+        return tuple(s for n, s in self.target_config.SPECS.items() if n != 'target.type')
+
+    @property
+    def extraction_params(self) -> tuple:
+        """Return the extractor settings' specs of the kind."""
+        if self.extraction_config is None:
+            return ()
+        return tuple(self.extraction_config.SPECS.values())
 
     @property
     def families(self) -> tuple[str, ...]:
