@@ -53,7 +53,7 @@ def _cmd_sim(a) -> int:
 
 
 def _cmd_reproduce(a) -> int:
-    from .core.scenarios import reproduce
+    from .core.experiments import reproduce
     out = a.out if a.out is not None else (None if a.quick else str(reproduce.DEFAULT_OUT))
     return reproduce.main(quick=a.quick, only=a.only, out=out or None)
 

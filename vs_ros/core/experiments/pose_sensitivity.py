@@ -4,10 +4,10 @@ How thesis Table 3.3's success counts depend on the unstated pose distribution (
 Thesis §3.4.4 reports, on 100 random initial poses of the CC sphere, 51
 successes for Cowan's ``s_cc`` (3.11) and 100 for ``s_n`` (3.14); it does not say
 how the poses were drawn.  ``config/scenarios/thesis_cc_sphere.yaml`` fixes one
-distribution (:func:`~vs_ros.core.scenarios.reproduce.random_poses`: centre
+distribution (:func:`~vs_ros.core.experiments.reproduce.random_poses`: centre
 distance, off-axis cone, object rotation about a random axis, both marks
 visible; seed 7).  This module re-runs the same 100-pose batch of
-``vs-ros reproduce`` (:func:`~vs_ros.core.scenarios.reproduce.run_batch`, geometry
+``vs-ros reproduce`` (:func:`~vs_ros.core.experiments.reproduce.run_batch`, geometry
 mode with the field-of-view rule) for ``s_cc`` and ``s_n`` under other
 reasonable choices of that distribution — other seeds, rotation limits,
 distances and cones — and prints the counts.
@@ -63,7 +63,7 @@ def _stage_cache():
 def run_distribution(job) -> tuple[str, str, int, int, str]:
     """Run one (distribution, feature) batch; return label, feature, successes, n, failures."""
     label, overrides, name, poses = job
-    from ..scenarios import reproduce as R
+    from . import reproduce as R
     exp = R.load_experiment(CONFIG)
     v = next(v for v in exp.variants if v.label.startswith(f'{name} (100 random poses)'))
     settings = {**exp.settings, **overrides}

@@ -55,11 +55,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .schema import load_parameter_file, NODE_SCHEMAS, NODES, scenario_parameters, SHARED
 from ..geometry.se3 import exp_so3, make_pose, pose_from_tu
 from ..kinds import kind_of_type
 from ..loop.observers import AxisAngle, DepthScale, FieldOfView, TeachDesired
 from ..loop.scenario import run
+from ..scenarios.schema import (load_parameter_file, NODE_SCHEMAS, NODES, scenario_parameters,
+                                SHARED)
 
 REPO = Path(__file__).resolve().parents[3]
 SCENARIO_DIR = REPO / 'config' / 'scenarios'
@@ -298,11 +299,10 @@ _PAPER_LAWS: dict = {}
 
 def run_paper(exp: Experiment, v: Variant) -> Outcome:
     """One law of the paper's four-point experiment (vs_ros.core.experiments)."""
+    from .closed_loop import run_controller
+    from .four_points import desired_pose, FEATURES, initial_params, square_points
+    from .paper_table import build_laws
     from ..control.monitor import MonitorConfig
-    from ..experiments.closed_loop import run_controller
-    from ..experiments.four_points import (desired_pose, FEATURES, initial_params,
-                                           square_points)
-    from ..experiments.paper_table import build_laws
     from ..learning.pose_params import pose_from_params
     fname = v.options.get('paper.feature', 'pixel')
     conv = v.options.get('paper.convention', 'paper')
@@ -449,7 +449,7 @@ def report(results: list[tuple[Experiment, list[Outcome]]], quick: bool,
              'a run says `measurement=image` (rendered and extracted every frame; needed for '
              'calibration errors, which only act through the image).  Seeds: **[T]** Tatsambon '
              'Fomena 2008 (thesis), **[L]** Lapresté, Jurie, Dhome, Chaumette (J⊕ paper).  '
-             'Metrics are defined in `vs_ros/core/scenarios/reproduce.py`.', '',
+             'Metrics are defined in `vs_ros/core/experiments/reproduce.py`.', '',
              '## Claims', '', '| experiment | claim | source | verdict |', '|---|---|---|---|']
     for exp, outs in results:
         for c in exp.claims:

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from vs_ros.core.scenarios import reproduce
+from vs_ros.core.experiments import reproduce
 from vs_ros.core.scenarios.schema import load_scenario
 
 ROOT = Path(__file__).resolve().parents[3]
