@@ -21,7 +21,7 @@ from typing import Callable
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .plot import _save, desired_pixels, RunAxis, write_csv
+from .plot_base import desired_pixels, RunAxis, save_figure, write_csv
 from .reader import BagData, image_at
 from ..core.geometry.vectors import cross
 
@@ -232,7 +232,7 @@ def camera_path(data: BagData, out: Path, axis: RunAxis, scene, log) -> Path | N
     if data.target_points is not None:
         tp = data.target_points
         write_csv(out / 'camera_path_target.csv', {'x': tp[:, 0], 'y': tp[:, 1], 'z': tp[:, 2]})
-    return _save(fig, out, 'camera_path', cols)
+    return save_figure(fig, out, 'camera_path', cols)
 
 
 # -- initial and final images ---------------------------------------------------------
@@ -386,4 +386,4 @@ def image_trajectories(data: BagData, out: Path, axis: RunAxis, scene, log) -> P
             'index': np.array([int(i[1:]) for i in keys], dtype=np.int64),
             'u': np.array([desired[i][0] for i in keys]),
             'v': np.array([desired[i][1] for i in keys])})
-    return _save(fig, out, 'image_trajectories', cols)
+    return save_figure(fig, out, 'image_trajectories', cols)

@@ -37,10 +37,10 @@ from ..core.scenarios.schema import node_schema
 from ..core.scenarios.typed import ExtractionConfig, TargetConfig
 from ..core.stages.extraction import (configure_extraction, extractor_kind, lost_measurement,
                                       make_extraction)
-from ..core.stages.measurement import Measurement
 from ..core.stages.simulation import pose_param
 from ..core.vision import assignment
 from ..core.vision.image_input import as_gray
+from ..core.vision.measurement import Measurement
 from ..core.vision.target_outline import distorted
 from ..ros.camera_info import camera_info_from_model, model_from_camera_info  # noqa: F401
 from ..ros.compressed import compressed_to_gray, StampSync

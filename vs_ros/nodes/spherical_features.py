@@ -30,7 +30,7 @@ from ..core.kinds import make_target
 from ..core.scenarios.schema import node_schema
 from ..core.scenarios.typed import FeaturesConfig
 from ..core.stages.control_features import ControlFeatureStage
-from ..core.stages.measurement import Measurement
+from ..core.vision.measurement import Measurement
 from ..ros.camera_info import model_from_camera_info
 from ..ros.conversions import features_to_msg, msg_to_features, msg_to_pose, stamp_to_sec
 from ..ros.params import DeclaredParameters
