@@ -74,3 +74,35 @@ def test_invalid_start_up_value_stops_the_node_with_a_clear_message(tmp_path):
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert res.returncode == 2
     assert 'lambda: must be > 0' in res.stderr
+
+
+def test_controller_refuses_a_live_switch_to_a_law_that_does_not_take_its_features(tmp_path):
+    """Issue 31: law partitioned with non-(x, y) features is refused, the reason names both."""
+    import numpy as np
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import GetParameters, SetParameters
+
+    from vs_ros.core.stages.control_features import FeatureSample
+    from vs_ros.core.stages.teach import save_desired
+    labels = ('rho0', 'theta0', 'rho1', 'theta1', 'rho2', 'theta2', 'rho3', 'theta3')
+    rng = np.random.default_rng(0)
+    desired = save_desired(tmp_path / 'desired.yaml', FeatureSample(
+        labels, rng.normal(size=8), rng.normal(size=(8, 6)), None))
+    probe = Probe()
+    procs = NodeProcesses()
+    try:
+        procs.start('controller', CONFIG, tmp_path, extra=[
+            '-p', 'desired.source:=file', '-p', f'desired.file:={desired}'])
+        set_cli = probe.node.create_client(SetParameters, '/controller/set_parameters')
+        get_cli = probe.node.create_client(GetParameters, '/controller/get_parameters')
+        law = Parameter(name='law', value=ParameterValue(
+            type=ParameterType.PARAMETER_STRING, string_value='partitioned'))
+        res = _call(probe, set_cli, SetParameters.Request(parameters=[law]))
+        assert not res.results[0].successful
+        reason = res.results[0].reason
+        assert "'partitioned'" in reason and 'rho0, theta0' in reason, reason
+        got = _call(probe, get_cli, GetParameters.Request(names=['law']))
+        assert got.values[0].string_value == 'current'
+    finally:
+        procs.stop_all()
+        probe.close()

@@ -43,7 +43,7 @@ from .runtime import (main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_
 from ..core.control.status import ServoStatus
 from ..core.kinds import make_target
 from ..core.params import ParameterError
-from ..core.scenarios.schema import node_schema
+from ..core.scenarios.schema import law_feature_error, node_schema
 from ..core.scenarios.typed import FeaturesConfig, LawConfig, TargetConfig
 from ..core.stages.control_features import FeatureSample
 from ..core.stages.learned import learn_jplus_bank, load_or_learn_jplus
@@ -144,11 +144,14 @@ class ControllerNode(Node):
         self.stage.configure(**servo_options(LawConfig.from_params(self.params.values)))
 
     def _check(self, values: dict) -> str | None:
-        """Cross-parameter check: the jplus law needs a J⊕ (loaded or learned here, once)."""
+        """Cross-parameter checks: the law takes the features held; jplus needs a J⊕ (once)."""
         try:
             law = LawConfig.from_params(values)      # the typed parts, as the engine's
         except ValueError as exc:
             return str(exc)
+        why = law_feature_error(law.law, labels=self._held_labels())
+        if why is not None:
+            return why
 
         def learning_on():
             """Return the target and desired pose a J⊕ is learned on (built when needed)."""
@@ -180,6 +183,13 @@ class ControllerNode(Node):
         except ValueError as exc:
             return str(exc)
         return None
+
+    def _held_labels(self):
+        """Return the labels of the desired (else the latest) features, None before any."""
+        if getattr(self, 'stage', None) is not None and self.stage.desired is not None:
+            return self.stage.desired.labels
+        current = getattr(self, '_current', None)
+        return None if current is None else current[0].labels
 
     def _on_params(self, changed: dict) -> None:
         self._configure_stage()

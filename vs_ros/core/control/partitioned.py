@@ -58,6 +58,16 @@ from .laws import pinv_solve
 Z_COLS = (2, 5)
 XY_COLS = (0, 1, 3, 4)
 VARIANTS = ('rotated', 'ch2001')
+#: what the law takes: the normalised image points ``x0, y0, x1, y1, …`` (the scenario
+#: schema refuses a family whose value is not, ``ControlFamily.image_points``)
+TAKES = 'image_points'
+
+
+def accepts_labels(labels) -> bool:
+    """Return True when ``labels`` are point (x, y) features ``x0, y0, x1, y1, …`` (≥ 6)."""
+    labels = tuple(labels)
+    return len(labels) >= 6 and all(
+        lb == f'{"xy"[i % 2]}{i // 2}' for i, lb in enumerate(labels))
 
 
 def wrap_angle(a: float) -> float:

@@ -38,6 +38,9 @@ TARGET_TYPES: tuple[str, ...] = tuple(t for k in KINDS.values() for t in k.types
 FAMILIES: tuple[str, ...] = tuple(f for k in KINDS.values() for f in k.families)
 #: the families that need a perspective camera
 PERSPECTIVE_ONLY: tuple[str, ...] = tuple(f for k in KINDS.values() for f in k.perspective_only)
+#: the families whose value is the normalised image points ``x0, y0, x1, y1, …``
+IMAGE_POINT_FAMILIES: tuple[str, ...] = tuple(f for k in KINDS.values()
+                                              for f in k.image_point_families)
 #: every extractor name (``extractor`` parameter, besides ``auto``)
 EXTRACTORS: tuple[str, ...] = tuple(dict.fromkeys(k.extractor for k in KINDS.values()))
 
@@ -54,8 +57,9 @@ _KIND_OF_TYPE = {t: k for k in KINDS.values() for t in k.types}
 _KIND_OF_FAMILY = {f: k for k in KINDS.values() for f in k.families}
 _KIND_OF_EXTRACTOR = {k.extractor: k for k in KINDS.values()}
 
-__all__ = ['ControlFamily', 'DEPTH_SOURCES', 'EXTRACTORS', 'FAMILIES', 'family_kind', 'KINDS',
-           'kind_of_extractor', 'kind_of_type', 'make_family', 'make_target',
+__all__ = ['ControlFamily', 'DEPTH_SOURCES', 'EXTRACTORS', 'FAMILIES', 'family_kind',
+           'IMAGE_POINT_FAMILIES', 'KINDS', 'kind_of_extractor', 'kind_of_type', 'make_family',
+           'make_target',
            'PERSPECTIVE_ONLY', 'Target', 'TARGET_TYPE', 'TARGET_TYPES', 'target_markers',
            'target_shapes', 'TargetKind']
 

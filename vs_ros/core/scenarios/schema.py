@@ -19,7 +19,8 @@ from typing import Any, Mapping
 import yaml
 
 from ..cameras.factory import MODELS
-from ..kinds import EXTRACTORS, FAMILIES, KINDS, TARGET_TYPE
+from ..control import partitioned
+from ..kinds import EXTRACTORS, FAMILIES, IMAGE_POINT_FAMILIES, KINDS, TARGET_TYPE
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
@@ -287,6 +288,35 @@ JPLUS_LEARNER = ParamSchema([
               choices=('twist_stamped', 'twist')),
 ])
 
+#: what a law takes → the feature families that give it
+_FEATURE_FORMS = {'image_points': IMAGE_POINT_FAMILIES}
+#: the laws that take only some feature families (every other law takes every family)
+LAW_FAMILIES: dict[str, tuple[str, ...]] = {'partitioned': _FEATURE_FORMS[partitioned.TAKES]}
+_LAW_LABELS = {'partitioned': partitioned.accepts_labels}
+
+
+def law_feature_error(law: str, feature: str | None = None, labels=None) -> str | None:
+    """
+    Return why ``law`` cannot servo the feature family ``feature``, or features ``labels``.
+
+    None when it can (or when nothing is known: ``feature`` and ``labels``
+    None).  The scenario loader checks ``controller.law`` against
+    ``spherical_features.feature``; the controller node checks a live change
+    of ``law`` against the labels of the features it holds.
+    """
+    accepted = LAW_FAMILIES.get(law)
+    if accepted is None:
+        return None
+    if feature is not None and feature not in accepted:
+        return (f'law {law!r} does not take feature {feature!r}: it takes only '
+                f'{", ".join(accepted)} (controller.law vs spherical_features.feature)')
+    if labels is not None and not _LAW_LABELS[law](labels):
+        shown = ', '.join(list(labels)[:6]) + (', …' if len(labels) > 6 else '')
+        return (f'law {law!r} takes only the feature families {", ".join(accepted)}; the '
+                f'features it receives are not one of them (labels {shown})')
+    return None
+
+
 NODE_SCHEMAS: dict[str, ParamSchema] = {
     'sim_robot': SIM_ROBOT,
     'feature_extractor': FEATURE_EXTRACTOR,
@@ -404,6 +434,9 @@ def scenario_parameters(sections: Mapping[str, Mapping[str, Any]]) -> dict[str, 
         vals = {k: v for k, v in shared.items() if k in schema}
         vals.update(sections.get(node, {}))
         out[node] = schema.resolve(vals)
+    why = law_feature_error(out['controller']['law'], out['spherical_features']['feature'])
+    if why is not None:
+        raise ParameterError(why)
     return out
 
 

@@ -36,7 +36,7 @@ import numpy as np
 from .control_features import FeatureSample
 from ..control.laws import (cond_from_singular_values, damped_pinv, InteractionChoice,
                             NormalEquations, pinv_solve, row_space_solve)
-from ..control.partitioned import PartitionedLaw, VARIANTS
+from ..control.partitioned import accepts_labels, PartitionedLaw, VARIANTS
 from ..control.saturation import saturate_twist
 from ..control.status import ServoStatus
 from ..scenarios.typed import LawConfig
@@ -254,9 +254,7 @@ class ServoStage:
         if self._dof is not None:
             return self._zero(ServoStatus.FEATURES_LOST, 'the partitioned law controls all 6 '
                               'DOF (dof must be 0..5)', err)
-        labels = d.labels
-        if len(labels) < 6 or any(labels[i] != f'{c}{i // 2}' for i in range(len(labels))
-                                  for c in ('xy'[i % 2],)):
+        if not accepts_labels(d.labels):
             return self._zero(ServoStatus.FEATURES_LOST, 'the partitioned law needs point_xy '
                               'features (x0, y0, x1, y1, …)', err)
         o = self._opts

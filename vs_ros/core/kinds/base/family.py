@@ -36,7 +36,8 @@ class ControlFamily(ABC):
 
     A subclass names its target ``kind`` and the family ``names`` it
     implements, and ``perspective_only``: those of its names whose value is
-    tied to the image plane (they need a perspective camera).
+    tied to the image plane (they need a perspective camera), and
+    ``image_points``: those whose value is the image points ``x0, y0, …``.
     """
 
     #: the target kind of the family (a key of :data:`vs_ros.core.kinds.KINDS`)
@@ -45,6 +46,9 @@ class ControlFamily(ABC):
     names: tuple[str, ...] = ()
     #: the names that need a perspective camera (their value is tied to the image plane)
     perspective_only: tuple[str, ...] = ()
+    #: the names whose value is the normalised image points ``x0, y0, x1, y1, …`` (what
+    #: the partitioned law takes: :data:`vs_ros.core.control.partitioned.FAMILIES`)
+    image_points: tuple[str, ...] = ()
 
     def __init__(self, name: str, target: Target, depth_source: str = 'ground_truth',
                  depth_constant: float = 0.8, radius_estimate: float = 0.0):

@@ -93,6 +93,11 @@ class TargetKind:
         """Return the families of the kind that need a perspective camera."""
         return tuple(n for cls in self.family_classes for n in cls.perspective_only)
 
+    @property
+    def image_point_families(self) -> tuple[str, ...]:
+        """Return the families of the kind whose value is the image points ``x0, y0, …``."""
+        return tuple(n for cls in self.family_classes for n in cls.image_points)
+
     def family_class(self, name: str) -> type[ControlFamily]:
         """Return the class that implements family ``name`` (ValueError if none)."""
         for cls in self.family_classes:

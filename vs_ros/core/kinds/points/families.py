@@ -48,6 +48,7 @@ class PointControlFamily(ControlFamily):
 
     kind = 'points'
     names = POINT_FAMILIES
+    image_points = ('point_xy',)
     perspective_only = ('point_xy', 'point_cylindrical', 'point_pair_segment',
                         'point_pair_normalised')
 

@@ -42,6 +42,7 @@ class TagPointFamily(ControlFamily):
 
     kind = 'tags'
     names = TAG_FAMILIES
+    image_points = ('tag_point_xy',)
     perspective_only = ('tag_point_xy',)
 
     def __init__(self, name, target, depth_source='ground_truth', depth_constant=0.8,
