@@ -12,8 +12,8 @@ parameter, its default the spec's default:
 :class:`TargetConfig`         ``target.*``
 :class:`RobotConfig`          ``robot.*``, ``initial_pose``, ``dt``, ``limits.*``
 :class:`RenderConfig`         ``render.*``
-:class:`ExtractionConfig`     ``extractor``, ``dots.*``, ``sphere.*``, ``lines.*``, ``tracker.*``,
-                              ``tags.*``
+:class:`ExtractionConfig`     ``extractor`` and every kind's extractor settings (``dots.*``,
+                              ``tracker.*``, ``sphere.*``, ``lines.*``, ``tags.*``)
 :class:`FeaturesConfig`       ``feature``, ``depth.*``, ``radius.estimate``, ``point_cloud.*``,
                               ``desired_pose``
 :class:`LawConfig`            ``law``, ``lambda`` → ``gain``, ``blend_k``, ``sv_threshold``,
@@ -37,7 +37,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Any, Mapping
 
-from .schema import NODE_SCHEMAS, SHARED
+from .schema import kind_params, NODE_SCHEMAS, SHARED
 from ..params import ParamSpec
 from ..parts import ConfigPart, make_part
 
@@ -74,8 +74,7 @@ RenderConfig = _part('RenderConfig', 'The simulated image: dot sizes, supersampl
                      _with_prefix('render.'), 'render.')
 ExtractionConfig = _part('ExtractionConfig', 'Stage 1: the extractor and its detection and '
                          'tracking settings.',
-                         ['extractor'] + _with_prefix('dots.', 'sphere.', 'lines.', 'tracker.',
-                                                      'tags.'))
+                         ['extractor'] + [p.name for p in kind_params('extraction_params')])
 FeaturesConfig = _part('FeaturesConfig', 'Stage 2: the feature family, its estimates in L, '
                        'the desired pose.', ['feature', 'radius.estimate', 'desired_pose']
                        + _with_prefix('depth.', 'point_cloud.'))
