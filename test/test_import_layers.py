@@ -191,8 +191,8 @@ def declared_layers(text: str, package: str = PACKAGE) -> list[list[str]]:
     """
     Return the layers of the ``## Layers`` section, ground first: ``[[package, …], …]``.
 
-    Each numbered item is a layer; its backticked paths (``core/geometry``, ``vs_ros``)
-    are its packages (``vs_ros.core.geometry``).  ``core/kinds/*`` stands for every
+    Each numbered item is a layer; its backticked paths outside parentheses
+    (``core/geometry``, ``vs_ros``) are its packages (``vs_ros.core.geometry``).  ``core/kinds/*`` stands for every
     package directly under ``core/kinds`` that no other layer names.
     """
     section = text.split('\n## Layers', 1)[1].split('\n## ', 1)[0]
@@ -200,7 +200,7 @@ def declared_layers(text: str, package: str = PACKAGE) -> list[list[str]]:
     for line in section.splitlines():
         if not re.match(r'^\d+\. ', line):
             continue
-        names = re.findall(r'`([a-z_/*]+)/?`', line)
+        names = re.findall(r'`([a-z_/*]+)/?`', re.sub(r'\([^()]*\)', '', line))
         layers.append([package if n == package else f'{package}.' + n.replace('/', '.')
                        for n in names])
     return layers
@@ -233,8 +233,8 @@ def upward_imports(graph: dict[str, set[str]], index: dict[str, int]) -> list[st
 
 
 def test_the_layer_check_catches_an_upward_import():
-    layers = declared_layers('# x\n## Layers\n1. `core/geometry`\n2. `core/kinds/*`, '
-                             '`core/kinds`\n3. `nodes`\n## Next\n4. `bag`\n')
+    layers = declared_layers('# x\n## Layers\n1. `core/geometry` (`not_this`)\n2. '
+                             '`core/kinds/*`, `core/kinds`\n3. `nodes`\n## Next\n4. `bag`\n')
     assert layers == [['vs_ros.core.geometry'], ['vs_ros.core.kinds.*', 'vs_ros.core.kinds'],
                       ['vs_ros.nodes']]
     pkgs = ['vs_ros.core.geometry', 'vs_ros.core.kinds', 'vs_ros.core.kinds.points',
@@ -255,5 +255,8 @@ def test_every_package_imports_only_its_own_layer_and_those_below():
     graph = package_graph()
     layers = declared_layers((ROOT / 'docs' / 'ARCHITECTURE.md').read_text(encoding='utf-8'))
     index = layer_index(layers, graph)
+    unknown = [n for layer in layers for n in layer
+               if not n.endswith('.*') and n not in graph]
+    assert not unknown, f'docs/ARCHITECTURE.md lists packages that do not exist: {unknown}'
     up = upward_imports(graph, index)
     assert not up, 'imports against the layers of docs/ARCHITECTURE.md:\n' + '\n'.join(up)
