@@ -192,8 +192,9 @@ def declared_layers(text: str, package: str = PACKAGE) -> list[list[str]]:
     Return the layers of the ``## Layers`` section, ground first: ``[[package, …], …]``.
 
     Each numbered item is a layer; its backticked paths outside parentheses
-    (``core/geometry``, ``vs_ros``) are its packages (``vs_ros.core.geometry``).  ``core/kinds/*`` stands for every
-    package directly under ``core/kinds`` that no other layer names.
+    (``core/geometry``, ``vs_ros``) are its packages (``vs_ros.core.geometry``).
+    ``core/kinds/*`` stands for every package directly under ``core/kinds`` that
+    no other layer names.
     """
     section = text.split('\n## Layers', 1)[1].split('\n## ', 1)[0]
     layers = []
