@@ -54,12 +54,13 @@ import sys
 import numpy as np
 import yaml
 
-from .schema import load_parameter_file, NODE_SCHEMAS, NODES, scenario_parameters, SHARED
 from ..geometry.se3 import exp_so3, make_pose, pose_from_tu
 from ..kinds import kind_of_type
 from ..loop.observers import AxisAngle, DepthScale, FieldOfView, TeachDesired
 from ..loop.scenario import run
 from ..report_format import DIGITS, figure as _fmt, FLOOR   # 3 significant digits, a floor
+from ..scenarios.schema import (load_parameter_file, NODE_SCHEMAS, NODES, scenario_parameters,
+                                SHARED)
 
 REPO = Path(__file__).resolve().parents[3]
 SCENARIO_DIR = REPO / 'config' / 'scenarios'
@@ -298,11 +299,10 @@ _PAPER_LAWS: dict = {}
 
 def run_paper(exp: Experiment, v: Variant) -> Outcome:
     """One law of the paper's four-point experiment (vs_ros.core.experiments)."""
+    from .closed_loop import run_controller
+    from .four_points import desired_pose, FEATURES, initial_params, square_points
+    from .paper_table import build_laws
     from ..control.monitor import MonitorConfig
-    from ..experiments.closed_loop import run_controller
-    from ..experiments.four_points import (desired_pose, FEATURES, initial_params,
-                                           square_points)
-    from ..experiments.paper_table import build_laws
     from ..learning.pose_params import pose_from_params
     fname = v.options.get('paper.feature', 'pixel')
     conv = v.options.get('paper.convention', 'paper')
@@ -435,7 +435,7 @@ def report(results: list[tuple[Experiment, list[Outcome]]], quick: bool,
              'a run says `measurement=image` (rendered and extracted every frame; needed for '
              'calibration errors, which only act through the image).  Seeds: **[T]** Tatsambon '
              'Fomena 2008 (thesis), **[L]** Lapresté, Jurie, Dhome, Chaumette (J⊕ paper).  '
-             'Metrics are defined in `vs_ros/core/scenarios/reproduce.py`.  Figures have '
+             'Metrics are defined in `vs_ros/core/experiments/reproduce.py`.  Figures have '
              f'{DIGITS} significant digits and a magnitude below {FLOOR:.0e} (rounding dust, or '
              f'an exact 0) reads `< {FLOOR:.0e}` (`vs_ros/core/report_format.py`): the report '
              'is the same on any IEEE-754 machine.', '',
