@@ -20,7 +20,7 @@
 #   VS_ROS_VENV               the venv (default: .venv)
 # Hypothesis runs derandomised (the 'ci' profile of test/conftest.py), so every variant
 # draws the same examples.  Exit 0: no outcome depends on the variant; 1: some does (listed),
-# or a variant could not run.  The core tests take ~15 min per variant on 2 shared cores:
+# or a variant could not run.  The core tests took ~20 min per variant on 2 busy cores:
 # give a subset (e.g. test/core/geometry test/core/features) while developing.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
