@@ -178,7 +178,8 @@ def _describe(res: dict) -> str:
                      f'{res["width"]}×{res["height"]}')
         for t in res['tags']:
             c = ', '.join(f'({u:.2f}, {v:.2f})' for u, v in t['corners'])
-            lines.append(f'  id {t["id"]}: corners TL, TR, BR, BL = {c}')
+            rep = f' (id seen {t["count"]} times)' if t.get('repeated') else ''
+            lines.append(f'  id {t["id"]}{rep}: corners TL, TR, BR, BL = {c}')
         if 'expected_ids' in res:
             missing = res['missing_ids']
             lines.append(f'target ids {res["expected_ids"]}: '
@@ -228,6 +229,8 @@ def run(a) -> int:
         settings['dictionary'] = a.dictionary
     if a.camera_info:
         settings['camera'] = load_camera_info(a.camera_info)
+    if getattr(a, 'tags_backend', None):
+        settings['detector'] = {**(settings.get('detector') or {}), 'backend': a.tags_backend}
     cam = settings['camera']
     k = getattr(cam, 'intrinsics', None)
     if k is not None and (int(k.width), int(k.height)) != (gray.shape[1], gray.shape[0]):
@@ -239,7 +242,7 @@ def run(a) -> int:
                       dots=settings.get('dots'))
     except ExtractError:
         raise
-    except ValueError as exc:
+    except (ValueError, ImportError) as exc:
         raise ExtractError(str(exc)) from None
     if 'expected_ids' in settings and res['extractor'] == 'tags':
         found = {t['id'] for t in res['tags']}
@@ -266,6 +269,9 @@ def add_parser(sub) -> None:
     e.add_argument('--dictionary', default=None, help='tag dictionary (default: the '
                    "config's, else apriltag_36h11), e.g. apriltag_36h11, 4x4_50")
     e.add_argument('--ids', type=int, nargs='+', default=None, help='keep only these tag ids')
+    e.add_argument('--tags-backend', choices=('aruco', 'apriltag3'), default=None,
+                   help="tag decoder (default: the config's, else aruco); apriltag3 needs "
+                   'pip install pupil-apriltags')
     e.add_argument('--json', action='store_true', help='print one JSON object')
     e.add_argument('--overlay', default=None, metavar='OUT.png',
                    help='write the image with the detections drawn')

@@ -124,15 +124,80 @@ def test_ids_filter_and_uint16():
     assert [d.id for d in TagDetector().detect(img.astype(np.uint16) * 257)] == [1, 2]
 
 
-def test_repeated_id_is_dropped():
-    """Two copies of one id are ambiguous: neither is reported."""
+def test_repeated_id_is_reported_with_its_count():
+    """Two copies of one id are both reported, by position, each flagged with the count."""
     bm = cv2.resize(tag_bitmap('apriltag_36h11', 4, 1), (80, 80), interpolation=cv2.INTER_NEAREST)
     img = np.full((120, 240), 128, np.uint8)
     img[20:100, 20:100] = bm
     img[20:100, 140:220] = bm
-    assert TagDetector().detect(img) == []
+    det = TagDetector().detect(img)
+    assert [d.id for d in det] == [4, 4]
+    assert [d.count for d in det] == [2, 2] and all(d.repeated for d in det)
+    assert det[0].corners[:, 0].mean() < det[1].corners[:, 0].mean()     # left one first
+    assert det[0].to_json()['repeated'] is True and det[0].to_json()['count'] == 2
     img[20:100, 140:220] = 128
-    assert [d.id for d in TagDetector().detect(img)] == [4]
+    det = TagDetector().detect(img)
+    assert [(d.id, d.count, d.repeated) for d in det] == [(4, 1, False)]
+
+
+def test_nested_outlines_of_one_tag_count_once():
+    """A large tag on a dark background: margin, border and both passes give one tag."""
+    bm = cv2.resize(tag_bitmap('apriltag_36h11', 7, 1), (200, 200),
+                    interpolation=cv2.INTER_NEAREST)
+    img = np.full((240, 320), 30, np.uint8)
+    img[20:220, 60:260] = bm
+    for complete in (True, False):
+        det = TagDetector(complete=complete).detect(img)
+        assert [(d.id, d.count) for d in det] == [(7, 1)], complete
+        # outer corners of the black border: the bitmap's cell 1 of 10 (20 px cells)
+        want = np.array([[80, 40], [240, 40], [240, 200], [80, 200]]) - 0.5
+        assert np.abs(det[0].corners - want).max() < 0.1
+
+
+@pytest.mark.parametrize('tilt', [60.0, 70.0])
+def test_strongly_foreshortened_tag_is_found(tilt):
+    """
+    A tag turned 70° from the camera is decoded, corners within 0.25 px.
+
+    At 75° about the diagonal the edge fit is off by 2 px (AprilTag 3's own
+    corners 0.13 px): docs/TAGS.md, a known limit.
+    """
+    board = TagBoard.single('apriltag_36h11', 5, 0.2)
+    for axis in ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.7071, 0.7071, 0.0]):
+        cTo = pose_from_tu([0.01, -0.01, 0.7], np.radians(tilt) * np.asarray(axis))
+        img, gt = _render('perspective', board, cTo, supersample=8)
+        assert gt.visible.all()
+        det = TagDetector().detect(img)
+        assert [d.id for d in det] == [5], axis
+        assert np.abs(det[0].corners - gt.uv).max() < 0.25, (axis, det[0].corners - gt.uv)
+
+
+def test_apriltag3_backend_is_optional(monkeypatch):
+    """Without pupil-apriltags the apriltag3 backend says how to install it; bad names fail."""
+    import sys
+    monkeypatch.setitem(sys.modules, 'pupil_apriltags', None)      # import fails
+    with pytest.raises(ImportError, match='pip install pupil-apriltags'):
+        TagDetector(backend='apriltag3')
+    TagDetector()                                                  # aruco needs nothing
+    with pytest.raises(ValueError, match='backend'):
+        TagDetector(backend='zbar')
+    with pytest.raises(ValueError, match='4x4_50'):
+        TagDetector('4x4_50', backend='apriltag3')
+    with pytest.raises(ValueError, match='threads'):
+        TagDetector(threads=0)
+
+
+def test_apriltag3_backend_corners_on_renders():
+    """Corners of AprilTag 3, reordered and shifted to the project's convention, refined."""
+    pytest.importorskip('pupil_apriltags')
+    board = TagBoard.single('apriltag_36h11', 3, 0.2)
+    for rz in (0.0, 0.7, 2.0, -2.5):
+        cTo = pose_from_tu([0.013, -0.021, 0.8], [0.25, -0.15, rz])
+        img, gt = _render('perspective', board, cTo, supersample=8)
+        for refine, tol in (('edges', 0.08), ('none', 0.3)):
+            det = TagDetector(backend='apriltag3', refine=refine).detect(img)
+            assert [d.id for d in det] == [3]
+            assert np.abs(det[0].corners - gt.uv).max() < tol, (rz, refine)
 
 
 #: corners nearer than this to the image's edge (px) leave the tag's outline cut

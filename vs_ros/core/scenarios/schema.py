@@ -24,7 +24,8 @@ from ..kinds.lines import RECTANGLE_LINES
 from ..kinds.polygon import PENTAGON
 from ..kinds.tags import BOARD as TAG_BOARD
 from ..params import flatten, ParameterError, ParamSchema, ParamSpec
-from ..vision.tags import DICTIONARIES as TAG_DICTIONARIES, REFINEMENTS as TAG_REFINEMENTS
+from ..vision.tags import (BACKENDS as TAG_BACKENDS, DICTIONARIES as TAG_DICTIONARIES,
+                           REFINEMENTS as TAG_REFINEMENTS)
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
@@ -190,6 +191,12 @@ FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('tags.refine', 'edges', 'tag corner refinement: edges (border edges fitted as '
               "great circles through the camera model, docs/TAGS.md), or OpenCV's subpix, "
               'apriltag, contour, none', choices=TAG_REFINEMENTS, dynamic=True),
+    ParamSpec('tags.backend', 'aruco', 'tag decoder: aruco (OpenCV) or apriltag3 (the '
+              'optional pupil-apriltags package, 36h11/25h9/16h5 only; docs/TAGS.md)',
+              choices=TAG_BACKENDS, dynamic=True),
+    ParamSpec('tags.complete', True, "aruco backend: a second pass with OpenCV's default "
+              'detector settings, so that no tag they find is missed (about 1.6x the '
+              'detection time; docs/TAGS.md)', dynamic=True),
     ParamSpec('tags.adaptive_win', [3, 23, 10], 'tag detection: adaptive-threshold window '
               '[min, max, step] (px)', type='int[]', length=3, min=1, max=1001, dynamic=True),
     ParamSpec('tags.min_perimeter_rate', 0.03, 'smallest tag perimeter kept, as a fraction of '

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..geometry.vectors import cross
 
-__all__ = ['DICTIONARIES', 'REFINEMENTS', 'TagDetection', 'TagDetector', 'detect_tags',
+__all__ = ['BACKENDS', 'DICTIONARIES', 'REFINEMENTS', 'TagDetection', 'TagDetector', 'detect_tags',
            'dictionary', 'tag_bitmap', 'tag_cells']
 
 #: predefined dictionaries by name (lower-case ``DICT_*`` suffix)
@@ -90,14 +90,36 @@ def tag_bitmap(name: str, tag_id: int, margin: int = 1) -> np.ndarray:
 
 @dataclass(frozen=True)
 class TagDetection:
-    """One decoded tag: its id and four corners ``(4, 2)`` (OpenCV order, project pixels)."""
+    """
+    One decoded tag: its id and four corners ``(4, 2)`` (OpenCV order, project pixels).
+
+    ``count``: how many tags of this id the image holds (``repeated`` when
+    more than one: each is reported, none dropped).  ``refined``: False when
+    the edge refinement could not fit the four edges and the corners are the
+    decoder's own (sub-pixel, but less accurate).
+    """
 
     id: int  # noqa: A003 - the tag id
     corners: np.ndarray
+    count: int = 1
+    refined: bool = True
+
+    @property
+    def repeated(self) -> bool:
+        """Return True when the image holds another tag of the same id."""
+        return self.count > 1
+
+    @property
+    def area(self) -> float:
+        """Return the image area of the corners' quadrilateral, px² (shoelace formula)."""
+        u, v = self.corners[:, 0], self.corners[:, 1]
+        return float(0.5 * abs(np.dot(u, np.roll(v, -1)) - np.dot(v, np.roll(u, -1))))
 
     def to_json(self) -> dict:
-        """Return ``{"id": int, "corners": [[u, v] × 4]}``."""
-        return {'id': int(self.id), 'corners': [[float(u), float(v)] for u, v in self.corners]}
+        """Return ``{"id", "corners": [[u, v] × 4], "repeated", "count", "refined"}``."""
+        return {'id': int(self.id), 'corners': [[float(u), float(v)] for u, v in self.corners],
+                'repeated': self.repeated, 'count': int(self.count),
+                'refined': bool(self.refined)}
 
 
 def _to_uint8(gray: np.ndarray) -> np.ndarray:
@@ -133,6 +155,40 @@ class _PlaneLift:
             return P[:, :2] / P[:, 2:3] * self.scale + self.centre
 
 
+#: detection backends: OpenCV's ArUco module, or AprilTag 3 (``pupil-apriltags``, optional)
+BACKENDS = ('aruco', 'apriltag3')
+#: AprilTag 3 family of each dictionary it decodes
+_APRILTAG3_FAMILIES = {'apriltag_36h11': 'tag36h11', 'apriltag_25h9': 'tag25h9',
+                       'apriltag_16h5': 'tag16h5'}
+
+
+def _apriltag3(family: str, threads: int):
+    """Return a ``pupil_apriltags.Detector`` (ImportError with the remedy when not installed)."""
+    try:
+        import pupil_apriltags
+    except ImportError:
+        raise ImportError("tags.backend 'apriltag3' needs the optional package pupil-apriltags "
+                          "(BSD): pip install pupil-apriltags; or use tags.backend 'aruco'"
+                          ) from None
+    return pupil_apriltags.Detector(families=family, nthreads=int(threads), quad_decimate=1.0,
+                                    refine_edges=True)
+
+
+def _same_tag(a: np.ndarray, b: np.ndarray) -> bool:
+    """Return True when two outlines are of one physical tag (either's centre inside the other)."""
+    for p, q in ((a, b), (b, a)):
+        c = p.mean(axis=0)
+        if cv2.pointPolygonTest(q.astype(np.float32).reshape(-1, 1, 2),
+                                (float(c[0]), float(c[1])), False) >= 0:
+            return True
+    return False
+
+
+def _quad_area(c: np.ndarray) -> float:
+    u, v = c[:, 0], c[:, 1]
+    return float(0.5 * abs(np.dot(u, np.roll(v, -1)) - np.dot(v, np.roll(u, -1))))
+
+
 class TagDetector:
     """
     Tags of one dictionary in grey images (see the module docstring).
@@ -152,13 +208,25 @@ class TagDetector:
     corrects but the OpenCV refinements do not),
     ``edge_window`` (half length, px, of each edge search; 0 = a third of a
     cell).
+
+    ``complete`` (default True): a second pass with OpenCV's default
+    ``DetectorParameters`` whenever the settings differ from them, so that
+    no tag OpenCV finds with its defaults is missed (0.01 above loses some
+    tags that 0.125 finds, and the reverse); candidates of one physical tag
+    (nested outlines, or both passes) are merged.  Every physical tag is
+    reported, a repeated id too (:attr:`TagDetection.count`).
+
+    ``backend``: ``'aruco'`` (OpenCV) or ``'apriltag3'`` (the optional
+    ``pupil-apriltags``, imported only then; 36h11, 25h9 and 16h5 only; its
+    corners are refined by the same edge fit).
     """
 
     def __init__(self, dictionary_name: str = 'apriltag_36h11', ids=(), refine: str = 'edges',
                  camera=None, adaptive_win=(3, 23, 10), min_perimeter_rate: float = 0.03,
                  max_perimeter_rate: float = 4.0, error_correction_rate: float = 0.6,
                  edge_window: float = 0.0, detect_inverted: bool = False,
-                 min_marker_distance_rate: float | None = None):
+                 min_marker_distance_rate: float | None = None, complete: bool = True,
+                 backend: str = 'aruco', threads: int = 1):
         """Validate the settings and build the OpenCV detector."""
         self.dictionary_name = str(dictionary_name).strip().lower()
         self._dict = dictionary(self.dictionary_name)
@@ -173,6 +241,17 @@ class TagDetector:
         if refine not in REFINEMENTS:
             raise ValueError(f'refine must be one of {REFINEMENTS}, got {refine!r}')
         self.refine = refine
+        if backend not in BACKENDS:
+            raise ValueError(f'tags backend must be one of {BACKENDS}, got {backend!r}')
+        if backend == 'apriltag3' and self.dictionary_name not in _APRILTAG3_FAMILIES:
+            raise ValueError(f"tags backend 'apriltag3' decodes {sorted(_APRILTAG3_FAMILIES)}, "
+                             f'not {self.dictionary_name}; use the aruco backend')
+        if backend == 'apriltag3' and refine not in ('edges', 'none'):
+            raise ValueError("tags backend 'apriltag3' refines with 'edges' or 'none', "
+                             f'not {refine!r}')
+        if int(threads) != threads or not 1 <= int(threads) <= 64:
+            raise ValueError(f'threads must be an integer in [1, 64], got {threads}')
+        self.backend = backend
         lo, hi, step = (int(x) for x in adaptive_win)
         if not (3 <= lo <= hi and step >= 1):
             raise ValueError(f'adaptive_win must be (min >= 3, max >= min, step >= 1), got '
@@ -191,6 +270,7 @@ class TagDetector:
         if not (np.isfinite(edge_window) and edge_window >= 0):
             raise ValueError(f'edge_window must be >= 0 (px; 0 = automatic), got {edge_window}')
         p = cv2.aruco.DetectorParameters()
+        default = cv2.aruco.DetectorParameters()
         p.adaptiveThreshWinSizeMin, p.adaptiveThreshWinSizeMax = lo, hi
         p.adaptiveThreshWinSizeStep = step
         p.minMarkerPerimeterRate = float(min_perimeter_rate)
@@ -199,40 +279,80 @@ class TagDetector:
         p.detectInvertedMarker = bool(detect_inverted)
         p.minMarkerDistanceRate = float(min_marker_distance_rate)
         p.cornerRefinementMethod = _CV_REFINE[refine]
+        default.cornerRefinementMethod = _CV_REFINE[refine]
+        default.detectInvertedMarker = bool(detect_inverted)
         self.edge_window = float(edge_window)
-        self._detector = cv2.aruco.ArucoDetector(self._dict, p)
+        self.complete = bool(complete)
+        self._passes = []
+        if backend == 'aruco':
+            self._passes.append(cv2.aruco.ArucoDetector(self._dict, p))
+            same = all(abs(getattr(p, k) - getattr(default, k)) < 1e-12 for k in (
+                'adaptiveThreshWinSizeMin', 'adaptiveThreshWinSizeMax',
+                'adaptiveThreshWinSizeStep', 'minMarkerPerimeterRate', 'maxMarkerPerimeterRate',
+                'errorCorrectionRate', 'minMarkerDistanceRate'))
+            if self.complete and not same:
+                self._passes.append(cv2.aruco.ArucoDetector(self._dict, default))
+            self._at3 = None
+        else:
+            self._at3 = _apriltag3(_APRILTAG3_FAMILIES[self.dictionary_name], threads)
         self.camera = camera
         self.cells = int(self._dict.markerSize) + 2
 
-    def detect(self, gray: np.ndarray) -> list[TagDetection]:
-        """Return the decoded tags (wanted ids only) by id; an id seen at two places is dropped."""
-        img = _to_uint8(gray)
-        corners, ids, _ = self._detector.detectMarkers(img)
-        if ids is None or len(ids) == 0:
-            return []
-        ids = ids.reshape(-1).astype(int)
-        keep = {}
-        dup = set()
-        for c, i in zip(corners, ids):
-            if self.ids and i not in self.ids:
-                continue
-            c = np.asarray(c, dtype=float).reshape(4, 2) + _OFFSET.get(self.refine, 0.0)
-            if i in keep:
-                side = np.linalg.norm(c - np.roll(c, -1, axis=0), axis=1).min()
-                if np.abs(keep[i] - c).max() > 0.1 * side:
-                    dup.add(i)         # two different places: ambiguous (the same tag twice
-                continue               # found from two thresholds is kept once)
-            keep[i] = c
+    def candidates(self, img: np.ndarray) -> list[tuple[int, np.ndarray]]:
+        """Return every decoded ``(id, corners (4, 2))`` of every pass, wanted ids only."""
         out = []
-        for i in sorted(keep):
-            if i in dup:
+        if self._at3 is not None:
+            for d in self._at3.detect(img):
+                # AprilTag 3 (measured on renders, test_vision_tags.py): its corners 1, 0, 3, 2
+                # are OpenCV's TL, TR, BR, BL, with pixel corners at integers (+½ px)
+                c = np.asarray(d.corners, dtype=float)[[1, 0, 3, 2]] - 0.5
+                out.append((int(d.tag_id), c))
+        for det in self._passes:
+            corners, ids, _ = det.detectMarkers(img)
+            if ids is None:
                 continue
-            c = keep[i]
-            if self.refine == 'edges':
-                c = refine_corners(img, c, self.cells, self.camera, self.edge_window)
-                if c is None:
-                    continue
-            out.append(TagDetection(int(i), c))
+            for c, i in zip(corners, ids.reshape(-1)):
+                out.append((int(i), np.asarray(c, dtype=float).reshape(4, 2)
+                            + _OFFSET.get(self.refine, 0.0)))
+        if self.ids:
+            out = [(i, c) for i, c in out if i in self.ids]
+        return out
+
+    def detect(self, gray: np.ndarray) -> list[TagDetection]:
+        """
+        Return every decoded tag (wanted ids only), by id then by position (row, column).
+
+        Outlines of one physical tag (nested, or from two passes) count once;
+        physical tags sharing an id are all reported, each with ``count``.
+        """
+        img = _to_uint8(gray)
+        groups: dict[int, list[list[np.ndarray]]] = {}
+        for i, c in self.candidates(img):
+            tags = groups.setdefault(i, [])
+            for g in tags:
+                if any(_same_tag(c, o) for o in g):
+                    g.append(c)
+                    break
+            else:
+                tags.append([c])
+        out = []
+        for i in sorted(groups):
+            found = []
+            for g in groups[i]:
+                g = sorted(g, key=_quad_area, reverse=True)   # the outer outline first
+                c, refined = g[0], True
+                if self.refine == 'edges':
+                    for cand in g:
+                        r = refine_corners(img, cand, self.cells, self.camera, self.edge_window)
+                        if r is not None:
+                            c = r
+                            break
+                    else:
+                        refined = False
+                found.append((c, refined))
+            found.sort(key=lambda cr: (round(float(cr[0][:, 1].mean()), 3),
+                                       round(float(cr[0][:, 0].mean()), 3)))
+            out += [TagDetection(int(i), c, len(found), r) for c, r in found]
         return out
 
 
