@@ -30,6 +30,7 @@ perspective images (bench/bench_tags.py, docs/TAGS.md).
 
 from __future__ import annotations
 
+import atexit
 from dataclasses import dataclass
 
 import cv2
@@ -162,16 +163,35 @@ _APRILTAG3_FAMILIES = {'apriltag_36h11': 'tag36h11', 'apriltag_25h9': 'tag25h9',
                        'apriltag_16h5': 'tag16h5'}
 
 
+#: AprilTag 3 detectors by (family, threads), never freed: pupil-apriltags 1.0.4 corrupts
+#: the heap when a second detector is freed after a first (tag16h5/tag25h9 here; the
+#: free-order bug of duckietown/lib-dt-apriltags#26), and a node rebuilds its detector on
+#: every parameter change.  One per process and family; not for concurrent threads.  At
+#: exit their destructor is disarmed (the process's memory goes back to the system anyway).
+_AT3_DETECTORS: dict = {}
+
+
+@atexit.register
+def _disarm_apriltag3() -> None:
+    for det in _AT3_DETECTORS.values():
+        det.tag_detector_ptr = None
+
+
 def _apriltag3(family: str, threads: int):
-    """Return a ``pupil_apriltags.Detector`` (ImportError with the remedy when not installed)."""
+    """Return the process's ``pupil_apriltags.Detector`` (ImportError with the remedy)."""
+    key = (family, int(threads))
+    if key in _AT3_DETECTORS:
+        return _AT3_DETECTORS[key]
     try:
         import pupil_apriltags
     except ImportError:
         raise ImportError("tags.backend 'apriltag3' needs the optional package pupil-apriltags "
                           "(BSD): pip install pupil-apriltags; or use tags.backend 'aruco'"
                           ) from None
-    return pupil_apriltags.Detector(families=family, nthreads=int(threads), quad_decimate=1.0,
-                                    refine_edges=True)
+    det = pupil_apriltags.Detector(families=family, nthreads=int(threads), quad_decimate=1.0,
+                                   refine_edges=True)
+    _AT3_DETECTORS[key] = det
+    return det
 
 
 def _same_tag(a: np.ndarray, b: np.ndarray) -> bool:
