@@ -175,8 +175,10 @@ FEATURE_EXTRACTOR = ParamSchema([
               'moments, tags for tag targets)',
               choices=('auto',) + EXTRACTORS),
     ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
-              'lost, or fit an ellipse to the visible edge (a circle is always reported lost)',
-              choices=('lost', 'fit'),
+              'lost, fit an ellipse to the visible rim of its blob (fit), or refine the '
+              "predicted ellipse from sub-pixel grey-level edge points, the occluder's and "
+              "the border's rejected (edges); a circle is always reported lost",
+              choices=('lost', 'fit', 'edges'),
               dynamic=True),
     ParamSpec('sphere.min_area', 20, 'smallest sphere or circle image kept (px)', min=1,
               dynamic=True),
