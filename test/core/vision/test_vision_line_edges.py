@@ -30,8 +30,8 @@ def render(W=320, H=240, width=None, occ=None, ss=8, blur=0.8, noise=2.0, seed=0
     if occ is not None:
         big[(U >= occ[0]) & (U < occ[2]) & (V >= occ[1]) & (V < occ[3])] = occ[4]
     img = big.reshape(H, ss, W, ss).mean(axis=(1, 3))
-    img = cv2.GaussianBlur(img, (0, 0), blur) + np.random.default_rng(seed).normal(0, noise,
-                                                                                  img.shape)
+    img = cv2.GaussianBlur(img, (0, 0), blur)
+    img = img + np.random.default_rng(seed).normal(0, noise, img.shape)
     return np.clip(img, 0, 255).astype(np.uint8)
 
 
@@ -43,11 +43,11 @@ def predicted(offset=3.0, turn=0.035):
 
 
 CASES = {
-    'step edge': dict(mode='step', kw={}),
-    'stripe 4 px': dict(mode='ridge', kw={'width': 4}),
-    'stripe, half hidden by a bright card': dict(mode='ridge',
-                                                 kw={'width': 4, 'occ': (100, 0, 180, 120, 220)}),
-    'step, half hidden by a grey card': dict(mode='step', kw={'occ': (100, 0, 180, 120, 120)}),
+    'step edge': {'mode': 'step', 'kw': {}},
+    'stripe 4 px': {'mode': 'ridge', 'kw': {'width': 4}},
+    'stripe, half hidden by a bright card': {'mode': 'ridge',
+                                             'kw': {'width': 4, 'occ': (100, 0, 180, 120, 220)}},
+    'step, half hidden by a grey card': {'mode': 'step', 'kw': {'occ': (100, 0, 180, 120, 120)}},
 }
 
 
