@@ -81,13 +81,13 @@ def test_line_partly_out_of_the_image_and_refusals():
         refine_line(render(), [1.0, 1.0], [1.0, 1.0])
     with pytest.raises(ValueError, match='2-D'):
         refine_line(np.zeros((3, 3, 3)), *predicted())
-    assert _clip_to_image(np.array([10.0, 10.0]), np.array([1.0, 0.0]), 320, 240) == (-10.0,
-                                                                                       309.0)
+    span = _clip_to_image(np.array([10.0, 10.0]), np.array([1.0, 0.0]), 320, 240)
+    assert span == (-10.0, 309.0)
 
 
 def test_real_lines_against_canny():
     """
-    ViSP's photos: every marked edge refined from its coarse mark within 0.5 px of the reference.
+    The photos (ViSP): every marked edge, refined from its mark, within 0.5 px of the reference.
 
     Reference: ``cv2.fitLine`` of Canny's pixels within 3 px of the coarse
     mark (integer positions on one side of the step: allow 0.5 px), compared
