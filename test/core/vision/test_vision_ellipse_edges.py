@@ -178,3 +178,46 @@ def test_real_occluded_disc_against_its_drawing():
     centre, (a, b), _ = _ellipse_of(m.values)
     assert np.abs(centre - [155.0, 111.0]).max() < 0.6
     assert abs(a - 56.6) < 0.6 and abs(b - 56.6) < 0.6
+
+
+def test_circle_stage_edges_policy_cut_and_occluded():
+    """
+    3D-circle stage, truncated='edges': a cut or occluded disc measured from its refined rim.
+
+    Reference: the same disc whole (the region's moments, exact on these
+    renders).  Cut by the border (the right 90 px of the image removed) and
+    hidden 30 % by a black card: centre within 0.15 px, second moments and
+    the spherical area within 1.5 %.  The ``lost`` policy loses the cut disc
+    and takes the occluded one at face value (its moments off by > 10 %).
+    """
+    from vs_ros.core.cameras.base import Intrinsics
+    from vs_ros.core.cameras.perspective import PerspectiveCamera
+    from vs_ros.core.kinds.circle.extraction import CircleExtractionStage
+    cam = PerspectiveCamera(Intrinsics(400.0, 400.0, 159.5, 119.5, 320, 240))
+
+    def close(m, ref):
+        assert m.valid
+        assert np.abs(m.values[:2] - ref.values[:2]).max() < 0.15
+        rel = np.abs(m.values[2:6] - ref.values[2:6]) / np.abs(ref.values[2:6])
+        assert rel[[0, 2, 3]].max() < 0.015, rel          # n20, n02, sm.000
+
+    for c, img in (((200.0, 120.7), lambda im: im[:, :230].copy()),
+                   ((150.3, 120.7), None)):
+        whole = render(320, 240, c, AX, ANG)
+        ref = CircleExtractionStage(cam).process(whole)
+        assert ref.valid
+        if img is None:
+            seen = render(320, 240, c, AX, ANG, occ=(175, 40, 260, 200), occ_level=10)
+        else:
+            seen = img(whole)
+        old = CircleExtractionStage(cam).process(seen)
+        assert not old.valid or np.abs((old.values[2:5] - ref.values[2:5])
+                                       / ref.values[2:5]).max() > 0.1
+        st = CircleExtractionStage(cam, truncated='edges')
+        m = st.process(seen)
+        assert st.reason == 'edges' and 0.5 < m.quality[0] < 0.97
+        close(m, ref)
+        m = st.process(whole)                   # whole again: the region, as with 'lost'
+        assert st.reason == 'ok' and np.allclose(m.values, ref.values)
+    with pytest.raises(ValueError, match='truncated'):
+        CircleExtractionStage(cam, truncated='fit')

@@ -177,7 +177,8 @@ FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('sphere.truncated', 'lost', 'a sphere cut by the border or occluded: report it '
               'lost, fit an ellipse to the visible rim of its blob (fit), or refine the '
               "predicted ellipse from sub-pixel grey-level edge points, the occluder's and "
-              "the border's rejected (edges); a circle is always reported lost",
+              "the border's rejected (edges; docs/EDGE_FITS.md); a 3D circle: lost or edges, a "
+              'polygon: lost',
               choices=('lost', 'fit', 'edges'),
               dynamic=True),
     ParamSpec('sphere.min_area', 20, 'smallest sphere or circle image kept (px)', min=1,

@@ -53,16 +53,25 @@ def build_target(kind: str, t: TargetConfig) -> Target:
 
 def make_region_extraction(e: ExtractionConfig, target: Target, camera, cTo_desired,
                            stage=CircleExtractionStage, what: str = 'circle'):
-    """Return a planar-region extractor (a region cut by the border is always lost)."""
-    if e.sphere_truncated != 'lost':
-        raise ValueError(f'the {target.kind} extractor reports a cut {what} lost: '
-                         "sphere.truncated must be 'lost'")
+    """Return a planar-region extractor (a cut circle: lost, or its rim refined with 'edges')."""
+    allowed = ('lost', 'edges') if stage is CircleExtractionStage else ('lost',)
+    if e.sphere_truncated not in allowed:
+        raise ValueError(f'the {target.kind} extractor reports a cut {what} lost'
+                         + (" or refines its rim: sphere.truncated must be 'lost' or 'edges'"
+                            if len(allowed) == 2 else ": sphere.truncated must be 'lost'"))
+    if stage is CircleExtractionStage:
+        return stage(camera, threshold=e.dots_threshold, min_area=e.sphere_min_area,
+                     truncated=e.sphere_truncated)
     return stage(camera, threshold=e.dots_threshold, min_area=e.sphere_min_area)
 
 
 def configure_extraction(stage: CircleExtractionStage, e: ExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
-    stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area)
+    if type(stage) is CircleExtractionStage:
+        stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area,
+                        truncated=e.sphere_truncated)
+    else:
+        stage.configure(threshold=e.dots_threshold, min_area=e.sphere_min_area)
 
 
 def lost_measurement(target: Target):

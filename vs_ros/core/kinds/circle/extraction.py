@@ -17,7 +17,13 @@ with the anti-aliasing coverage of its outer rim, and measures
 A region that is absent, too small, cut by the image border, reaching
 pixels the camera cannot lift (dead zone, outside the field of view) or
 occluded (``m00`` below ``min_visible_fraction`` of its fitted ellipse) is
-reported lost: every entry NaN with quality 0.  A ring must be a few pixels
+reported lost: every entry NaN with quality 0 — unless ``truncated='edges'``:
+then the disc's outer rim is refined from sub-pixel grey-level edge points
+along the predicted ellipse (the last frame's, else the blob's fit;
+:func:`vision.ellipse_edges.refine_ellipse`, the border's and the occluder's
+points rejected) and a disc whose rim is cut is measured from that ellipse:
+its pixel moments (thesis B.12) and the spherical moments of its
+supersampled coverage, quality the seen share of the rim.  A ring must be a few pixels
 wide in the image (≳ 3 px) for its rim to be found.
 """
 
@@ -29,6 +35,7 @@ import numpy as np
 from ...features.moments import moment_exponents
 from ...stages.measurement import Measurement
 from ...vision.blobs import edge_points, extract_region, fit_ellipse, region_moments
+from ...vision.ellipse_edges import refine_ellipse
 from ...vision.spherical_moments import spherical_moments
 
 #: the disc's image moments in pixels
@@ -57,25 +64,30 @@ class CircleExtractionStage:
     """Image and spherical moments of the (filled) circle's image; see the module docstring."""
 
     def __init__(self, camera, threshold: float | None = None, min_area: int = 20,
-                 min_visible_fraction: float = 0.9):
+                 min_visible_fraction: float = 0.9, truncated: str = 'lost'):
         if not 0.0 < float(min_visible_fraction) <= 1.0:
             raise ValueError(f'min_visible_fraction must be in (0, 1], got '
                              f'{min_visible_fraction}')
         self.camera = camera
         self.min_visible_fraction = float(min_visible_fraction)
-        self.configure(threshold, min_area)
+        self._ellipse = None
+        self.configure(threshold, min_area, truncated)
         #: why the last frame was lost ('ok' when it was not)
         self.reason = 'ok'
 
-    def configure(self, threshold=None, min_area=20) -> None:
-        """Change the threshold (None/negative = automatic) and the minimum area (px)."""
+    def configure(self, threshold=None, min_area=20, truncated='lost') -> None:
+        """Change the threshold (None/negative = automatic), minimum area (px), cut discs."""
         self.threshold = None if threshold is None or threshold < 0 else float(threshold)
         if int(min_area) < 1:
             raise ValueError(f'min_area must be >= 1, got {min_area}')
+        if truncated not in ('lost', 'edges'):
+            raise ValueError(f"truncated must be 'lost' or 'edges', got {truncated!r}")
         self.min_area = int(min_area)
+        self.truncated = truncated
 
     def reset(self) -> None:
-        """Nothing to forget (kept for a uniform stage interface)."""
+        """Forget the last ellipse (the ``edges`` policy's prediction)."""
+        self._ellipse = None
 
     def _lost(self, reason: str) -> Measurement:
         self.reason = reason
@@ -106,6 +118,10 @@ class CircleExtractionStage:
     def process(self, gray: np.ndarray) -> Measurement:
         """One frame → the disc's pixel moments and spherical moments (lost: NaN, quality 0)."""
         region = extract_region(gray, self.threshold, hollow=True, min_area=1)
+        if self.truncated == 'edges' and region is not None and region.area_px >= self.min_area:
+            cut = self._from_edges(gray, region)
+            if cut is not None:
+                return cut
         problem = self._problem(region)
         if problem is not None:
             return self._lost(problem)
@@ -121,4 +137,62 @@ class CircleExtractionStage:
         if not np.isfinite(values).all():
             return self._lost('not_finite')
         self.reason = 'ok'
+        if self.truncated == 'edges':
+            self._ellipse = _ellipse_of((gu, gv, n20, n11, n02))
         return Measurement(REGION_LABELS, values, np.full(values.size, min(visible, 1.0)))
+
+    def _from_edges(self, gray: np.ndarray, region) -> Measurement | None:
+        """
+        Measure a disc whose rim is cut from its refined ellipse; None = measure the region.
+
+        None when the whole rim is seen (coverage >= 97 %: the region is
+        exact) or when no ellipse is found (the region's tests then decide).
+        """
+        fit = None
+        if self._ellipse is not None:
+            fit = refine_ellipse(gray, *self._ellipse, min_coverage=0.5)
+        if fit is None:
+            rim = fit_ellipse(edge_points(region, gray.shape))
+            if rim is not None:
+                fit = refine_ellipse(gray, rim[0][:2], rim[1], rim[2], min_coverage=0.5)
+        if fit is None:
+            self._ellipse = None
+            return None
+        self._ellipse = (fit.centre, fit.axes, fit.angle)
+        if fit.coverage >= 0.97 and not region.touches_border:
+            return None
+        cov, origin = _ellipse_coverage(fit.centre, fit.axes, fit.angle)
+        try:
+            m = spherical_moments(cov, origin, self.camera, MOMENT_ORDER)
+        except ValueError:
+            return self._lost('dead_zone')
+        values = np.concatenate([fit.moments, [m[e] for e in MOMENT_EXPONENTS]])
+        if not np.isfinite(values).all():
+            return self._lost('not_finite')
+        self.reason = 'edges'
+        return Measurement(REGION_LABELS, values, np.full(values.size, fit.coverage))
+
+
+def _ellipse_of(mom):
+    """``(centre, (a, b), angle)`` of the filled ellipse of ``(gu, gv, n20, n11, n02)``."""
+    w, vec = np.linalg.eigh(4.0 * np.array([[mom[2], mom[3]], [mom[3], mom[4]]]))
+    if not (np.isfinite(w).all() and w[0] > 0):
+        return None
+    return (np.array(mom[:2], dtype=float), (float(np.sqrt(w[1])), float(np.sqrt(w[0]))),
+            float(np.arctan2(vec[1, 1], vec[0, 1])))
+
+
+def _ellipse_coverage(centre, axes, angle, ss: int = 4):
+    """Return the coverage map of a filled ellipse (``ss``² samples a pixel) and its origin."""
+    a, b = axes
+    r = int(np.ceil(max(a, b))) + 2
+    u0, v0 = int(np.floor(centre[0])) - r, int(np.floor(centre[1])) - r
+    o = (np.arange(ss) + 0.5) / ss - 0.5
+    us = (u0 + np.arange(2 * r + 1)[:, None] + o).ravel()
+    vs = (v0 + np.arange(2 * r + 1)[:, None] + o).ravel()
+    U, V = np.meshgrid(us, vs)
+    c, s = np.cos(angle), np.sin(angle)
+    x, y = c * (U - centre[0]) + s * (V - centre[1]), -s * (U - centre[0]) + c * (V - centre[1])
+    inside = ((x / a) ** 2 + (y / b) ** 2 <= 1.0).astype(float)
+    n = 2 * r + 1
+    return inside.reshape(n, ss, n, ss).mean(axis=(1, 3)), (u0, v0)
