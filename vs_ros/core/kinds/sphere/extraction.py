@@ -81,7 +81,7 @@ class SphereExtractionStage:
 
     def _from_edges(self, gray: np.ndarray, b) -> Measurement:
         """
-        The ``'edges'`` policy: the predicted ellipse refined from grey-level edge points.
+        Refine the predicted ellipse from grey-level edge points (the ``'edges'`` policy).
 
         A blob whose whole rim is found on the ellipse (coverage >= 97 %) is
         measured from its region as with ``'lost'`` (the most accurate); one
