@@ -209,3 +209,29 @@ def test_lines_config_converges_in_the_core_loop():
     res = run(params, max_iterations=300)
     assert res.converged, res.summary()
     assert res.translation_error < 1e-3 and np.rad2deg(res.rotation_error) < 0.1
+
+
+def test_edges_refinement_keeps_the_features():
+    """
+    With lines.refine='edges' the rendered lines give the geometry's features (perspective).
+
+    Within 2.5e-3 where the blobs' fit gives 5e-4: on these clean renders the
+    ridge points move the lines by up to 0.1 px (their RMS 0.15 px); the edge
+    fit is for real frames (clutter, occluders), docs/EDGE_FITS.md.
+    """
+    cam = make_camera(CAMERAS['perspective'])
+    target = make_target(_params())
+    fam = make_family('line_spherical', target)
+    fam.set_desired(DESIRED)
+    stage = make_extraction(_params(**{'lines.refine': 'edges'}), target, cam, DESIRED)
+    assert stage.refine == 'edges'
+    img = Renderer(cam, target.scene_object, supersample=8).render(se3.inv(VIEW))
+    meas = stage.process(img)
+    assert meas.valid and stage.refined.all()
+    s_img, _ = fam.compute(meas, cam, VIEW)
+    assert np.abs(_wrap_diff(fam)(s_img, fam.from_truth(VIEW))).max() < 2.5e-3
+    with pytest.raises(ValueError, match='perspective'):
+        make_extraction(_params(**{'lines.refine': 'edges'}), target,
+                        make_camera(CAMERAS['unified']), DESIRED)
+    with pytest.raises(ValueError, match='refine'):
+        stage.configure(refine='ransac')

@@ -187,6 +187,10 @@ FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('lines.max_width_ratio', 0.2, 'a blob whose RMS width across its fitted great '
               'circle exceeds this fraction of its RMS length is not one line (lost)',
               min=0.0, min_exclusive=True, max=1.0, dynamic=True),
+    ParamSpec('lines.refine', 'blobs', "lines: the blobs' great circles (any camera), or "
+              'refined from sub-pixel ridge points along each predicted line, clutter and '
+              'occluders rejected (edges: perspective cameras; docs/EDGE_FITS.md)',
+              choices=('blobs', 'edges'), dynamic=True),
     ParamSpec('dots.threshold', -1.0, 'binarisation threshold (grey level); -1 = Otsu',
               min=-1.0, max=65535.0, dynamic=True),
     ParamSpec('dots.min_area', 3, 'smallest blob kept (px)', min=1, dynamic=True),

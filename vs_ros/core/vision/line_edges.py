@@ -101,14 +101,17 @@ def _search(img, base, normal, reach, mode):
 
 
 def refine_line(gray: np.ndarray, p0, p1, mode: str = 'step', reach: float = 6.0,
-                spacing: float = 3.0, iterations: int = 3,
-                min_fraction: float = 0.2) -> LineEdges | None:
+                spacing: float = 3.0, iterations: int = 3, min_fraction: float = 0.2,
+                span: float | None = None) -> LineEdges | None:
     """
     Refine the predicted line through ``p0``, ``p1`` (px) on ``gray``; None when not found.
 
     ``reach`` the search half-length along the normal (px), ``spacing`` the
-    distance between stations (px); None when fewer than 6 points or than
-    ``min_fraction`` of the in-image stations remain inliers.
+    distance between stations (px); ``span`` None = stations along the whole
+    line inside the image, else along the segment ``p0``–``p1`` lengthened
+    by ``span`` × its length at each end (a segment among others); None when
+    fewer than 6 points or than ``min_fraction`` of the in-image stations
+    remain inliers.
     """
     img = np.asarray(gray)
     if img.ndim != 2 or img.size == 0:
@@ -125,12 +128,19 @@ def refine_line(gray: np.ndarray, p0, p1, mode: str = 'step', reach: float = 6.0
         raise ValueError(f'the predicted line needs two distinct finite points, got {p0}, {p1}')
     point, direction = p0, d / L
     h, w = img.shape
+    if span is not None:
+        if not span >= 0:
+            raise ValueError(f'span must be >= 0 or None, got {span}')
+        seg = (-span * L, (1.0 + span) * L)
     fit = None
     for it in range(int(iterations)):
-        span = _clip_to_image(point, direction, w, h)
-        if span is None:
+        lim = _clip_to_image(point, direction, w, h)
+        if lim is None:
             return None
-        t = np.arange(span[0] + 1.0, span[1] - 1.0 + 1e-9, spacing)
+        if span is not None:                     # the segment, in the current parameter
+            s0 = (p0 - point) @ direction
+            lim = (max(lim[0], s0 + seg[0]), min(lim[1], s0 + seg[1]))
+        t = np.arange(lim[0] + 1.0, lim[1] - 1.0 + 1e-9, spacing)
         if t.size < 6:
             return None
         normal = np.array([-direction[1], direction[0]])

@@ -62,14 +62,14 @@ def make_extraction(e: ExtractionConfig, target: Target, camera,
     return LineExtractionStage(camera, ends, normals, threshold=e.dots_threshold,
                                min_area=e.lines_min_area,
                                max_width_ratio=e.lines_max_width_ratio,
-                               max_jump_px=e.tracker_max_jump_px)
+                               max_jump_px=e.tracker_max_jump_px, refine=e.lines_refine)
 
 
 def configure_extraction(stage: LineExtractionStage, e: ExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
     stage.configure(threshold=e.dots_threshold, min_area=e.lines_min_area,
                     max_width_ratio=e.lines_max_width_ratio,
-                    max_jump_px=e.tracker_max_jump_px)
+                    max_jump_px=e.tracker_max_jump_px, refine=e.lines_refine)
 
 
 def lost_measurement(target: Target):

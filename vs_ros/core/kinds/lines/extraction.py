@@ -22,15 +22,28 @@ first frame, then the previous one), and published as two image points
 ``l{i}a`` and ``l{i}b`` of the fitted curve, at ``±α`` about the centre of
 the visible arc, so that ``lift(a) × lift(b) ∝ n1``: the control families
 lift them through the camera model like dots.
+
+``refine='edges'`` (perspective cameras, whose lines are straight in the
+image): each matched line is then refined from sub-pixel ridge points
+along its whole predicted line, robustly refitted
+(:func:`vision.line_edges.refine_line`; clutter or an occluder on the
+stripe rejected, a line partly out of the image followed to the border),
+and its two published points are moved onto the refined line; when the
+refinement fails the blob's points are kept (``refined`` says which).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ...cameras.perspective import PerspectiveCamera
 from ...stages.measurement import Measurement
 from ...vision.assignment import linear_sum_assignment
 from ...vision.line_blobs import arc_point, detect_line_blobs
+from ...vision.line_edges import refine_line
+
+#: line refinements: the blobs' great circles, or sub-pixel ridge points (perspective only)
+LINE_REFINEMENTS = ('blobs', 'edges')
 
 #: an alternative assignment this close (× the best total cost, + px) makes a match ambiguous
 AMBIGUITY_RATIO = 1.5
@@ -94,7 +107,8 @@ class LineExtractionStage:
 
     def __init__(self, camera, reference_ends: np.ndarray, reference_normals: np.ndarray,
                  threshold: float | None = None, min_area: int = 30,
-                 max_width_ratio: float = 0.2, max_jump_px: float = 40.0):
+                 max_width_ratio: float = 0.2, max_jump_px: float = 40.0,
+                 refine: str = 'blobs'):
         """
         Take the desired image as reference: ends (N, 2, 2) px, normals (N, 3).
 
@@ -112,12 +126,19 @@ class LineExtractionStage:
         self._desired = (ends, ends.mean(axis=1), nrm / np.linalg.norm(nrm, axis=1,
                                                                        keepdims=True))
         self._ref: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-        self.configure(threshold, min_area, max_width_ratio, max_jump_px)
+        self.configure(threshold, min_area, max_width_ratio, max_jump_px, refine)
         self.last_blobs: list = []
+        #: per line, whether the last frame's points come from the edge refinement
+        self.refined = np.zeros(self.n_lines, dtype=bool)
 
     def configure(self, threshold=None, min_area=30, max_width_ratio=0.2,
-                  max_jump_px=40.0) -> None:
-        """Change the threshold (None/negative = Otsu), blob size, thinness and gate."""
+                  max_jump_px=40.0, refine='blobs') -> None:
+        """Change the threshold (None/negative = Otsu), blob size, thinness, gate, refinement."""
+        if refine not in LINE_REFINEMENTS:
+            raise ValueError(f'refine must be one of {LINE_REFINEMENTS}, got {refine!r}')
+        if refine == 'edges' and type(self.camera) is not PerspectiveCamera:
+            raise ValueError("lines refine 'edges' needs a perspective camera (straight image "
+                             f'lines), not {type(self.camera).__name__}')
         self.threshold = None if threshold is None or threshold < 0 else float(threshold)
         if int(min_area) < 1:
             raise ValueError(f'min_area must be >= 1, got {min_area}')
@@ -128,6 +149,7 @@ class LineExtractionStage:
         self.min_area = int(min_area)
         self.max_width_ratio = float(max_width_ratio)
         self.max_jump_px = float(max_jump_px)
+        self.refine = refine
 
     @property
     def initialised(self) -> bool:
@@ -191,4 +213,20 @@ class LineExtractionStage:
             valid &= np.isfinite(uv).all(axis=(1, 2))
             if self._ref is not None or valid.all():
                 self._ref = (new_ends, new_mid, new_n)
+            if self.refine == 'edges':
+                self._refine(gray, uv, valid, new_ends)
         return lines_measurement(uv, valid)
+
+    def _refine(self, gray, uv, valid, ends) -> None:
+        """Move each valid line's two points onto its edge-refined image line (in place)."""
+        self.refined[:] = False
+        for i in np.flatnonzero(valid):
+            e = ends[i]
+            if not (np.isfinite(e).all() and np.linalg.norm(e[1] - e[0]) > 1.0):
+                continue
+            fit = refine_line(gray, e[0], e[1], mode='ridge', span=0.25, min_fraction=0.5)
+            if fit is None:
+                continue
+            nrm = np.array([-fit.direction[1], fit.direction[0]])
+            uv[i] = uv[i] - np.outer((uv[i] - fit.point) @ nrm, nrm)    # foot points
+            self.refined[i] = True
