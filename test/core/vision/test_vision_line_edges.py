@@ -109,3 +109,19 @@ def test_real_lines_against_canny():
             assert fit.rms < 0.5
             n += 1
     assert n == 5
+
+
+def test_span_limits_the_stations_to_the_segment():
+    """span=0.25: only the predicted segment lengthened by a quarter is searched."""
+    img = render()
+    p0, p1 = predicted()
+    d = (p1 - p0) / np.linalg.norm(p1 - p0)
+    a, b = p0 + 60.0 * d, p0 + 120.0 * d                  # a 60 px segment of the line
+    fit = refine_line(img, a, b, mode='step', span=0.25)
+    assert fit is not None and np.abs(fit.ends @ N - C).max() < 0.06
+    along = (fit.ends - a) @ d
+    assert along.min() > -15.0 - 3.0 and along.max() < 60.0 + 15.0 + 3.0
+    whole = refine_line(img, a, b, mode='step')
+    assert np.ptp((whole.ends - a) @ d) > 200.0             # the whole line in the image
+    with pytest.raises(ValueError, match='span'):
+        refine_line(img, a, b, span=-1.0)
