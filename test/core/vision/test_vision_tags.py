@@ -154,13 +154,14 @@ def test_nested_outlines_of_one_tag_count_once():
         assert np.abs(det[0].corners - want).max() < 0.1
 
 
-@pytest.mark.parametrize('tilt', [60.0, 70.0])
+@pytest.mark.parametrize('tilt', [60.0, 70.0, 75.0])
 def test_strongly_foreshortened_tag_is_found(tilt):
     """
-    A tag turned 70° from the camera is decoded, corners within 0.25 px.
+    A tag turned 70° (and 75°) from the camera is decoded, corners within 0.25 px.
 
-    At 75° about the diagonal the edge fit is off by 2 px (AprilTag 3's own
-    corners 0.13 px): docs/TAGS.md, a known limit.
+    About the diagonal it is a thin rhombus whose four sides are long: the
+    edge search's cell is its extent across each edge (before issue 30 the
+    side's length: 2 px off at 75°).
     """
     board = TagBoard.single('apriltag_36h11', 5, 0.2)
     for axis in ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.7071, 0.7071, 0.0]):

@@ -457,11 +457,14 @@ def refine_corners(img: np.ndarray, corners: np.ndarray, cells: int, camera=None
         L = np.linalg.norm(b - a, axis=1)
         if L.min() < 4.0:
             return None
-        cell = float(L.min()) / cells
-        half = edge_window or max(min(cell / 3.0, 6.0), 1.0)
-        reach = 0.8 * cell if it == 0 else 0.0
         tdir = (b - a) / L[:, None]
         nrm = np.stack([-tdir[:, 1], tdir[:, 0]], axis=1)
+        # a cell across each edge: the quadrilateral's extent normal to it (a strongly
+        # foreshortened tag is a thin rhombus whose sides are all long), not only its length
+        height = np.abs(np.einsum('kj,kij->ki', nrm, c[None, :, :] - a[:, None, :])).max(axis=1)
+        cell = float(np.minimum(L, height).min()) / cells
+        half = edge_window or max(min(cell / 3.0, 6.0), 1.0)
+        reach = 0.8 * cell if it == 0 else 0.0
         flip = np.einsum('ij,ij->i', nrm, centre - 0.5 * (a + b)) < 0
         nrm[flip] *= -1.0
         samples = int(np.clip(0.5 * L.max(), 8, 100))
