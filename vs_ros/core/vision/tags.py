@@ -463,6 +463,7 @@ def refine_corners(img: np.ndarray, corners: np.ndarray, cells: int, camera=None
         # foreshortened tag is a thin rhombus whose sides are all long), not only its length
         height = np.abs(np.einsum('kj,kij->ki', nrm, c[None, :, :] - a[:, None, :])).max(axis=1)
         cell = float(np.minimum(L, height).min()) / cells
+        side_cell = float(L.min()) / cells       # a move of a corner along its sides
         half = edge_window or max(min(cell / 3.0, 6.0), 1.0)
         reach = 0.8 * cell if it == 0 else 0.0
         flip = np.einsum('ij,ij->i', nrm, centre - 0.5 * (a + b)) < 0
@@ -492,7 +493,7 @@ def refine_corners(img: np.ndarray, corners: np.ndarray, cells: int, camera=None
         back = np.isfinite(init).all(axis=1) & (np.einsum('ij,ij->i', p, init) < 0)
         p[back] *= -1.0
         uv = np.asarray(lifter.project(p), dtype=float).reshape(4, 2)
-        if not np.isfinite(uv).all() or np.abs(uv - start).max() > max(3.0, 1.2 * cell):
+        if not np.isfinite(uv).all() or np.abs(uv - start).max() > max(3.0, 1.2 * side_cell):
             return None
         c = uv
     return c
