@@ -34,11 +34,17 @@ LINES_MAX_WIDTH_RATIO = ParamSpec(
     'lines.max_width_ratio', 0.2, 'a blob whose RMS width across its fitted great '
     'circle exceeds this fraction of its RMS length is not one line (lost)',
     min=0.0, min_exclusive=True, max=1.0, dynamic=True)
+LINES_REFINE = ParamSpec(
+    'lines.refine', 'blobs', "lines: the blobs' great circles (any camera), or "
+    'refined from sub-pixel ridge points along each predicted line, clutter and '
+    'occluders rejected (edges: perspective cameras; docs/EDGE_FITS.md)',
+    choices=('blobs', 'edges'), dynamic=True)
 
 #: the ``target.*`` specs the kind reads (declared here or by the kind it builds on)
 TARGET_PARAMS = (LINES, LINE_LENGTH, LINE_WIDTH)
 #: the extractor settings the kind reads
-EXTRACTION_PARAMS = (DOTS_THRESHOLD, TRACKER_MAX_JUMP_PX, LINES_MIN_AREA, LINES_MAX_WIDTH_RATIO)
+EXTRACTION_PARAMS = (DOTS_THRESHOLD, TRACKER_MAX_JUMP_PX, LINES_MIN_AREA, LINES_MAX_WIDTH_RATIO,
+                     LINES_REFINE)
 
 LineTargetConfig = target_config('LineTargetConfig', ('lines',), TARGET_PARAMS, __name__)
 LineExtractionConfig = extraction_config('LineExtractionConfig', EXTRACTION_PARAMS, __name__)

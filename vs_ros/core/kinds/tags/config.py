@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from ..base.config import extraction_config, target_config
 from ...params import ParamSpec
-from ...vision.tags import DICTIONARIES as TAG_DICTIONARIES, REFINEMENTS as TAG_REFINEMENTS
+from ...vision.tags import (BACKENDS as TAG_BACKENDS, DICTIONARIES as TAG_DICTIONARIES,
+                            REFINEMENTS as TAG_REFINEMENTS)
 
 #: the ``target.type`` values of the kind
 TAG_TYPES = ('tag', 'tag_board')
@@ -43,6 +44,14 @@ TAGS_REFINE = ParamSpec(
     'tags.refine', 'edges', 'tag corner refinement: edges (border edges fitted as '
     "great circles through the camera model, docs/TAGS.md), or OpenCV's subpix, "
     'apriltag, contour, none', choices=TAG_REFINEMENTS, dynamic=True)
+TAGS_BACKEND = ParamSpec(
+    'tags.backend', 'aruco', 'tag decoder: aruco (OpenCV) or apriltag3 (the '
+    'optional pupil-apriltags package, 36h11/25h9/16h5 only; docs/TAGS.md)',
+    choices=TAG_BACKENDS, dynamic=True)
+TAGS_COMPLETE = ParamSpec(
+    'tags.complete', True, "aruco backend: a second pass with OpenCV's default "
+    'detector settings, so that no tag they find is missed (about 1.6x the '
+    'detection time; docs/TAGS.md)', dynamic=True)
 TAGS_ADAPTIVE_WIN = ParamSpec(
     'tags.adaptive_win', [3, 23, 10], 'tag detection: adaptive-threshold window '
     '[min, max, step] (px)', type='int[]', length=3, min=1, max=1001, dynamic=True)
@@ -66,7 +75,7 @@ TAGS_MIN_MARKER_DISTANCE_RATE = ParamSpec(
 #: the ``target.*`` specs the kind reads (declared here or by the kind it builds on)
 TARGET_PARAMS = (TAG_DICTIONARY, TAG_ID, TAG_SIDE, TAGS, TAG_MARGIN)
 #: the extractor settings the kind reads
-EXTRACTION_PARAMS = (TAGS_REFINE, TAGS_ADAPTIVE_WIN, TAGS_MIN_PERIMETER_RATE,
+EXTRACTION_PARAMS = (TAGS_REFINE, TAGS_BACKEND, TAGS_COMPLETE, TAGS_ADAPTIVE_WIN, TAGS_MIN_PERIMETER_RATE,
                      TAGS_MAX_PERIMETER_RATE, TAGS_ERROR_CORRECTION_RATE,
                      TAGS_EDGE_WINDOW, TAGS_MIN_MARKER_DISTANCE_RATE)
 
