@@ -34,6 +34,7 @@ setup(
             'controller = vs_ros.nodes.controller:main',
             'compose = vs_ros.nodes.compose:main',
             'jplus_learner = vs_ros.nodes.jplus_learner:main',
+            'video_camera = vs_ros.nodes.video_camera:main',
             'vs-ros = vs_ros.cli:main',
         ],
     },

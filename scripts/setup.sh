@@ -29,7 +29,7 @@ link_ros_layout() {
   # the venv's ament index (AMENT_PREFIX_PATH=$venv finds it) and mirror share/vs_ros (real
   # directories: ros2 launch does not follow directory links).
   mkdir -p "$venv/lib/vs_ros" "$venv/share/ament_index/resource_index/packages"
-  for n in sim_robot feature_extractor spherical_features controller compose jplus_learner; do
+  for n in sim_robot feature_extractor spherical_features controller compose jplus_learner video_camera; do
     ln -sf "$venv/bin/$n" "$venv/lib/vs_ros/$n"
   done
   touch "$venv/share/ament_index/resource_index/packages/vs_ros"

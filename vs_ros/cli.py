@@ -18,6 +18,9 @@
 ``vs-ros extract IMAGE [--config CFG] [--camera-info FILE] [--json] [--overlay OUT.png]``
     run the configured extractor (tags, dots) on a picture and print what it
     found (:mod:`vs_ros.extract`).
+``vs-ros camera VIDEO|FOLDER|GLOB [--rate HZ] [--camera-info FILE] [--loop] [--namespace NS]``
+    play a recording as the camera: the ``video_camera`` node publishes
+    ``camera/image_raw`` + ``camera/camera_info`` (:mod:`vs_ros.nodes.video_camera`).
 ``vs-ros teach [--node NS/controller] [--save]``
     call the running controller's ``~/teach`` service: its current features
     become ``s*``; ``--save`` also calls ``~/save_desired`` (docs/REAL_ROBOT.md).
@@ -169,6 +172,36 @@ def _cmd_teach(a) -> int:
         rclpy.try_shutdown()
 
 
+def _yaml_str(text: str) -> str:
+    """Quote ``text`` as a YAML string for a ``-p name:=value`` ROS argument."""
+    return "'" + str(text).replace("'", "''") + "'"
+
+
+def camera_ros_args(a) -> list[str]:
+    """Return the ``video_camera`` node's ROS arguments for ``vs-ros camera``'s options."""
+    p = [f'source:={_yaml_str(a.source)}', f'loop:={"true" if a.loop else "false"}',
+         f'encoding:={a.encoding}', f'wait_for_subscribers:={int(a.wait_for_subscribers)}',
+         f'frames.camera:={_yaml_str(a.frame_id)}']
+    if a.rate is not None:
+        p.append(f'rate_hz:={float(a.rate)!r}')
+    if a.camera_info:
+        p.append(f'camera_info_file:={_yaml_str(a.camera_info)}')
+    args = ['video_camera', '--ros-args']
+    for x in p:
+        args += ['-p', x]
+    if a.namespace:
+        from .launcher import check_namespace
+        args += ['-r', f'__ns:={check_namespace(a.namespace)}']
+    return args
+
+
+def _cmd_camera(a) -> int:
+    if a.rate is not None and not 0 < a.rate <= 1000:
+        raise ValueError(f'--rate must be in (0, 1000] Hz, got {a.rate:g}')
+    from .nodes.video_camera import main as video_camera_main
+    return video_camera_main(camera_ros_args(a))
+
+
 def main(argv=None) -> int:
     """Entry point of ``vs-ros``."""
     ap = argparse.ArgumentParser(prog='vs-ros', description=__doc__.strip().split('\n')[0])
@@ -240,6 +273,24 @@ def main(argv=None) -> int:
     sw.set_defaults(func=_cmd_sweep)
     from .extract import add_parser as add_extract_parser
     add_extract_parser(sub)
+    cm = sub.add_parser('camera', help='play a video or a folder of frames as the camera '
+                        '(camera/image_raw + camera/camera_info)')
+    cm.add_argument('source', help='a video file, a folder of frames, a quoted glob '
+                    '("frames/*.png") or a numbered pattern (image.%%04d.pgm)')
+    cm.add_argument('--rate', type=float, default=None, metavar='HZ',
+                    help="frames per second (default: the video's own; a folder: 10)")
+    cm.add_argument('--camera-info', default=None, metavar='FILE', help='camera_calibration '
+                    'YAML published as camera/camera_info (default: a pinhole with f = the '
+                    'image width)')
+    cm.add_argument('--loop', action='store_true', help='start again after the last frame')
+    cm.add_argument('--encoding', choices=('auto', 'mono8', 'bgr8'), default='auto',
+                    help='image encoding (default auto: mono8 for grey frames, else bgr8)')
+    cm.add_argument('--frame-id', default='camera_optical_frame', help='header frame id')
+    cm.add_argument('--namespace', default=None, metavar='NS', help='ROS namespace (the '
+                    'feature_extractor in the same namespace sees it)')
+    cm.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
+                    help='send no frame before N subscribers on both topics (default 0)')
+    cm.set_defaults(func=_cmd_camera)
     tc = sub.add_parser('teach', help="make the controller's current features s* (~/teach)")
     tc.add_argument('--node', default='/controller', help='controller node (default '
                     '/controller)')

@@ -1,5 +1,5 @@
 """
-``vs-ros extract IMAGE``: run the configured extractor on one picture and print what it found.
+``vs-ros extract INPUT …``: run the configured extractor on a picture, or track a sequence.
 
 The question it answers: *why does the servo not start?*  Point it at a frame
 from your camera (PNG/JPEG, 8 or 16 bit, grey or colour)::
@@ -25,8 +25,23 @@ pixel convention (pixel centres at integer coordinates, ``u`` = column,
 "touches_border"}``.  ``--overlay OUT.png`` writes the image with what was
 found drawn on it (:func:`vs_ros.core.vision.overlay.draw_overlay`).
 
-Exit status: 0 when the image was read and the extractor ran (also when it
-found nothing: an empty list), 2 with a one-line error otherwise.
+Several frames — pictures, a folder (sorted by name), a quoted glob, a
+numbered pattern (``image.%04d.pgm``) or a video file — are tracked by the
+target's extraction stage, the ``feature_extractor`` node's
+(:mod:`vs_ros.extract_sequence`)::
+
+    vs-ros extract clip.avi --extractor dots --points 4 --json --overlay seen.mp4
+    vs-ros extract 'frames/*.png' --config config/four_points_45deg.yaml
+
+``--json`` then prints one JSON object per frame (JSON Lines) with ``frame``,
+``index`` and, for a point target, ``points`` (``[u, v]`` or ``null`` by
+target point id).  ``--points N`` (or ``--set NAME=VALUE``) also tracks a
+single picture.
+
+Exit status: 0 when the input was read and the extractor ran (also when it
+found nothing: an empty list), 2 with a one-line error otherwise (an empty
+folder, an unreadable video, a frame of another size, a glob matching
+nothing …).
 """
 
 from __future__ import annotations
@@ -86,30 +101,16 @@ class _DistortedPinhole:
 
 def load_camera_info(path: str):
     """Return the camera model (or a distorted-pinhole lifter) of a camera_info YAML file."""
-    import yaml
-
+    from .core.cameras.calibration_file import CalibrationFileError, read_camera_info_file
     from .core.cameras.camera_info import (from_camera_info_fields, pinhole_distortion,
                                            UnsupportedDistortion)
     try:
-        with open(path, 'r', encoding='utf-8') as f:
-            doc = yaml.safe_load(f)
-    except (OSError, yaml.YAMLError) as exc:
-        raise ExtractError(f'cannot read camera info {path}: {exc}') from None
-    if not isinstance(doc, dict):
-        raise ExtractError(f'camera info {path}: expected a mapping')
-
-    def data(v):
-        return v.get('data') if isinstance(v, dict) else v
+        f = read_camera_info_file(path)
+    except CalibrationFileError as exc:
+        raise ExtractError(str(exc)) from None
+    w, h, model, d, k, p = (f['width'], f['height'], f['distortion_model'], f['d'], f['k'],
+                            f['p'])
     try:
-        if 'camera_matrix' in doc:        # camera_calibration's YAML
-            w, h = int(doc['image_width']), int(doc['image_height'])
-            k = data(doc['camera_matrix'])
-            d = data(doc.get('distortion_coefficients')) or []
-            p = data(doc.get('projection_matrix'))
-        else:                             # CameraInfo message fields
-            w, h = int(doc['width']), int(doc['height'])
-            k, d, p = doc['k'], doc.get('d') or [], doc.get('p')
-        model = str(doc.get('distortion_model', 'plumb_bob'))
         try:
             return from_camera_info_fields(w, h, model, d, k, p)
         except UnsupportedDistortion:
@@ -117,6 +118,20 @@ def load_camera_info(path: str):
             if dd is None:
                 raise
             return _DistortedPinhole(np.asarray(k, dtype=float).reshape(3, 3), dd)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ExtractError(f'camera info {path}: {exc}') from None
+
+
+def load_tracking_camera(path: str):
+    """Return the camera model the tracking stage takes (a distorted pinhole: its ``K``)."""
+    from .core.cameras.calibration_file import CalibrationFileError, read_camera_info_file
+    from .core.cameras.camera_info import from_camera_info_fields
+    try:
+        f = read_camera_info_file(path)
+        return from_camera_info_fields(f['width'], f['height'], f['distortion_model'], f['d'],
+                                       f['k'], f['p'], undistort_points=True)
+    except CalibrationFileError as exc:
+        raise ExtractError(str(exc)) from None
     except (KeyError, TypeError, ValueError) as exc:
         raise ExtractError(f'camera info {path}: {exc}') from None
 
@@ -212,13 +227,12 @@ def _write_overlay(path: str, gray: np.ndarray, res: dict) -> None:
         raise ExtractError(f'cannot write the overlay to {path}')
 
 
-def run(a) -> int:
-    """Run the command for parsed arguments ``a``."""
+def _settings(a, params=None) -> dict:
+    """Return the extractor, dictionary, camera and detector settings of the options."""
     from .core.vision.tags import DICTIONARIES
-    gray = read_gray(a.image)
     settings = {'extractor': 'tags', 'dictionary': 'apriltag_36h11', 'camera': None}
-    if a.config:
-        settings.update(_config_settings(a, _scenario(a.config)))
+    if params is not None:
+        settings.update(_config_settings(a, params))
     if a.extractor:
         settings['extractor'] = a.extractor
     if a.dictionary:
@@ -228,6 +242,70 @@ def run(a) -> int:
         settings['dictionary'] = a.dictionary
     if a.camera_info:
         settings['camera'] = load_camera_info(a.camera_info)
+    return settings
+
+
+def run(a) -> int:
+    """Run the command for parsed arguments ``a``: one picture, or a sequence to track."""
+    from .core.vision.frame_source import is_sequence
+    if a.points is not None or a.set or is_sequence(a.inputs):
+        return run_sequence_args(a)
+    a.image = a.inputs[0]
+    return run_image(a)
+
+
+def run_sequence_args(a) -> int:
+    """Several frames (or ``--points`` / ``--set``): tracked by the target's stage."""
+    from .extract_sequence import parse_overrides, run_sequence, SequenceError, sequence_values
+    params = _scenario(a.config) if a.config else None
+    settings = _settings(a, params)
+    if a.points is not None and settings['extractor'] != 'dots':
+        raise ExtractError(f'--points is a dot target: use it with --extractor dots, not '
+                           f'{settings["extractor"]}')
+    try:
+        overrides = parse_overrides(a.set)
+        if a.extractor and (params is not None or a.points is not None or overrides):
+            overrides.setdefault('extractor', a.extractor)
+        track = params is not None or a.points is not None or bool(overrides)
+        values = (sequence_values(params['feature_extractor'] if params else None, a.points,
+                                  overrides) if track else None)
+        camera = None
+        if a.camera_info:
+            camera = load_tracking_camera(a.camera_info)
+        elif params is not None:
+            camera = settings['camera']
+        desired = None
+        if params is not None and a.points is None and camera is not None and a.overlay:
+            desired = _goal_shapes(values, camera)
+
+        def detect(gray):
+            return extract(gray, settings['extractor'], settings['dictionary'],
+                           settings['camera'], ids=a.ids or (), detector=settings.get('detector'),
+                           dots=settings.get('dots'))
+        return run_sequence(a.inputs, values=values, camera=camera,
+                            detect=None if track else detect, json_out=a.json,
+                            overlay=a.overlay, desired=desired)
+    except SequenceError as exc:
+        raise ExtractError(str(exc)) from None
+
+
+def _goal_shapes(values, camera):
+    """Return the target drawn at the desired pose (the node's overlay goal), or None."""
+    from .core.kinds import make_target
+    from .core.scenarios.typed import TargetConfig
+    from .core.stages.simulation import pose_param
+    from .core.vision.target_outline import target_shapes
+    try:
+        return target_shapes(make_target(TargetConfig.from_params(values)), camera,
+                             pose_param(values['desired_pose']))
+    except ValueError:
+        return None
+
+
+def run_image(a) -> int:
+    """Run the extractor on the single picture ``a.image``."""
+    gray = read_gray(a.image)
+    settings = _settings(a, _scenario(a.config) if a.config else None)
     cam = settings['camera']
     k = getattr(cam, 'intrinsics', None)
     if k is not None and (int(k.width), int(k.height)) != (gray.shape[1], gray.shape[0]):
@@ -254,9 +332,12 @@ def run(a) -> int:
 
 def add_parser(sub) -> None:
     """Register ``extract`` on the ``vs-ros`` sub-command parsers."""
-    e = sub.add_parser('extract', help='run the extractor on a PNG/JPEG and print what it found',
+    e = sub.add_parser('extract', help='run the extractor on a picture, or track a video or '
+                       'frames, and print what it found',
                        description=__doc__.strip().split('\n')[0])
-    e.add_argument('image')
+    e.add_argument('inputs', nargs='+', metavar='INPUT',
+                   help='a picture; or frames: several pictures, a folder, a quoted glob '
+                   '("frames/*.png"), a numbered pattern (image.%%04d.pgm) or a video')
     e.add_argument('--config', default=None, help='scenario whose feature_extractor settings, '
                    'target and camera are used')
     e.add_argument('--camera-info', default=None, metavar='FILE',
@@ -266,9 +347,16 @@ def add_parser(sub) -> None:
     e.add_argument('--dictionary', default=None, help='tag dictionary (default: the '
                    "config's, else apriltag_36h11), e.g. apriltag_36h11, 4x4_50")
     e.add_argument('--ids', type=int, nargs='+', default=None, help='keep only these tag ids')
-    e.add_argument('--json', action='store_true', help='print one JSON object')
-    e.add_argument('--overlay', default=None, metavar='OUT.png',
-                   help='write the image with the detections drawn')
+    e.add_argument('--points', type=int, default=None, metavar='N',
+                   help='track an N-dot planar target (no config needed; default layout)')
+    e.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
+                   help='a feature_extractor parameter of the tracking stage, e.g. '
+                   'tracker.initial=rigid (repeatable)')
+    e.add_argument('--json', action='store_true', help='print one JSON object (per frame: '
+                   'JSON Lines)')
+    e.add_argument('--overlay', default=None, metavar='OUT',
+                   help='write the picture with the detections drawn (OUT.png); for frames '
+                   'a folder or a video (.avi, .mp4, .mkv, .mov)')
     e.set_defaults(func=main_args)
 
 

@@ -25,7 +25,7 @@ from ..params import flatten, ParameterError, ParamSchema, ParamSpec
 
 NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller')
 #: nodes run on demand (not part of the servo loop); their sections are checked by the node
-TOOL_NODES = ('jplus_learner',)
+TOOL_NODES = ('jplus_learner', 'video_camera')
 REPRODUCE_SECTION = 'reproduce'
 
 POSE_HELP = 'as cTo = [tx, ty, tz, θux, θuy, θuz] (m, rad): the target frame in the camera frame'
@@ -317,12 +317,31 @@ def law_feature_error(law: str, feature: str | None = None, labels=None) -> str 
     return None
 
 
+VIDEO_CAMERA = ParamSchema([
+    ParamSpec('source', '', 'the recording played as the camera: a video file, a folder of '
+              'frames (sorted by name), a glob ("frames/*.png") or a numbered pattern '
+              '(image.%04d.pgm)'),
+    ParamSpec('rate_hz', 0.0, "frames per second; 0 = the video's own rate (a folder: 10)",
+              min=0.0, max=1000.0, dynamic=True),
+    ParamSpec('loop', False, 'start again from the first frame after the last; false = the '
+              'node exits after the last frame', dynamic=True),
+    ParamSpec('camera_info_file', '', 'camera_calibration YAML (or CameraInfo fields) '
+              'published on camera/camera_info; empty = a pinhole with fu = fv = the image '
+              'width and the principal point at the image centre'),
+    ParamSpec('encoding', 'auto', 'auto: mono8 (mono16) for grey frames and grey videos, '
+              'bgr8 for colour; or force mono8 / bgr8', choices=('auto', 'mono8', 'bgr8')),
+    ParamSpec('wait_for_subscribers', 0, 'publish no frame until camera/image_raw and '
+              'camera/camera_info each have at least this many matched subscriptions (0 = '
+              'start at once)', min=0, max=100),
+])
+
 NODE_SCHEMAS: dict[str, ParamSchema] = {
     'sim_robot': SIM_ROBOT,
     'feature_extractor': FEATURE_EXTRACTOR,
     'spherical_features': SPHERICAL_FEATURES,
     'controller': CONTROLLER,
     'jplus_learner': JPLUS_LEARNER,
+    'video_camera': VIDEO_CAMERA,
 }
 
 
