@@ -30,10 +30,10 @@ from .core.geometry.se3 import inv, pose_error
 from .core.loop.engine import summary_line
 from .core.loop.stops import ROTATION_TOL, TRANSLATION_TOL
 from .core.scenarios.controlled_dof import controlled_dof, ControlledDof
-from .core.scenarios.schema import load_scenario, NODES, read_yaml, section_node
+from .core.scenarios.schema import load_scenario, NODES, read_yaml, section_node, TOOL_NODES
 from .core.stages.simulation import pose_param
 
-NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES + ('compose',)}
+NODE_MODULES = {n: f'vs_ros.nodes.{n}' for n in NODES + TOOL_NODES + ('compose',)}
 
 
 def node_command(node: str, params_file: str | Path, extra: list[str] | None = None,
