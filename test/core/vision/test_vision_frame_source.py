@@ -10,7 +10,7 @@ from vs_ros.core.vision.frame_writer import FrameWriter, FrameWriterError
 
 
 def _frame(i: int, h: int = 48, w: int = 64) -> np.ndarray:
-    """A grey frame that says its number: a bright square at column 4 + 3i."""
+    """Return a grey frame that says its number: a bright square at column 4 + 3i."""
     img = np.full((h, w), 20, np.uint8)
     img[10:20, 4 + 3 * i:14 + 3 * i] = 200
     return img
