@@ -7,6 +7,7 @@ Motion-JPEG video; the truth is the simulator's projection of the dots.
 """
 
 import json
+import re
 from pathlib import Path
 
 import cv2
@@ -203,3 +204,14 @@ def test_a_frame_of_another_size_mid_sequence(recording, capsys, tmp_path):
     _one_line_error(rc, out, err, 'f3.png', '320×240', '640×480')
     recs = _lines(out)                        # what came before is valid JSON Lines
     assert [r['frame'] for r in recs] == ['f0.png', 'f1.png', 'f2.png']
+
+
+@pytest.mark.parametrize('command', ['extract', 'camera'])
+def test_the_readme_usage_rows_match_the_cli(capsys, command):
+    row = next(ln for ln in (ROOT / 'README.md').read_text(encoding='utf-8').splitlines()
+               if ln.startswith(f'| `vs-ros {command} '))
+    with pytest.raises(SystemExit):
+        cli_main([command, '--help'])
+    helptext = capsys.readouterr().out
+    flags = re.findall(r'(--[a-z-]+)', row.split('`')[1])
+    assert flags and all(f in helptext for f in flags), (flags, helptext)
