@@ -7,8 +7,8 @@ Motion-JPEG video; the truth is the simulator's projection of the dots.
 """
 
 import json
-import re
 from pathlib import Path
+import re
 
 import cv2
 import numpy as np
@@ -215,3 +215,36 @@ def test_the_readme_usage_rows_match_the_cli(capsys, command):
     helptext = capsys.readouterr().out
     flags = re.findall(r'(--[a-z-]+)', row.split('`')[1])
     assert flags and all(f in helptext for f in flags), (flags, helptext)
+
+
+def test_a_real_video_gives_one_record_per_frame_with_n_entries(capsys):
+    """The cube.mpeg of ViSP (12 dots in clutter): the schema on real footage, whatever is found."""
+    video = ROOT / 'test' / 'data' / 'video' / 'cube.mpeg'
+    rc, out, err = _run(capsys, video, '--extractor', 'dots', '--points', 12, '--json',
+                        '--frames', '60:')
+    recs = _lines(out)
+    assert rc == 0 and err == '' and len(recs) == 19
+    for i, r in zip(range(60, 79), recs):
+        assert (r['frame'], r['index']) == (f'frame {i}', i) and len(r['points']) == 12
+        assert r['found'] == sum(p is not None for p in r['points'])
+        for p in r['points']:
+            assert p is None or (0 <= p[0] <= 383 and 0 <= p[1] <= 287)
+    rc, out, _ = _run(capsys, video, '--extractor', 'dots', '--json', '--frames', '0')
+    first = _lines(out)[0]
+    assert rc == 0 and len(first['dots']) >= 12     # the 12 dots, among the clutter's blobs
+
+
+def test_frames_selects_a_range_with_the_recording_numbers(recording, capsys):
+    rc, out, _ = _run(capsys, recording['video'], '--extractor', 'dots', '--points', 4,
+                      '--json', '--frames', '2:5')
+    recs = _lines(out)
+    assert rc == 0 and [(r['frame'], r['index']) for r in recs] == [
+        ('frame 2', 2), ('frame 3', 3), ('frame 4', 4)]
+    rc, out, _ = _run(capsys, recording['folder'], '--extractor', 'dots', '--points', 4,
+                      '--json', '--frames', '7')
+    assert rc == 0 and [r['frame'] for r in _lines(out)] == ['frame8.png']
+    for bad in ('5:2', 'a:b', '-1:'):
+        rc, out, err = _run(capsys, recording['folder'], '--extractor', 'dots', f'--frames={bad}')
+        _one_line_error(rc, out, err, '--frames')
+    rc, out, err = _run(capsys, recording['video'], '--extractor', 'dots', '--frames', '50:')
+    _one_line_error(rc, out, err, 'fewer than')

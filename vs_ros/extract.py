@@ -248,7 +248,7 @@ def _settings(a, params=None) -> dict:
 def run(a) -> int:
     """Run the command for parsed arguments ``a``: one picture, or a sequence to track."""
     from .core.vision.frame_source import is_sequence
-    if a.points is not None or a.set or is_sequence(a.inputs):
+    if a.points is not None or a.set or a.frames or is_sequence(a.inputs):
         return run_sequence_args(a)
     a.image = a.inputs[0]
     return run_image(a)
@@ -256,7 +256,8 @@ def run(a) -> int:
 
 def run_sequence_args(a) -> int:
     """Several frames (or ``--points`` / ``--set``): tracked by the target's stage."""
-    from .extract_sequence import parse_overrides, run_sequence, SequenceError, sequence_values
+    from .extract_sequence import (parse_frames, parse_overrides, run_sequence, SequenceError,
+                                   sequence_values)
     params = _scenario(a.config) if a.config else None
     settings = _settings(a, params)
     if a.points is not None and settings['extractor'] != 'dots':
@@ -264,6 +265,7 @@ def run_sequence_args(a) -> int:
                            f'{settings["extractor"]}')
     try:
         overrides = parse_overrides(a.set)
+        frames = parse_frames(a.frames)
         if a.extractor and (params is not None or a.points is not None or overrides):
             overrides.setdefault('extractor', a.extractor)
         track = params is not None or a.points is not None or bool(overrides)
@@ -284,7 +286,7 @@ def run_sequence_args(a) -> int:
                            dots=settings.get('dots'))
         return run_sequence(a.inputs, values=values, camera=camera,
                             detect=None if track else detect, json_out=a.json,
-                            overlay=a.overlay, desired=desired)
+                            overlay=a.overlay, desired=desired, frames=frames)
     except SequenceError as exc:
         raise ExtractError(str(exc)) from None
 
@@ -352,6 +354,8 @@ def add_parser(sub) -> None:
     e.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
                    help='a feature_extractor parameter of the tracking stage, e.g. '
                    'tracker.initial=rigid (repeatable)')
+    e.add_argument('--frames', default=None, metavar='START:STOP',
+                   help='only these frames of the recording (numbers from 0; e.g. 100:200)')
     e.add_argument('--json', action='store_true', help='print one JSON object (per frame: '
                    'JSON Lines)')
     e.add_argument('--overlay', default=None, metavar='OUT',

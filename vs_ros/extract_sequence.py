@@ -113,9 +113,26 @@ class _Summary:
         return s
 
 
+def parse_frames(text: str | None) -> tuple[int, int | None]:
+    """``'10:20'`` → (10, 20), ``'5:'`` → (5, None), ``':8'`` → (0, 8), ``'3'`` → (3, 4)."""
+    if text is None or text == '':
+        return 0, None
+    a, sep, b = str(text).partition(':')
+    try:
+        start = int(a) if a.strip() else 0
+        stop = (int(b) if b.strip() else None) if sep else start + 1
+    except ValueError:
+        raise SequenceError(f'--frames {text!r}: expected START:STOP (frame numbers from 0)') \
+            from None
+    if start < 0 or (stop is not None and stop <= start):
+        raise SequenceError(f'--frames {text!r}: an empty or negative range')
+    return start, stop
+
+
 def run_sequence(inputs, *, values: Mapping[str, Any] | None, camera=None,
                  detect: Callable[[np.ndarray], dict] | None = None, json_out: bool = False,
-                 overlay: str | None = None, desired=None, out=None) -> int:
+                 overlay: str | None = None, desired=None, out=None,
+                 frames: tuple[int, int | None] = (0, None)) -> int:
     """
     Run the frames of ``inputs``; print a line (or a JSON object) per frame; return 0.
 
@@ -123,12 +140,15 @@ def run_sequence(inputs, *, values: Mapping[str, Any] | None, camera=None,
     (:func:`~vs_ros.core.stages.sequence.extraction_values`), or None to
     ``detect(gray) → dict`` each frame on its own.  ``camera``: the camera
     model (None: the default camera of the frames' size).  ``desired``:
-    shapes of the goal drawn on the overlay.  Errors are :class:`SequenceError`
+    shapes of the goal drawn on the overlay; ``frames``: ``(start, stop)`` of the
+    recording's frames to run (indices kept).  Errors are :class:`SequenceError`
     (one line); the lines printed before an error stay valid.
     """
     out = sys.stdout if out is None else out
     try:
         source = FrameSource(inputs)
+        if frames != (0, None):
+            source.select(*frames)
     except FrameSourceError as exc:
         raise SequenceError(str(exc)) from None
     tracker = None
@@ -179,6 +199,9 @@ def run_sequence(inputs, *, values: Mapping[str, Any] | None, camera=None,
             raise SequenceError(f'{source.description}: no frame')
         if not json_out:
             out.write(summary.text() + '\n')
+    except BrokenPipeError:
+        _quiet_stdout(out)          # the reader left (`| head`): stop, as a filter does
+        return 0
     except (FrameSourceError, FrameWriterError) as exc:
         raise SequenceError(str(exc)) from None
     except ValueError as exc:
@@ -190,6 +213,18 @@ def run_sequence(inputs, *, values: Mapping[str, Any] | None, camera=None,
         if writer is not None:
             writer.close()
     return 0
+
+
+def _quiet_stdout(out) -> None:
+    """Point ``out``'s descriptor at /dev/null, so that the exit flush does not fail again."""
+    import os
+    try:
+        fd = out.fileno()
+    except (AttributeError, OSError, ValueError):
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, fd)
+    os.close(null)
 
 
 def sequence_values(config_values: Mapping[str, Any] | None, points: int | None,

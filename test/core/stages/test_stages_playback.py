@@ -154,3 +154,15 @@ def test_a_frame_of_another_size_mid_recording_is_an_error(tmp_path):
     pb.next_frame()
     with pytest.raises(FrameSourceError, match='64×40'):
         pb.next_frame()
+
+
+def test_the_real_video_plays_as_mono8_at_its_rate():
+    from pathlib import Path
+    video = Path(__file__).resolve().parents[2] / 'data' / 'video' / 'cube.mpeg'
+    pb = Playback(video)
+    assert pb.encoding == 'mono8' and pb.rate_hz == pytest.approx(25.0)
+    assert (pb.width, pb.height) == (384, 288)
+    n = 0
+    while pb.next_frame() is not None:
+        n += 1
+    assert n == 79

@@ -1,5 +1,7 @@
 """FrameSource (folder, glob, numbered pattern, list, video) and FrameWriter (folder, video)."""
 
+from pathlib import Path
+
 import cv2
 import numpy as np
 import pytest
@@ -167,3 +169,37 @@ def test_writer_refuses_a_file_as_folder(tmp_path):
         FrameWriter(tmp_path / 'f')
     with pytest.raises(FrameWriterError, match='no folder'):
         FrameWriter(tmp_path / 'nowhere' / 'v.mp4')
+
+
+REAL_VIDEO = Path(__file__).resolve().parents[2] / 'data' / 'video' / 'cube.mpeg'
+
+
+def test_a_real_mpeg_video_is_read_to_its_last_frame():
+    """The cube.mpeg of ViSP: its container says 1 frame; all 79 are read, at its 25 fps."""
+    with FrameSource(REAL_VIDEO) as src:
+        assert src.kind == 'video' and src.fps == pytest.approx(25.0)
+        frames = list(src)
+    assert len(frames) == 79 and frames[-1].name == 'frame 78'
+    assert all(f.image.shape == (288, 384, 3) for f in frames)
+    g = frames[0].gray
+    assert g.dtype == np.uint8 and 40 < g.mean() < 200      # a real, textured frame
+    assert not np.array_equal(frames[0].image, frames[-1].image)
+
+
+def test_select_keeps_a_range_with_the_recording_indices(tmp_path):
+    _write_frames(tmp_path / 'd', [f'g{i}.png' for i in range(6)])
+    src = FrameSource(tmp_path / 'd').select(2, 5)
+    assert [(f.index, _which(f.image)) for f in src] == [(2, 2), (3, 3), (4, 4)]
+    path = tmp_path / 'v.avi'
+    w = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*'MJPG'), 10, (64, 48))
+    for i in range(6):
+        w.write(cv2.cvtColor(_frame(i), cv2.COLOR_GRAY2BGR))
+    w.release()
+    src = FrameSource(path).select(4)
+    assert [(f.index, _which(f.image)) for f in src] == [(4, 4), (5, 5)]
+    with pytest.raises(FrameSourceError, match='fewer than'):
+        FrameSource(path).select(9).read()
+    with pytest.raises(FrameSourceError, match='fewer than'):
+        FrameSource(tmp_path / 'd').select(9).read()
+    with pytest.raises(FrameSourceError, match='empty'):
+        FrameSource(path).select(3, 3)

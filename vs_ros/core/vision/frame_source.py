@@ -148,8 +148,24 @@ class FrameSource:
             self._resolve(items[0])
         self._cap = None
         self._next = 0
+        self._start, self._stop = 0, None
         self._shape: tuple | None = None
         self._open()
+
+    def select(self, start: int = 0, stop: int | None = None) -> 'FrameSource':
+        """
+        Keep only frames ``start`` … ``stop - 1`` (a Python slice, from the current position 0).
+
+        Frames keep their index in the recording.  A video's earlier frames are
+        decoded and dropped (a video is read in order).  Returns ``self``.
+        """
+        start = int(start)
+        if start < 0 or (stop is not None and int(stop) <= start):
+            raise FrameSourceError(f'frame range {start}:{"" if stop is None else stop} is '
+                                   'empty or negative')
+        self._start, self._stop = start, None if stop is None else int(stop)
+        self.rewind()
+        return self
 
     # ------------------------------------------------------------------ resolution
     def _resolve(self, p: str) -> None:
@@ -193,7 +209,7 @@ class FrameSource:
 
     # ------------------------------------------------------------------ reading
     def __len__(self) -> int:
-        """Return the number of frames (a video's container count, which may be approximate)."""
+        """Return the recording's frame count (a video's container count may be wrong)."""
         if self.kind == 'video':
             return max(int(self._cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0), 0)
         return len(self.files)
@@ -205,7 +221,18 @@ class FrameSource:
 
     def read(self) -> Frame | None:
         """Return the next frame, or None at the end (FrameSourceError: unreadable, resized)."""
+        if self._next < self._start:
+            if self.kind == 'video':
+                while self._next < self._start:
+                    if self._cap is None or not self._cap.grab():
+                        raise FrameSourceError(f'{self.description} has {self._next} frames, '
+                                               f'fewer than the first one asked ({self._start})')
+                    self._next += 1
+            else:
+                self._next = self._start
         i = self._next
+        if self._stop is not None and i >= self._stop:
+            return None
         if self.kind == 'video':
             if self._cap is None:
                 return None
@@ -218,6 +245,9 @@ class FrameSource:
             name = f'frame {i}'
         else:
             if i >= len(self.files):
+                if i == self._start and i > 0:
+                    raise FrameSourceError(f'{self.description} has {len(self.files)} frames, '
+                                           f'fewer than the first one asked ({self._start})')
                 return None
             name = os.path.basename(self.files[i])
             img = _decode(self.files[i])
