@@ -218,7 +218,7 @@ def test_the_readme_usage_rows_match_the_cli(capsys, command):
 
 
 def test_a_real_video_gives_one_record_per_frame_with_n_entries(capsys):
-    """The cube.mpeg of ViSP (12 dots in clutter): the schema on real footage, whatever is found."""
+    """The cube.mpeg of ViSP (12 dots in clutter): the schema on real footage, whatever found."""
     video = ROOT / 'test' / 'data' / 'video' / 'cube.mpeg'
     rc, out, err = _run(capsys, video, '--extractor', 'dots', '--points', 12, '--json',
                         '--frames', '60:')
