@@ -135,7 +135,7 @@ def test_a_video_drives_the_nodes_in_dry_run_with_the_overlay(tmp_path):
     # every measurement: the four dots of one video frame, in the video's order
     meas = sorted((m for _, m in probe.messages(f'{ns}/measurements')),
                   key=lambda m: _key(m.header.stamp))
-    assert len(meas) >= FRAMES // 3, len(meas)
+    assert len(meas) >= 3, len(meas)      # newest image first: a loaded machine skips some
     frames_seen = []
     for m in meas:
         uv = _uv(m)
@@ -225,3 +225,79 @@ def test_vs_ros_camera_bad_input_is_one_line(tmp_path, make, words):
     out, err = proc.communicate(timeout=TIMEOUT)
     lines = [x for x in err.strip().splitlines() if x.strip()]
     assert proc.returncode == 2 and len(lines) == 1 and words in lines[0], err
+
+
+REAL_VIDEO = ROOT / 'test' / 'data' / 'video' / 'cube.mpeg'
+
+
+def _twelve_dot_config(path: Path) -> Path:
+    """The cube.mpeg target: 12 dots on the border of a 4 × 4 grid (ids clockwise)."""
+    s = 0.03                                           # spacing (m); depth is not checked
+    ring = [(-1.5, -1.5), (-0.5, -1.5), (0.5, -1.5), (1.5, -1.5), (1.5, -0.5), (1.5, 0.5),
+            (1.5, 1.5), (0.5, 1.5), (-0.5, 1.5), (-1.5, 1.5), (-1.5, 0.5), (-1.5, -0.5)]
+    pts = [float(v) for x, y in ring for v in (x * s, y * s, 0.0)]
+    doc = {'/**': {'ros__parameters': {'target.type': 'points', 'target.points': pts,
+                                       'desired_pose': [0.0, 0.0, 0.5, 0.0, 0.0, 0.0]}},
+           # sections for the node in any namespace (a plain `controller:` is /controller only)
+           '/**/feature_extractor': {'ros__parameters': {'extractor': 'dots',
+                                                         'overlay.rate_hz': 100.0}},
+           '/**/spherical_features': {'ros__parameters': {'feature': 'point_xy',
+                                                          'depth.source': 'desired'}},
+           '/**/controller': {'ros__parameters': {'dry_run': True}}}
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_the_real_video_runs_through_the_nodes(tmp_path):
+    """The cube.mpeg of ViSP at its own 25 fps: every node answers real frames, 12 dots each."""
+    from geometry_msgs.msg import TwistStamped
+    from sensor_msgs.msg import CameraInfo, Image, JointState
+    from vs_ros.ros.qos import RELIABLE, SENSOR
+    cfg = _twelve_dot_config(tmp_path / 'cube.yaml')
+    ns = '/video_real'
+    extra = ['-r', f'__ns:={ns}']
+    probe = Probe()
+    procs = NodeProcesses()
+    try:
+        for topic, kind, qos in (('measurements', JointState, RELIABLE),
+                                 ('cmd_twist', TwistStamped, RELIABLE),
+                                 ('cmd_twist_dry_run', TwistStamped, RELIABLE),
+                                 ('feature_extractor/overlay', Image, RELIABLE),
+                                 ('camera/image_raw', Image, SENSOR),
+                                 ('camera/camera_info', CameraInfo, SENSOR)):
+            probe.subscribe(kind, f'{ns}/{topic}', qos)
+        for node in ('feature_extractor', 'spherical_features', 'controller'):
+            procs.start(node, cfg, tmp_path, extra)
+        assert probe.wait_heard(f'{ns}/measurements', f'{ns}/feature_extractor/overlay',
+                                timeout=TIMEOUT), 'the nodes did not come up'
+        cam = procs.start('video_camera', cfg, tmp_path, extra + [
+            '-p', f'source:={REAL_VIDEO}', '-p', 'wait_for_subscribers:=2'])
+        assert wait_until(lambda: cam.poll() is not None, TIMEOUT), 'the camera never ended'
+        assert cam.returncode == 0
+        images = probe.messages(f'{ns}/camera/image_raw')
+        assert images, 'no image reached the probe'
+        last = _key(images[-1][1].header.stamp)
+        assert probe.wait_for(lambda p: any(_key(m.header.stamp) == last for _, m in
+                                            p.messages(f'{ns}/measurements')), TIMEOUT)
+    finally:
+        procs.stop_all()
+        probe.close()
+    log = (tmp_path / 'video_camera.log').read_text()
+    assert 'at 25 Hz' in log and 'end of' in log and '79 frames published' in log
+    img = images[0][1]
+    assert (img.encoding, img.width, img.height) == ('mono8', 384, 288)
+    info = probe.messages(f'{ns}/camera/camera_info')[0][1]
+    assert list(info.k) == [384.0, 0.0, 191.5, 0.0, 384.0, 143.5, 0.0, 0.0, 1.0]
+    meas = [m for _, m in probe.messages(f'{ns}/measurements')]
+    # the extractor keeps the newest image (depth 1): a slow frame skips the next ones, so the
+    # count depends on the machine; each answered frame is newer than the previous one
+    assert len(meas) >= 3
+    stamps = [_key(m.header.stamp) for m in meas]
+    assert stamps == sorted(set(stamps))
+    labels = [f'p{i}.{c}' for i in range(12) for c in 'uv']
+    assert all(list(m.name) == labels for m in meas)
+    overlays = [m for _, m in probe.messages(f'{ns}/feature_extractor/overlay')]
+    assert overlays and all((o.width, o.height, o.encoding) == (384, 288, 'rgb8')
+                            for o in overlays)
+    assert all(not np.any(_twist(m)) for _, m in probe.messages(f'{ns}/cmd_twist'))
+    assert all(np.isfinite(_twist(m)).all() for _, m in probe.messages(f'{ns}/cmd_twist_dry_run'))
