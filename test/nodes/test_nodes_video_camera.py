@@ -4,8 +4,9 @@ A recorded video as the camera, over DDS: video_camera → feature_extractor →
 The video is the simulator's four-dot scene under a hand-held-like motion,
 written as Motion-JPEG in the test's folder, with the scenario's camera as a
 ``camera_calibration`` YAML.  The ``video_camera`` node plays it; the
-extractor, ``spherical_features`` (desired depth: there is no pose) and a
-``dry_run`` controller process it.  Checked: the images and CameraInfo as
+extractor, ``spherical_features`` and the controller run with
+``config/real_robot_template.yaml`` (desired depth: there is no pose; dry
+run), as the README's "Real footage" commands do.  Checked: the images and CameraInfo as
 published, every measurement on the dots of one frame of the video and in
 the video's order, twists on ``cmd_twist_dry_run`` only, the overlay drawing
 the tracked dots, and the camera node exiting (status 0) after the last
@@ -30,10 +31,12 @@ from vs_ros.core.geometry import se3  # noqa: E402
 from vs_ros.core.scenarios.schema import load_scenario  # noqa: E402
 from vs_ros.core.stages.simulation import SimulationStage  # noqa: E402
 from vs_ros.core.vision.overlay import DETECTION_COLOUR  # noqa: E402
-from vs_ros.launcher import child_environment, NodeProcesses  # noqa: E402
+from vs_ros.launcher import (child_environment, namespaced_parameter_file,  # noqa: E402
+                             NodeProcesses)
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
+REAL_TEMPLATE = ROOT / 'config' / 'real_robot_template.yaml'
 TWIST = np.array([0.04, -0.03, 0.05, 0.02, -0.03, 0.15])
 FRAMES = 30
 TIMEOUT = 60.0
@@ -90,6 +93,12 @@ def test_a_video_drives_the_nodes_in_dry_run_with_the_overlay(tmp_path):
     video, calib, truth, k = _recording(tmp_path)
     ns = '/video_cam'
     extra = ['-r', f'__ns:={ns}']
+    # the README's real-footage chain: the real-robot template (dry run, desired depth), the
+    # overlay on, and the video camera's parameters, in the nodes' sections for this namespace
+    cfg = namespaced_parameter_file(REAL_TEMPLATE, ns, tmp_path, {
+        'feature_extractor': {'overlay.rate_hz': 100.0},
+        'video_camera': {'source': str(video), 'camera_info_file': str(calib),
+                         'rate_hz': 15.0, 'wait_for_subscribers': 2}})
     probe = Probe()
     procs = NodeProcesses()
     try:
@@ -100,18 +109,13 @@ def test_a_video_drives_the_nodes_in_dry_run_with_the_overlay(tmp_path):
                                  ('camera/image_raw', Image, SENSOR),
                                  ('camera/camera_info', CameraInfo, SENSOR)):
             probe.subscribe(kind, f'{ns}/{topic}', qos)
-        procs.start('feature_extractor', CONFIG, tmp_path, extra + [
-            '-p', 'overlay.rate_hz:=100.0'])
-        procs.start('spherical_features', CONFIG, tmp_path, extra + [
-            '-p', 'depth.source:=desired'])
-        procs.start('controller', CONFIG, tmp_path, extra + ['-p', 'dry_run:=true'])
+        for node in ('feature_extractor', 'spherical_features', 'controller'):
+            procs.start(node, cfg, tmp_path, extra)
         assert probe.wait_heard(f'{ns}/measurements', f'{ns}/cmd_twist_dry_run',
                                 f'{ns}/feature_extractor/overlay', timeout=TIMEOUT), \
             'the nodes did not come up'
         # two subscribers on the camera topics: the extractor and the probe
-        cam = procs.start('video_camera', CONFIG, tmp_path, extra + [
-            '-p', f'source:={video}', '-p', f'camera_info_file:={calib}',
-            '-p', 'rate_hz:=15.0', '-p', 'wait_for_subscribers:=2'])
+        cam = procs.start('video_camera', cfg, tmp_path, extra)
         assert wait_until(lambda: cam.poll() is not None, TIMEOUT), 'the camera never ended'
         assert cam.returncode == 0
         images = probe.messages(f'{ns}/camera/image_raw')
@@ -231,7 +235,7 @@ REAL_VIDEO = ROOT / 'test' / 'data' / 'video' / 'cube.mpeg'
 
 
 def _twelve_dot_config(path: Path) -> Path:
-    """The cube.mpeg target: 12 dots on the border of a 4 × 4 grid (ids clockwise)."""
+    """Write the cube.mpeg target: 12 dots on the border of a 4 × 4 grid (ids clockwise)."""
     s = 0.03                                           # spacing (m); depth is not checked
     ring = [(-1.5, -1.5), (-0.5, -1.5), (0.5, -1.5), (1.5, -1.5), (1.5, -0.5), (1.5, 0.5),
             (1.5, 1.5), (0.5, 1.5), (-0.5, 1.5), (-1.5, 1.5), (-1.5, 0.5), (-1.5, -0.5)]
