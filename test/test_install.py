@@ -8,7 +8,8 @@ import sys
 import pytest
 
 BIN = Path(sys.prefix) / 'bin'
-NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller', 'compose')
+NODES = ('sim_robot', 'feature_extractor', 'spherical_features', 'controller', 'compose',
+         'video_camera')
 
 
 def _installed() -> bool:
