@@ -169,7 +169,12 @@ def run_sequence(inputs, *, values: Mapping[str, Any] | None, camera=None,
         for frame in source:
             gray = frame.gray
             if tracker is not None:
-                meas = tracker.process(gray)
+                try:
+                    meas = tracker.process(gray)
+                except ValueError as exc:
+                    hint = (' (give --camera-info for this camera)'
+                            if 'the camera is' in str(exc) else '')
+                    raise SequenceError(f'{frame.name}: {exc}{hint}') from None
                 rec = frame_record(frame.index, frame.name, meas)
                 shapes = shapes_from_measurement(meas)
             else:
