@@ -282,7 +282,8 @@ def main(argv=None) -> int:
     cm.add_argument('--camera-info', default=None, metavar='FILE', help='camera_calibration '
                     'YAML published as camera/camera_info (default: a pinhole with f = the '
                     'image width)')
-    cm.add_argument('--loop', action='store_true', help='start again after the last frame')
+    cm.add_argument('--loop', action='store_true', help='start again after the last frame (a '
+                    'single picture with --loop is an image_publisher)')
     cm.add_argument('--encoding', choices=('auto', 'mono8', 'bgr8'), default='auto',
                     help='image encoding (default auto: mono8 for grey frames, else bgr8)')
     cm.add_argument('--frame-id', default='camera_optical_frame', help='header frame id')

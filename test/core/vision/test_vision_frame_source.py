@@ -203,3 +203,10 @@ def test_select_keeps_a_range_with_the_recording_indices(tmp_path):
         FrameSource(tmp_path / 'd').select(9).read()
     with pytest.raises(FrameSourceError, match='empty'):
         FrameSource(path).select(3, 3)
+
+
+def test_a_video_in_a_list_of_files_is_refused(tmp_path):
+    _write_frames(tmp_path, ['a.png'])
+    (tmp_path / 'v.avi').write_bytes(b'x' * 100)
+    with pytest.raises(FrameSourceError, match='give a video alone'):
+        FrameSource([tmp_path / 'a.png', tmp_path / 'v.avi'])

@@ -143,6 +143,8 @@ class FrameSource:
                     raise FrameSourceError(f'{p} is a folder: give one folder, or image files')
                 if not os.path.isfile(p):
                     raise FrameSourceError(f'cannot read {p}: no such file')
+                if not _is_image_file(p):
+                    raise FrameSourceError(f'{p} is not an image file: give a video alone')
             self.files = items
         else:
             self._resolve(items[0])
