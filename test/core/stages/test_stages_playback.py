@@ -166,3 +166,13 @@ def test_the_real_video_plays_as_mono8_at_its_rate():
     while pb.next_frame() is not None:
         n += 1
     assert n == 79
+
+
+def test_one_picture_looped_is_an_image_publisher(tmp_path):
+    cv2.imwrite(str(tmp_path / 'still.png'), _frame(2))
+    pb = Playback(tmp_path / 'still.png', loop=True, rate_hz=5.0)
+    out = [pb.next_frame() for _ in range(4)]
+    assert all(f.index == 0 and np.array_equal(px, _frame(2)) for f, px in out)
+    assert pb.rate_hz == 5.0 and pb.loops == 3
+    once = Playback(tmp_path / 'still.png')
+    assert once.next_frame() is not None and once.next_frame() is None
