@@ -34,6 +34,7 @@ from ..kinds import make_target
 from ..params import ParameterError
 from ..scenarios.schema import node_schema
 from ..scenarios.typed import ExtractionConfig, TargetConfig
+from ..vision import assignment
 
 __all__ = ['SequenceExtraction', 'extraction_values', 'frame_record', 'point_layout']
 
@@ -122,6 +123,7 @@ class SequenceExtraction:
         self.camera = camera
         self.stage = None
         self.frames = 0
+        assignment.warm_up()    # the trackers' solver imported now, as the node does
         if camera is not None:
             self._build(camera)
 
