@@ -248,3 +248,9 @@ def test_frames_selects_a_range_with_the_recording_numbers(recording, capsys):
         _one_line_error(rc, out, err, '--frames')
     rc, out, err = _run(capsys, recording['video'], '--extractor', 'dots', '--frames', '50:')
     _one_line_error(rc, out, err, 'fewer than')
+
+
+def test_points_alone_means_dots(recording, capsys):
+    rc, out, _ = _run(capsys, recording['folder'], '--points', 4, '--json')
+    assert rc == 0
+    _check_tracked(_lines(out), recording['truth'], 0.1)

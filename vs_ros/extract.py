@@ -260,6 +260,8 @@ def run_sequence_args(a) -> int:
                                    sequence_values)
     params = _scenario(a.config) if a.config else None
     settings = _settings(a, params)
+    if a.points is not None and not a.extractor and params is None:
+        settings['extractor'] = 'dots'          # --points N alone: an N-dot target
     if a.points is not None and settings['extractor'] != 'dots':
         raise ExtractError(f'--points is a dot target: use it with --extractor dots, not '
                            f'{settings["extractor"]}')
