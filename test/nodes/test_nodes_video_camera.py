@@ -305,3 +305,48 @@ def test_the_real_video_runs_through_the_nodes(tmp_path):
                             for o in overlays)
     assert all(not np.any(_twist(m)) for _, m in probe.messages(f'{ns}/cmd_twist'))
     assert all(np.isfinite(_twist(m)).all() for _, m in probe.messages(f'{ns}/cmd_twist_dry_run'))
+
+
+def test_live_parameters_loop_off_ends_the_pass_and_bad_values_are_refused(tmp_path):
+    """``loop`` off at run time: the pass ends and the node exits 0; bad values are refused."""
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    from sensor_msgs.msg import CameraInfo, Image
+    from vs_ros.ros.conversions import image_to_numpy
+    from vs_ros.ros.qos import SENSOR
+    for i in range(3):
+        cv2.imwrite(str(tmp_path / f'f{i}.png'), np.full((40, 50), 60 * (i + 1), np.uint8))
+    ns = '/video_live'
+    cfg = namespaced_parameter_file(REAL_TEMPLATE, ns, tmp_path, {'video_camera': {
+        'source': str(tmp_path), 'loop': True, 'rate_hz': 30.0, 'wait_for_subscribers': 1}})
+    probe = Probe()
+    procs = NodeProcesses()
+    try:
+        probe.subscribe(Image, f'{ns}/camera/image_raw', SENSOR)
+        probe.subscribe(CameraInfo, f'{ns}/camera/camera_info', SENSOR)
+        cam = procs.start('video_camera', cfg, tmp_path, ['-r', f'__ns:={ns}'])
+        assert probe.wait_for(lambda p: len(p.messages(f'{ns}/camera/image_raw')) >= 4,
+                              TIMEOUT), 'a looping camera published fewer than 4 frames'
+        client = probe.node.create_client(SetParameters, f'{ns}/video_camera/set_parameters')
+
+        def param(name, **value):
+            return Parameter(name=name, value=ParameterValue(**value))
+        dbl, strt = ParameterType.PARAMETER_DOUBLE, ParameterType.PARAMETER_STRING
+        for p, fragment in ((param('rate_hz', type=dbl, double_value=-2.0), 'rate_hz'),
+                            (param('rate_hz', type=dbl, double_value=5000.0), 'rate_hz'),
+                            (param('source', type=strt, string_value='x.avi'), 'read-only')):
+            res = probe.call(client, SetParameters.Request(parameters=[p]))
+            assert not res.results[0].successful and fragment in res.results[0].reason
+        assert cam.poll() is None, 'a refused value stopped the camera'
+        res = probe.call(client, SetParameters.Request(parameters=[
+            param('loop', type=ParameterType.PARAMETER_BOOL, bool_value=False)]))
+        assert res.results[0].successful
+        assert wait_until(lambda: cam.poll() is not None, TIMEOUT), 'the camera did not stop'
+        assert cam.returncode == 0
+    finally:
+        procs.stop_all()
+        probe.close()
+    levels = [int(image_to_numpy(m).reshape(40, 50)[0, 0])
+              for _, m in probe.messages(f'{ns}/camera/image_raw')]
+    assert set(levels) <= {60, 120, 180} and levels[-1] == 180     # the pass ran to its end
+    assert levels[:3] == [60, 120, 180]
