@@ -26,7 +26,6 @@ from typing import Any, Mapping
 import numpy as np
 
 from .extraction import make_extraction
-from .measurement import Measurement
 from .simulation import pose_param
 from ..cameras.calibration_file import default_camera_info_fields
 from ..cameras.camera_info import from_camera_info_fields
@@ -35,6 +34,7 @@ from ..params import ParameterError
 from ..scenarios.schema import node_schema
 from ..scenarios.typed import ExtractionConfig, TargetConfig
 from ..vision import assignment
+from ..vision.measurement import Measurement
 
 __all__ = ['SequenceExtraction', 'extraction_values', 'frame_record', 'point_layout']
 
