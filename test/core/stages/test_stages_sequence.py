@@ -11,10 +11,10 @@ from vs_ros.core.loop.scenario import build_stages
 from vs_ros.core.params import ParameterError
 from vs_ros.core.scenarios.schema import load_scenario
 from vs_ros.core.scenarios.typed import TargetConfig
-from vs_ros.core.vision.measurement import Measurement
 from vs_ros.core.stages.sequence import (extraction_values, frame_record, point_layout,
                                          SequenceExtraction)
 from vs_ros.core.stages.simulation import pose_param
+from vs_ros.core.vision.measurement import Measurement
 
 ROOT = Path(__file__).resolve().parents[3]
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
