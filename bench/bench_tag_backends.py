@@ -39,8 +39,9 @@ from machine import interleaved, load_average, machine_info  # noqa: E402, I100
 from test_vision_tags_photos import gray, PHOTOS, reference  # noqa: E402
 from vs_ros.core.vision.tags import _apriltag3, dictionary, TagDetector  # noqa: E402
 
-VISP = ('/work/coord/debs/x_visp-images-data/usr/share/visp-images-data/ViSP-images/'
-        'AprilTag/benchmark/1920x1080/tag36_11_1920x1080.png')
+#: where Debian's visp-images-data installs ViSP's images (VISP_INPUT_IMAGE_PATH overrides)
+VISP = str(Path(os.environ.get('VISP_INPUT_IMAGE_PATH', '/usr/share/visp-images-data'))
+           / 'ViSP-images' / 'AprilTag' / 'benchmark' / '1920x1080' / 'tag36_11_1920x1080.png')
 
 
 def _plain(dic: str, subpix: bool):
