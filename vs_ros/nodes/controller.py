@@ -129,6 +129,7 @@ class ControllerNode(Node):
         self._last_valid = None          # monotonic time of the last valid features
         self._last_stamp = -np.inf       # newest accepted feature stamp (s)
         self._stale_reported = False
+        self.holding = False     # converged, commanding a zero twist: the loop idles
         self._warn_once = WarnOnce(self.get_logger())
         self.last_output: ServoOutput | None = None
         self.commands = 0        # non-zero twists sent so far
@@ -325,7 +326,9 @@ class ControllerNode(Node):
         self._publish(out, msg.header)
 
     def _watchdog(self) -> None:
-        timeout = self.params['feature_timeout']
+        # holding still after convergence, the controller asked for idle: the simulator's
+        # frames come at its idle heartbeat, and a late one commands nothing new
+        timeout = self.params['idle_timeout' if self.holding else 'feature_timeout']
         if self._last_valid is None:
             return  # no valid features yet: nothing was ever commanded (a lost sample got 0)
         if time.monotonic() - self._last_valid <= timeout:
@@ -357,7 +360,8 @@ class ControllerNode(Node):
             # measurement that converged (this output's twist is not counted)
             self.iterations = self.commands
         if out.twist.any():
-            self.commands += 1
+            self.commands += 1      # motions only: a converged loop holding still adds none
+        self.holding = out.status is ServoStatus.CONVERGED and not out.twist.any()
         self._publish_status(out, msg.header.stamp if self._stamped else None)
 
     def _publish_status(self, out: ServoOutput, stamp) -> None:

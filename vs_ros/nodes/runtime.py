@@ -15,6 +15,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from ..core.params import ParameterError
 from ..core.scenarios.schema import read_yaml
+from ..ros.overrides import check_overrides
 
 #: topic names (relative, so a namespace or a remap moves them)
 TOPIC_IMAGE = 'camera/image_raw'
@@ -174,6 +175,30 @@ def check_params_files(args) -> None:
                 raise ParameterError(f'{path}: top level must be a mapping of node names')
 
 
+def wants_help(args) -> bool:
+    """Return True when ``-h`` / ``--help`` is among the node's own arguments (not rcl's)."""
+    args = list(args or [])[1:]
+    own = args[:args.index('--ros-args')] if '--ros-args' in args else args
+    return any(a in ('-h', '--help') for a in own)
+
+
+def usage(factories, args) -> str:
+    """Return a node's ``--help``: how to run it, then its module docstring."""
+    prog = os.path.basename(str(list(args or ['node'])[0])).removesuffix('.py')
+    if prog in ('', '__main__', '-m', '-c'):
+        prog = factories[0].__module__.rsplit('.', 1)[-1]
+    docs = []
+    for f in factories:
+        doc = (sys.modules[f.__module__].__doc__ or f.__doc__ or '').strip()
+        if doc and doc not in docs:
+            docs.append(doc)
+    return (f'usage: ros2 run vs_ros {prog} [--ros-args [--params-file FILE] '
+            '[-p name:=value] [-r __ns:=/namespace]]\n\n'
+            'A parameter the node does not declare (a typo) stops it with exit code 2; '
+            '`ros2 param describe` (or the README) lists the parameters.\n\n'
+            + '\n\n'.join(docs))
+
+
 def main_for(*factories: Callable[[], Node], args=None) -> int:
     """
     Init rclpy, build the node(s), spin them in one executor, shut down cleanly.
@@ -183,6 +208,9 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
     otherwise, also after SIGINT / SIGTERM (a clean stop).
     """
     args = args if args is not None else sys.argv
+    if wants_help(args):
+        print(usage(factories, args))
+        return 0
     try:
         check_params_files(args)
     except ParameterError as exc:
@@ -202,6 +230,8 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
                 if stop.requested:
                     break
                 nodes.append(factory())
+                # a typo in a parameter file or a -p: refused, as vs-ros refuses it
+                check_overrides(nodes[-1], args, shared_cli=len(factories) > 1)
                 executor.add_node(nodes[-1])
                 nodes[-1].get_logger().info(f'executor: {kind}')
             spin(executor, stop=stop)

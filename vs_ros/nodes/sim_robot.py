@@ -113,6 +113,9 @@ class SimRobotNode(Node):
         self.conflict: str | None = None      # the error while cmd_twist has several publishers
         self._conflict_logged = 0.0
         self._refused = False     # lockstep: the current frame's answer was not obeyed
+        # idling (a zero twist: the pose cannot change): lockstep, when the next frame is due
+        self._idle_until: float | None = None
+        self.idle_frames = 0      # frames sent as idle heartbeats
         self.frames = 0
         self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
         self._init_rviz()
@@ -135,7 +138,7 @@ class SimRobotNode(Node):
                                                 clear=True))
         self.pub_frustum = self.create_publisher(MarkerArray, TOPIC_FRUSTUM, RELIABLE)
         self.pub_path = self.create_publisher(Path, TOPIC_PATH, RELIABLE)
-        self.path = CameraPath(world, p['rviz.path_length'])
+        self.path = CameraPath(world, p['rviz.path_length'], p['rviz.path_min_step'])
         self._rviz_rate = RateLimit(p['rviz.rate_hz'])
 
     def _publish_rviz(self, pose: PoseStamped) -> None:
@@ -162,6 +165,10 @@ class SimRobotNode(Node):
             self._rviz_rate.configure(p['rviz.rate_hz'])
         if 'rviz.path_length' in changed:
             self.path.resize(p['rviz.path_length'])
+        if 'rviz.path_min_step' in changed:
+            self.path.min_step = p['rviz.path_min_step']
+        if self._idle_until is not None:
+            self._idle_until = 0.0      # a live change: the next frame at once, not at idle pace
         if 'rate_hz' in changed:
             self._timer.cancel()
             self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
@@ -254,10 +261,22 @@ class SimRobotNode(Node):
                 self._slowest_answer = max(self._slowest_answer,
                                            time.monotonic() - self._frame_born)
             self.stage.step(twist, self.params['dt'])
+            if self._idles(twist):
+                # the pose did not change: the next frame at the idle heartbeat (the answer
+                # to it may be a motion again: the goal, a parameter or the scene changed)
+                self._frame_stamps = set()      # answered: a late copy is not obeyed again
+                if self._idle_until is None:    # (more zeros, e.g. unstamped: not postponed)
+                    self._idle_until = time.monotonic() + 1.0 / self.params['idle_rate_hz']
+                return
+            self._idle_until = None
             self.publish_frame()
             return
         self._cmd = twist
         self._cmd_wall = time.monotonic()
+
+    def _idles(self, twist: np.ndarray) -> bool:
+        """Return True when ``twist`` holds the camera still and idling is on."""
+        return self.params['idle_rate_hz'] > 0 and self.frames > 0 and not twist.any()
 
     def _listened_to(self) -> bool:
         """Return True once every frame topic has ``wait_for_subscribers`` subscriptions."""
@@ -294,6 +313,12 @@ class SimRobotNode(Node):
             self._last_tick = now
             return
         if self._lockstep:
+            if self._idle_until is not None:
+                if now >= self._idle_until:
+                    self._idle_until = None
+                    self.idle_frames += 1
+                    self.publish_frame()    # the heartbeat: the same pose, a new stamp
+                return
             if self._frame_stamp is None:
                 self.publish_frame()    # the first frame
             elif self._refused:         # several controllers: wait until one is left
@@ -314,6 +339,12 @@ class SimRobotNode(Node):
         twist = self._cmd if fresh and self._check_commanders() else np.zeros(6)
         if self.frames:
             self.stage.step(twist, dt)
+        # the last command holds the camera still (a stale one too: the pose cannot change):
+        # one frame per idle period instead of rate_hz
+        if self._idles(self._cmd) and self._cmd_wall > -np.inf:
+            if now - self._frame_wall < 1.0 / self.params['idle_rate_hz']:
+                return
+            self.idle_frames += 1
         self.publish_frame()
 
 

@@ -1,13 +1,14 @@
 """
 RViz messages: :class:`core.sim.markers.MarkerSpec` → ``MarkerArray``; poses → ``nav_msgs/Path``.
 
-``CameraPath`` keeps the last ``length`` camera poses (one per frame) and
-builds the ``nav_msgs/Path`` of them.
+``CameraPath`` keeps the last ``length`` camera poses (one per frame that
+moved the camera) and builds the ``nav_msgs/Path`` of them.
 """
 
 from __future__ import annotations
 
 from collections import deque
+import math
 
 from geometry_msgs.msg import Point
 from nav_msgs.msg import Path
@@ -52,20 +53,40 @@ def specs_to_array(specs, frame_id: str, stamp=None, clear: bool = False) -> Mar
     return arr
 
 
-class CameraPath:
-    """The camera's ``nav_msgs/Path``: one PoseStamped per frame, the newest ``length`` kept."""
+def pose_step(a, b) -> tuple[float, float]:
+    """Return the distance (m) and the rotation angle (rad) between two ``Pose`` messages."""
+    pa, pb, qa, qb = a.position, b.position, a.orientation, b.orientation
+    d = math.sqrt((pa.x - pb.x) ** 2 + (pa.y - pb.y) ** 2 + (pa.z - pb.z) ** 2)
+    dot = abs(qa.x * qb.x + qa.y * qb.y + qa.z * qb.z + qa.w * qb.w)
+    return d, 2.0 * math.acos(min(1.0, dot))
 
-    def __init__(self, frame_id: str, length: int):
+
+class CameraPath:
+    """
+    The camera's ``nav_msgs/Path``: the newest ``length`` poses where the camera moved.
+
+    A pose is kept only when it is more than ``min_step`` (m, or rad of
+    rotation) from the last one kept: the path records motion, not frames, so
+    a converged loop does not fill it with copies of its final pose.
+    """
+
+    def __init__(self, frame_id: str, length: int, min_step: float = 0.0):
         self.frame_id = frame_id
         self.poses: deque = deque(maxlen=int(length))
+        self.min_step = float(min_step)
 
     def resize(self, length: int) -> None:
         """Keep at most ``length`` poses (the newest)."""
         self.poses = deque(self.poses, maxlen=int(length))
 
-    def append(self, pose_msg) -> None:
-        """Add the PoseStamped of one frame."""
+    def append(self, pose_msg) -> bool:
+        """Add the PoseStamped of one frame if the camera moved; return True if added."""
+        if self.poses and self.min_step > 0:
+            d, angle = pose_step(self.poses[-1].pose, pose_msg.pose)
+            if d <= self.min_step and angle <= self.min_step:
+                return False
         self.poses.append(pose_msg)
+        return True
 
     def msg(self) -> Path:
         """Return the Path of the kept poses, stamped with the newest pose."""

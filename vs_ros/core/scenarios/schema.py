@@ -13,8 +13,9 @@ frame, ``[tx, ty, tz, θux, θuy, θuz]`` in metres and radians, the thesis's
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 import yaml
 
@@ -99,6 +100,11 @@ SIM_ROBOT = ParamSchema([
               'with dt = 1)', min=0.0, min_exclusive=True, max=10.0, dynamic=True),
     ParamSpec('time_scale', 1.0, 'simulated seconds per wall second in realtime mode',
               min=0.0, min_exclusive=True, max=100.0, dynamic=True),
+    ParamSpec('idle_rate_hz', 2.0, 'while the controller commands a zero twist (converged '
+              'and holding, or features lost) the pose cannot change: frames go out at this '
+              'heartbeat rate instead of one per command (lockstep) or rate_hz (realtime), '
+              'and a non-zero command resumes the full rate (docs/PERFORMANCE.md §8); '
+              '0 = never idle', min=0.0, max=2000.0, dynamic=True),
     ParamSpec('cmd_timeout', 0.5, 'a command older than this (wall s) is treated as zero '
               'velocity', min=0.0, min_exclusive=True, dynamic=True),
     ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command',
@@ -124,7 +130,10 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('render.blur_sigma', 0.0, 'Gaussian blur of the rendered image before the noise '
               '(px; defocus)', min=0.0, max=20.0),
     ParamSpec('rviz.path_length', 1000, 'camera poses kept in the camera/path Path (one per '
-              'frame, oldest dropped)', min=1, max=100000, dynamic=True),
+              'frame that moved the camera, oldest dropped)', min=1, max=100000, dynamic=True),
+    ParamSpec('rviz.path_min_step', 1e-4, 'a pose joins camera/path only when the camera moved '
+              'more than this since the last pose kept (m, or rad of rotation): the path '
+              'records motion, not frames; 0 = every frame', min=0.0, dynamic=True),
     ParamSpec('rviz.rate_hz', 30.0, 'camera/path and the camera frustum markers at most this '
               'often per second of image time, while subscribed; 0 = not published (the '
               'latched target markers always are)', min=0.0, max=2000.0, dynamic=True),
@@ -234,7 +243,15 @@ CONTROLLER = ParamSchema([
               'twists', min=0.1, max=1000.0),
     ParamSpec('convergence_tolerance', 1e-5, '‖e‖ below which the task is converged',
               min=0.0, min_exclusive=True, dynamic=True),
-    ParamSpec('stop_on_convergence', False, 'command zero twist once converged', dynamic=True),
+    ParamSpec('stop_on_convergence', True, 'command zero twist once converged (the robot '
+              'holds still and the loop idles until the error exceeds the tolerance again); '
+              'false = keep servoing below the tolerance, every frame computed forever',
+              dynamic=True),
+    ParamSpec('idle_timeout', 5.0, 'while holding still after convergence (zero twist), '
+              'features may be this long apart (s) before the watchdog reports them lost '
+              '(the simulator sends idle frames at its idle_rate_hz; a tool joining the '
+              'graph may stall delivery for a second or two)', min=0.0, min_exclusive=True,
+              max=600.0, dynamic=True),
     ParamSpec('cmd_type', 'twist_stamped', 'message type of the velocity command',
               choices=('twist_stamped', 'twist')),
     ParamSpec('desired.source', 'model', 's* in force (taught > file > model): model = the '
@@ -332,6 +349,33 @@ def node_schema(node: str) -> ParamSchema:
     return ParamSchema(list(SHARED) + list(own))
 
 
+def declared_anywhere() -> set[str]:
+    """Every parameter name some vs_ros node declares (what a ``/**`` section may hold)."""
+    declared = set(SHARED.specs)
+    for s in NODE_SCHEMAS.values():
+        declared |= set(s.specs)
+    return declared
+
+
+def unknown_parameters(names: Iterable[str], declared: Iterable[str] | ParamSchema,
+                       prefix: str = '') -> list[str]:
+    """
+    Return the ``names`` not in ``declared``, each with the closest declared name.
+
+    ``lamda`` → ``"controller.lamda (did you mean controller.lambda?)"`` with
+    ``prefix='controller.'`` (:mod:`difflib`'s closest match, if any is close).
+    """
+    known = list(declared.specs if isinstance(declared, ParamSchema) else declared)
+    known_set = set(known)
+    out = []
+    for name in names:
+        if name in known_set:
+            continue
+        close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        out.append(f'{prefix}{name}' + (f' (did you mean {prefix}{close[0]}?)' if close else ''))
+    return out
+
+
 class _StrictLoader(yaml.SafeLoader):
     """``yaml.SafeLoader`` that rejects a key given twice in one mapping."""
 
@@ -419,13 +463,9 @@ def scenario_parameters(sections: Mapping[str, Mapping[str, Any]]) -> dict[str, 
     unknown_sections = set(sections) - set(NODES) - set(TOOL_NODES) - {'**', REPRODUCE_SECTION}
     if unknown_sections:
         raise ParameterError(f'unknown node section(s): {", ".join(sorted(unknown_sections))}')
-    declared = set(SHARED.specs)
-    for s in NODE_SCHEMAS.values():
-        declared |= set(s.specs)
-    typos = [k for k in shared if k not in declared]
+    typos = unknown_parameters(shared, declared_anywhere())
     for node in NODES:
-        schema = node_schema(node)
-        typos += [f'{node}.{k}' for k in sections.get(node, {}) if k not in schema]
+        typos += unknown_parameters(sections.get(node, {}), node_schema(node), prefix=f'{node}.')
     if typos:
         raise ParameterError(f'unknown parameter(s): {", ".join(sorted(typos))}')
     out = {}
