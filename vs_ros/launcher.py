@@ -129,6 +129,66 @@ def child_environment(env=None) -> dict:
     return env
 
 
+@dataclass
+class LaunchPlan:
+    """What ``launch/servo.launch.py`` starts: the environment, the parameter file, the nodes."""
+
+    #: environment variables to set for the nodes (the Fast DDS profile)
+    env: dict
+    #: the parameter file every node reads (the scenario, or its namespaced copy)
+    params_file: Path
+    namespace: str
+    #: executables to start: the four nodes, or ``('compose',)``
+    executables: tuple
+
+
+def launch_plan(config: str | Path, out_dir: Path, namespace: str = '',
+                overlay_rate: str = '', profile: str = 'auto', single_process: bool = False,
+                env=None) -> LaunchPlan:
+    """
+    Resolve the launch file's arguments; ParameterError / ValueError at once when one is wrong.
+
+    ``config`` must be a readable parameter file (a missing path is an error,
+    not a run on defaults).  ``namespace`` (``''`` = none) moves every node and
+    topic; the file's node sections are rewritten under it
+    (:func:`namespaced_parameter_file`).  ``overlay_rate`` (``''`` = the file's)
+    sets ``feature_extractor``'s ``overlay.rate_hz``.  ``profile``: ``auto`` =
+    the shipped shared-memory profile unless the user set one
+    (:func:`child_environment`), ``none`` = Fast DDS's defaults, else a file.
+    """
+    from .core.params import ParameterError
+    config = Path(str(config)).expanduser()
+    if not config.is_file():
+        raise ParameterError(f'config: parameter file not found: {config}')
+    if not isinstance(read_yaml(config), dict):
+        raise ParameterError(f'{config}: top level must be a mapping of node names')
+    ns = check_namespace(namespace) if namespace.strip().strip('/') else ''
+    overrides = {}
+    if str(overlay_rate).strip():
+        try:
+            rate = float(overlay_rate)
+        except ValueError:
+            raise ParameterError(f'overlay_rate: not a number: {overlay_rate!r}') from None
+        overrides = {'feature_extractor': {'overlay.rate_hz': rate}}
+    params_file = config
+    if ns or overrides:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        params_file = namespaced_parameter_file(config, ns, out_dir, overrides)
+    base = dict(os.environ if env is None else env)
+    chosen = str(profile).strip()
+    if chosen.lower() in ('none', 'off', 'false', '0', ''):
+        extra = {}
+    elif chosen.lower() == 'auto':
+        full = child_environment(base)
+        extra = {k: full[k] for k in _PROFILE_VARS if k in full and full[k] != base.get(k)}
+    else:
+        if not Path(chosen).is_file():
+            raise ParameterError(f'fastdds_profile: file not found: {chosen}')
+        extra = {'FASTRTPS_DEFAULT_PROFILES_FILE': str(Path(chosen).resolve())}
+    return LaunchPlan(extra, Path(params_file), ns,
+                      ('compose',) if single_process else tuple(NODES))
+
+
 class NodeProcesses:
     """The node processes of one run; stops them by process group."""
 

@@ -15,7 +15,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from ..core.params import ParameterError
 from ..core.scenarios.schema import read_yaml
-from ..ros.overrides import check_overrides
+from ..ros.overrides import check_overrides, set_process_arguments
 
 #: topic names (relative, so a namespace or a remap moves them)
 TOPIC_IMAGE = 'camera/image_raw'
@@ -216,6 +216,7 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
     except ParameterError as exc:
         print(f'[vs_ros] parameter error: {exc}', file=sys.stderr)
         return 2
+    set_process_arguments(args, shared_cli=len(factories) > 1)
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # noqa: BLE001 - rcl argument errors: one line, not a traceback
@@ -230,7 +231,8 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
                 if stop.requested:
                     break
                 nodes.append(factory())
-                # a typo in a parameter file or a -p: refused, as vs-ros refuses it
+                # a typo in a parameter file or a -p: refused, as vs-ros refuses it (nodes
+                # with DeclaredParameters were checked before they logged anything)
                 check_overrides(nodes[-1], args, shared_cli=len(factories) > 1)
                 executor.add_node(nodes[-1])
                 nodes[-1].get_logger().info(f'executor: {kind}')

@@ -91,6 +91,23 @@ def undeclared_overrides(node: Node, own: Iterable[str]) -> list[str]:
             + unknown_parameters(shared, sorted(declared | declared_anywhere())))
 
 
+#: the command line of this node process and whether it runs several nodes
+#: (:func:`set_process_arguments`, called by the nodes' entry point)
+_PROCESS: dict = {'args': None, 'shared_cli': False}
+
+
+def set_process_arguments(args: Sequence[str] | None, shared_cli: bool = False) -> None:
+    """Remember the process's command line: nodes built from now on are checked against it."""
+    _PROCESS['args'] = None if args is None else list(args)
+    _PROCESS['shared_cli'] = shared_cli
+
+
+def check_process_overrides(node: Node) -> None:
+    """:func:`check_overrides` with the process's command line, when a node entry point set it."""
+    if _PROCESS['args'] is not None:
+        check_overrides(node, _PROCESS['args'], _PROCESS['shared_cli'])
+
+
 def check_overrides(node: Node, args: Sequence[str], shared_cli: bool = False) -> None:
     """Raise :class:`ParameterError` naming the first override ``node`` does not declare."""
     bad = undeclared_overrides(node, own_override_names(node, args, shared_cli))

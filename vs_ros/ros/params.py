@@ -16,6 +16,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 ParameterType, SetParametersResult)
 from rclpy.node import Node
 
+from .overrides import check_process_overrides
 from ..core.params import ParameterError, ParamSchema, ParamSpec
 
 _PTYPE = {
@@ -77,6 +78,8 @@ class DeclaredParameters:
                 self.values[spec.name] = spec.validate(p.value)
             except ParameterError as exc:
                 raise ParameterError(f'{node.get_name()}: invalid start-up value: {exc}') from None
+        # a typo in a parameter file or a -p: refused before the node does anything
+        check_process_overrides(node)
         if extra is not None:
             reason = extra(self.values)
             if reason:
