@@ -157,7 +157,7 @@ def launch_plan(config: str | Path, out_dir: Path, namespace: str = '',
     (:func:`child_environment`), ``none`` = Fast DDS's defaults, else a file.
     """
     from .core.params import ParameterError
-    config = Path(str(config)).expanduser()
+    config, out_dir = Path(str(config)).expanduser(), Path(out_dir)
     if not config.is_file():
         raise ParameterError(f'config: parameter file not found: {config}')
     if not isinstance(read_yaml(config), dict):
