@@ -42,7 +42,8 @@ def test_controller_rejects_bad_values_with_a_reason_and_keeps_the_old_value(tmp
             (param('lambda', type=dbl, double_value=-0.5), 'lambda'),
             (param('lambda', type=dbl, double_value=0.0), 'lambda'),
             (param('law', type=strt, string_value='magic'), 'not one of'),
-            (param('lambda', type=strt, string_value='fast'), 'number'),
+            # statically typed (issue 32): rclpy names the declared type
+            (param('lambda', type=strt, string_value='fast'), 'DOUBLE'),
             (param('cmd_type', type=strt, string_value='twist'), 'read-only'),
         ]
         for p, fragment in cases:
@@ -60,7 +61,14 @@ def test_controller_rejects_bad_values_with_a_reason_and_keeps_the_old_value(tmp
         got = _call(probe, get_cli, GetParameters.Request(names=['lambda', 'law']))
         assert got.values[0].double_value == pytest.approx(0.4)
         assert got.values[1].string_value == 'mean'
+        # `ros2 param set /controller lambda 1`: an Integer for a double is stored as a double
+        res = _call(probe, set_cli, SetParameters.Request(parameters=[
+            param('lambda', type=ParameterType.PARAMETER_INTEGER, integer_value=1)]))
+        assert res.results[0].successful, res.results[0].reason
+        got = _call(probe, get_cli, GetParameters.Request(names=['lambda']))
+        assert got.values[0].type == dbl and got.values[0].double_value == 1.0
         d = _call(probe, desc_cli, DescribeParameters.Request(names=['lambda']))
+        assert d.descriptors[0].type == dbl and not d.descriptors[0].dynamic_typing
         assert 'gain' in d.descriptors[0].description
         assert d.descriptors[0].floating_point_range[0].to_value == pytest.approx(100.0)
     finally:

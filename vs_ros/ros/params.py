@@ -15,6 +15,7 @@ from typing import Any, Callable
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from .overrides import check_process_overrides
 from ..core.params import ParameterError, ParamSchema, ParamSpec
@@ -39,8 +40,9 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     d.description = spec.description
     d.additional_constraints = extra
     d.read_only = not spec.dynamic
-    # accept `fu: 500` for a double: the spec coerces and validates the value
-    d.dynamic_typing = spec.type in (float, 'float[]')
+    # statically typed: `fu: 500` or `ros2 param set … lambda 1` for a double is coerced to a
+    # double before rclpy checks the type (:func:`coerce`), so the declared type is kept
+    d.dynamic_typing = False
     if spec.type is float and spec.min is not None and spec.max is not None:
         d.floating_point_range = [FloatingPointRange(
             from_value=float(spec.min), to_value=float(spec.max), step=0.0)]
@@ -48,6 +50,16 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
         d.integer_range = [IntegerRange(from_value=int(spec.min), to_value=int(spec.max),
                                         step=1)]
     return d
+
+
+def coerce(spec: ParamSpec, param: Parameter) -> Parameter:
+    """Return ``param`` as the spec's type where that loses nothing (an int for a double)."""
+    t = param.type_
+    if spec.type is float and t is Parameter.Type.INTEGER:
+        return Parameter(param.name, Parameter.Type.DOUBLE, float(param.value))
+    if spec.type == 'float[]' and t is Parameter.Type.INTEGER_ARRAY:
+        return Parameter(param.name, Parameter.Type.DOUBLE_ARRAY, [float(x) for x in param.value])
+    return param
 
 
 class DeclaredParameters:
@@ -70,6 +82,7 @@ class DeclaredParameters:
                 except ParameterError as exc:
                     raise ParameterError(
                         f'{node.get_name()}: invalid start-up value: {exc}') from None
+                overrides[spec.name] = coerce(spec, overrides[spec.name])
             # rclpy refuses a double array given with int items (e.g. [0, -0.15, …])
             default = ([float(x) for x in spec.default] if spec.type == 'float[]'
                        else spec.default)
@@ -84,12 +97,18 @@ class DeclaredParameters:
             reason = extra(self.values)
             if reason:
                 raise ParameterError(f'{node.get_name()}: {reason}')
+        node.add_pre_set_parameters_callback(self._coerce)
         node.add_on_set_parameters_callback(self._validate)
         node.add_post_set_parameters_callback(self._apply)
         self._pending: dict[str, Any] = {}
 
     def __getitem__(self, name: str) -> Any:
         return self.values[name]
+
+    def _coerce(self, params) -> list:
+        """Before rclpy's type check: an Integer given to a double parameter becomes a double."""
+        return [coerce(self.schema.specs[p.name], p) if p.name in self.schema.specs else p
+                for p in params]
 
     def _validate(self, params) -> SetParametersResult:
         candidate = dict(self.values)
