@@ -320,7 +320,11 @@ class ControllerNode(Node):
         out = self.stage.step(sample)
         if sample is None and self.stage.desired is not None:
             out = ServoOutput(out.twist, out.status, out.error_norm, out.cond, out.rank, reason)
-        if out.status is not ServoStatus.FEATURES_LOST:
+        if out.status is ServoStatus.FEATURES_LOST and self._last_valid is None:
+            # nothing was ever valid (the pipeline is starting): waiting, not lost
+            out = ServoOutput(out.twist, ServoStatus.WAITING, out.error_norm, out.cond, out.rank,
+                              f'waiting for the first valid features ({out.reason})')
+        if out.status not in (ServoStatus.FEATURES_LOST, ServoStatus.WAITING):
             self._last_valid = time.monotonic()
             self._stale_reported = False
         self._publish(out, msg.header)
@@ -378,7 +382,7 @@ class ControllerNode(Node):
         st = DiagnosticStatus()
         st.name = 'vs_ros/controller'
         st.hardware_id = 'visual_servo'
-        ok = out.status in (ServoStatus.RUNNING, ServoStatus.CONVERGED)
+        ok = out.status in (ServoStatus.RUNNING, ServoStatus.CONVERGED, ServoStatus.WAITING)
         st.level = (DiagnosticStatus.OK if ok else DiagnosticStatus.ERROR
                     if out.status is ServoStatus.CONFLICT else DiagnosticStatus.WARN)
         st.message = out.reason or out.status.value

@@ -2,7 +2,7 @@
 Outcome of a visual-servoing loop, moveit_servo style (one enum, pure data).
 
 A servo step or a whole run ends in exactly one :class:`ServoStatus`.  ``RUNNING``
-is the only non-terminal value; the others say why the loop should stop.  The
+(and a node's ``WAITING`` for its first features) is non-terminal; the others say why the loop should stop.  The
 failure cases are the ones the thesis and the paper discuss: the camera reaching
 the object plane (paper §3.3, sim. 3), the target leaving the field of view
 (thesis §3.4.4, Table 3.3), a loss of rank of ``L̂`` (digest §6.9), divergence
@@ -30,11 +30,13 @@ class ServoStatus(str, Enum):
     NUMERICAL_ERROR = 'numerical_error'
     #: more than one publisher on an input: the node refuses to move (issue 17)
     CONFLICT = 'conflict'
+    #: a controller node before its first valid features: nothing commanded yet, nothing lost
+    WAITING = 'waiting'
 
     @property
     def terminal(self) -> bool:
-        """Return True for every status except ``RUNNING``."""
-        return self is not ServoStatus.RUNNING
+        """Return True for every status except ``RUNNING`` and ``WAITING``."""
+        return self not in (ServoStatus.RUNNING, ServoStatus.WAITING)
 
     @property
     def success(self) -> bool:
