@@ -1,5 +1,7 @@
 """
-The nodes as ``ros2 run`` and ``ros2 launch`` start them: typos refused, the launch's arguments (issue 32).
+The nodes as ``ros2 run`` and ``ros2 launch`` start them (issue 32).
+
+Typos refused; the launch file's arguments applied.
 
 ``ros2 run vs_ros <node> --ros-args --params-file f.yaml -p name:=value`` and
 launch_ros's ``<node> --ros-args -r __node:=<name> -r __ns:=<ns> --params-file
@@ -31,7 +33,7 @@ pytestmark = pytest.mark.dds
 
 
 def _with(tmp_path: Path, section: str, **values) -> Path:
-    """The shipped scenario (sections for all four nodes) with ``values`` added to one."""
+    """Return the shipped scenario (all four nodes' sections) with ``values`` in one."""
     doc = yaml.safe_load(CONFIG.read_text())
     doc.setdefault(section, {}).setdefault('ros__parameters', {}).update(values)
     path = tmp_path / 'scenario.yaml'
@@ -58,8 +60,8 @@ def test_a_typo_in_the_params_file_stops_the_node_naming_the_key(tmp_path, node,
     assert res.returncode == 2, res.stderr[-2000:]
     err = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(err) == 1 and 'Traceback' not in res.stderr, res.stderr
-    assert f'unknown parameter {key}' in err[0] and err[0].startswith(f'[vs_ros] parameter '
-                                                                        f'error: {node}:')
+    assert f'unknown parameter {key}' in err[0], err[0]
+    assert err[0].startswith(f'[vs_ros] parameter error: {node}:'), err[0]
     if closest:
         assert f'did you mean {closest}?' in err[0], err[0]
 

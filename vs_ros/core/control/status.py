@@ -2,7 +2,8 @@
 Outcome of a visual-servoing loop, moveit_servo style (one enum, pure data).
 
 A servo step or a whole run ends in exactly one :class:`ServoStatus`.  ``RUNNING``
-(and a node's ``WAITING`` for its first features) is non-terminal; the others say why the loop should stop.  The
+(and a node's ``WAITING`` for its first features) is non-terminal; the others say
+why the loop should stop.  The
 failure cases are the ones the thesis and the paper discuss: the camera reaching
 the object plane (paper §3.3, sim. 3), the target leaving the field of view
 (thesis §3.4.4, Table 3.3), a loss of rank of ``L̂`` (digest §6.9), divergence
