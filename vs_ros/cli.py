@@ -60,9 +60,11 @@ def _cmd_reproduce(a) -> int:
 
 def params_markdown() -> str:
     """Markdown tables of every node's parameters (shared ones under ``/**``)."""
-    from .core.scenarios.schema import NODE_SCHEMAS, SHARED
+    from .core.scenarios.schema import NODE_SCHEMAS, SHARED, SHARED_READ
     lines = []
-    for title, schema in [('/** (every node)', SHARED)] + list(NODE_SCHEMAS.items()):
+    only = '; '.join(f'{n} only {", ".join(k)}' for n, k in SHARED_READ.items())
+    shared = f'/** (every node{"; " + only if only else ""})'
+    for title, schema in [(shared, SHARED)] + list(NODE_SCHEMAS.items()):
         lines += [f'#### `{title}`', '', '| parameter | type | default | accepted | live | '
                   'description |', '|---|---|---|---|---|---|']
         for s in schema:

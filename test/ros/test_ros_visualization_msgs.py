@@ -57,6 +57,29 @@ def test_camera_path_keeps_the_newest_poses_one_per_frame():
     np.testing.assert_allclose(path_positions(path.msg())[:, 0], [3, 4])
 
 
+def test_camera_path_records_motion_not_frames():
+    """A converged camera (the same pose frame after frame) adds nothing; a small move does."""
+    from vs_ros.ros.conversions import pose_to_msg
+    from vs_ros.ros.markers import CameraPath, pose_step
+    path = CameraPath('world', 1000, min_step=1e-4)
+    base = pose_from_tu(np.array([0.0, 0.0, 3.0]), np.array([0.0, 0.0, 0.3]))
+    for _ in range(50):
+        path.append(pose_to_msg(base))
+    assert len(path.poses) == 1
+    nudge = pose_from_tu(np.array([0.0, 0.0, 3.0 + 5e-5]), np.array([0.0, 0.0, 0.3]))
+    assert not path.append(pose_to_msg(nudge))         # below the step: still one pose
+    assert path.append(pose_to_msg(pose_from_tu(np.array([0.0, 0.0, 3.001]),
+                                                np.array([0.0, 0.0, 0.3]))))
+    turned = pose_from_tu(np.array([0.0, 0.0, 3.001]), np.array([0.0, 0.0, 0.3 + 1e-3]))
+    d, angle = pose_step(path.poses[-1].pose, pose_to_msg(turned).pose)
+    assert d == pytest.approx(0.0, abs=1e-12) and angle == pytest.approx(1e-3, rel=1e-6)
+    assert path.append(pose_to_msg(turned)) and len(path.poses) == 3    # a pure rotation too
+    every = CameraPath('world', 10)                    # min_step 0: one pose per frame
+    for _ in range(4):
+        every.append(pose_to_msg(base))
+    assert len(every.poses) == 4
+
+
 def test_colour_images_are_drawn_in_colour():
     from vs_ros.ros.overlay import colour_view
     a = np.zeros((2, 2, 4), np.uint8)

@@ -170,3 +170,13 @@ def test_to_rgb8_encodings():
     assert to_rgb8(rgb)[1, 1, 0] == 9
     with pytest.raises(ValueError):
         to_rgb8(np.zeros((3, 3, 2), np.uint8))
+
+
+def test_a_waiting_controller_is_not_shown_as_lost():
+    """Before its first valid features the controller says ``waiting``: no red LOST (issue 32)."""
+    from vs_ros.core.vision.overlay import LOST_COLOUR, OverlayStatus
+    waiting = OverlayStatus.from_values({'status': 'waiting', 'error_norm': 'nan'})
+    assert not waiting.lost and ('servo: waiting', waiting.lines()[0][1]) == waiting.lines()[0]
+    assert all(colour != LOST_COLOUR for _, colour in waiting.lines())
+    lost = OverlayStatus.from_values({'status': 'features_lost'})
+    assert ('LOST', LOST_COLOUR) in lost.lines()

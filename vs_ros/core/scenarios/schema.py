@@ -343,10 +343,17 @@ NODE_SCHEMAS: dict[str, ParamSchema] = {
 }
 
 
+#: the shared parameters a node reads, where it does not read them all (it declares only these)
+SHARED_READ: dict[str, tuple[str, ...]] = {
+    'jplus_learner': ('frames.camera',),     # no target model: it learns from the features
+}
+
+
 def node_schema(node: str) -> ParamSchema:
-    """Shared specs plus the node's own (what a node declares)."""
+    """Shared specs the node reads plus its own (what a node declares)."""
     own = NODE_SCHEMAS[node]
-    return ParamSchema(list(SHARED) + list(own))
+    keep = SHARED_READ.get(node)
+    return ParamSchema([s for s in SHARED if keep is None or s.name in keep] + list(own))
 
 
 def declared_anywhere() -> set[str]:
