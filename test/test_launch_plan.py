@@ -3,10 +3,9 @@
 from pathlib import Path
 
 import pytest
-import yaml
-
 from vs_ros.core.params import ParameterError
 from vs_ros.launcher import launch_plan
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config' / 'four_points_45deg.yaml'
