@@ -3,8 +3,8 @@ Launch the four vs_ros nodes with one scenario file (ROS 2 installs with ros2lau
 
     ros2 launch vs_ros servo.launch.py config:=/path/to/scenario.yaml
 
-Arguments
----------
+It takes these launch arguments (``name:=value``).
+
 * ``config`` -- the scenario parameter file (default: the package's
   ``config/four_points_45deg.yaml``); every node reads its own section and
   the ``/**`` one.  A path that is not a file stops the launch at once with
