@@ -142,7 +142,11 @@ class ControllerNode(Node):
     # ----------------------------------------------------------------- params
     def _configure_stage(self) -> None:
         # the typed law part, as the engine builds it (one validation path: the specs)
-        self.stage.configure(**servo_options(LawConfig.from_params(self.params.values)))
+        opts = servo_options(LawConfig.from_params(self.params.values))
+        # a converged loop holds still and idles (the core runner stops at its stop rule)
+        opts['stop_on_convergence'] = opts['stop_on_convergence'] or bool(
+            self.params['idle_on_convergence'])
+        self.stage.configure(**opts)
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter checks: the law takes the features held; jplus needs a J⊕ (once)."""

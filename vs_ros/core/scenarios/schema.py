@@ -243,10 +243,12 @@ CONTROLLER = ParamSchema([
               'twists', min=0.1, max=1000.0),
     ParamSpec('convergence_tolerance', 1e-5, '‖e‖ below which the task is converged',
               min=0.0, min_exclusive=True, dynamic=True),
-    ParamSpec('stop_on_convergence', True, 'command zero twist once converged (the robot '
-              'holds still and the loop idles until the error exceeds the tolerance again); '
-              'false = keep servoing below the tolerance, every frame computed forever',
-              dynamic=True),
+    ParamSpec('stop_on_convergence', False, 'command zero twist once converged', dynamic=True),
+    ParamSpec('idle_on_convergence', True, 'the controller node: once converged, command a zero '
+              'twist (as stop_on_convergence) so the robot holds still and the simulator idles '
+              '(docs/PERFORMANCE.md §8) until the error exceeds the tolerance again; false = '
+              'keep servoing below the tolerance, every frame computed forever (the core '
+              'runner ignores it: it stops at its stop rule)', dynamic=True),
     ParamSpec('idle_timeout', 5.0, 'while holding still after convergence (zero twist), '
               'features may be this long apart (s) before the watchdog reports them lost '
               '(the simulator sends idle frames at its idle_rate_hz; a tool joining the '
