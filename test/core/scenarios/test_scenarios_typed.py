@@ -15,7 +15,7 @@ from vs_ros.core.scenarios.typed import (CameraConfig, ExtractionConfig, Feature
 RUNTIME_PREFIXES = ('mode', 'rate_hz', 'time_scale', 'cmd_timeout', 'cmd_type', 'rviz.',
                     'image.', 'overlay.', 'frames.', 'feature_timeout', 'watchdog_rate_hz',
                     'desired.', 'dry_run', 'allow_multiple_publishers',
-                    'wait_for_subscribers', 'wait_for_node')
+                    'wait_for_subscribers', 'wait_for_node', 'idle_')
 
 
 def test_every_scenario_parameter_is_in_exactly_one_part():
