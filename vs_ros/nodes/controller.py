@@ -61,6 +61,9 @@ TOPIC_CMD_DRY_RUN = TOPIC_CMD + '_dry_run'
 #: shortest interval between two status messages with the same status (s)
 STATUS_PERIOD = 0.1
 
+#: a lost sample before any valid one is reported as ``waiting`` this long after the first (s)
+WAITING_GRACE = 2.0
+
 #: the graph is searched for a simulator this long after the first features (s)
 LIMITS_CHECK_DELAY = 3.0
 
@@ -130,6 +133,7 @@ class ControllerNode(Node):
         self._last_stamp = -np.inf       # newest accepted feature stamp (s)
         self._stale_reported = False
         self.holding = False     # converged, commanding a zero twist: the loop idles
+        self._first_features = None    # monotonic time of the first features message
         self._warn_once = WarnOnce(self.get_logger())
         self.last_output: ServoOutput | None = None
         self.commands = 0        # non-zero twists sent so far
@@ -324,8 +328,12 @@ class ControllerNode(Node):
         out = self.stage.step(sample)
         if sample is None and self.stage.desired is not None:
             out = ServoOutput(out.twist, out.status, out.error_norm, out.cond, out.rank, reason)
-        if out.status is ServoStatus.FEATURES_LOST and self._last_valid is None:
-            # nothing was ever valid (the pipeline is starting): waiting, not lost
+        now = time.monotonic()
+        self._first_features = self._first_features or now
+        if (out.status is ServoStatus.FEATURES_LOST and self._last_valid is None
+                and now - self._first_features < WAITING_GRACE):
+            # nothing valid yet, the pipeline is starting (the first measurements can beat
+            # the camera_info or s*): waiting, not lost; lost if it lasts
             out = ServoOutput(out.twist, ServoStatus.WAITING, out.error_norm, out.cond, out.rank,
                               f'waiting for the first valid features ({out.reason})')
         if out.status not in (ServoStatus.FEATURES_LOST, ServoStatus.WAITING):
