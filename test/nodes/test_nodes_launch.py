@@ -124,6 +124,14 @@ def test_the_launch_plan_runs_the_loop_in_its_namespace_with_the_profile_and_it_
         assert probe.wait_for(converged, 180.0), [p.poll() for p in procs.values()]
         n0 = len(probe.messages(f'{ns}/status'))
         commands = _status(probe.messages(f'{ns}/status')[-1][1])['commands']
+        # a CLI tool joins the graph while the loop idles (`ros2 param get`: a new participant
+        # and a service call): the watchdog must not report the healthy idle loop as lost
+        tool = Probe('vs_ros_test_cli_tool')
+        try:
+            tcli = tool.node.create_client(GetParameters, f'{ns}/controller/get_parameters')
+            assert tool.call(tcli, GetParameters.Request(names=['lambda']), 120.0).values
+        finally:
+            tool.close()
         # idle: more statuses come (heartbeat frames), the robot holds still, nothing trips
         assert probe.wait_for(lambda p: len(p.messages(f'{ns}/status')) >= n0 + 4, 60.0)
         later = [_status(m) for _, m in probe.messages(f'{ns}/status')[n0:]]
