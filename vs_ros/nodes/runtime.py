@@ -204,7 +204,8 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
     Init rclpy, build the node(s), spin them in one executor, shut down cleanly.
 
     One factory for a node's own process; several for ``compose`` (all nodes
-    in one process).  Returns 2 on a parameter error (printed on one line), 0
+    in one process).  Returns 2 on a parameter error (printed on one line: a bad
+    value, a bad file, an override the node does not declare), 0 on ``--help``, 0
     otherwise, also after SIGINT / SIGTERM (a clean stop).
     """
     args = args if args is not None else sys.argv
@@ -216,13 +217,13 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
     except ParameterError as exc:
         print(f'[vs_ros] parameter error: {exc}', file=sys.stderr)
         return 2
-    set_process_arguments(args, shared_cli=len(factories) > 1)
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # noqa: BLE001 - rcl argument errors: one line, not a traceback
         print(f'[vs_ros] cannot start: {str(exc).strip().splitlines()[0]}', file=sys.stderr)
         return 2
     nodes: list[Node] = []
+    set_process_arguments(args, shared_cli=len(factories) > 1)
     with StopSignals() as stop:
         try:
             executor = make_executor()
@@ -253,4 +254,5 @@ def main_for(*factories: Callable[[], Node], args=None) -> int:
                 node.destroy_node()
             if rclpy.ok():
                 rclpy.try_shutdown()
+            set_process_arguments(None)     # (main_for run in a test process: forget them)
     return 0
