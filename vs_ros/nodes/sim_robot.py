@@ -39,7 +39,14 @@ frustum at the desired pose, transient local: published once, a late RViz
 still gets it), and, at most ``rviz.rate_hz``
 times per second of image time and only while subscribed, ``camera/frustum``
 (MarkerArray, the camera's field of view at its pose) and ``camera/path``
-(``nav_msgs/Path``: one pose per frame, the last ``rviz.path_length``).
+(``nav_msgs/Path``: a pose per frame that moved the camera more than
+``rviz.path_min_step``, the last ``rviz.path_length``).
+
+Idle (issue 32, docs/PERFORMANCE.md §8): while commanded a zero twist (a
+converged controller holding still, or features lost) the pose cannot change,
+so frames go out at ``idle_rate_hz`` -- lockstep: the next frame one idle period
+after the zero answer; realtime: instead of ``rate_hz`` -- and a non-zero
+answer restores the full rate; a live parameter change sends the next frame at once.
 """
 
 from __future__ import annotations
