@@ -12,6 +12,12 @@ for every lost/invalid sample; a watchdog publishes zero twists while the
 last valid features are older than ``feature_timeout``; messages older than
 the newest accepted one are dropped (never override newer data).
 
+After convergence (``idle_on_convergence``) the twist is zero until ‖e‖ exceeds
+the tolerance again: the robot holds still, the simulator idles, ``commands``
+(motions sent) stops growing, and the watchdog allows ``idle_timeout`` between
+features.  Before the first valid features a lost sample is reported as
+``waiting`` (for :data:`WAITING_GRACE` s), not ``features_lost``.
+
 One robot obeys one controller: while ``features`` has more than one
 publisher (``allow_multiple_publishers`` false) every answer is a zero twist
 with status ``conflict`` (level ERROR) naming the publishers.  Before the
