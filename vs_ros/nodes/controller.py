@@ -12,6 +12,12 @@ for every lost/invalid sample; a watchdog publishes zero twists while the
 last valid features are older than ``feature_timeout``; messages older than
 the newest accepted one are dropped (never override newer data).
 
+After convergence (``idle_on_convergence``) the twist is zero until ‖e‖ exceeds
+the tolerance again: the robot holds still, the simulator idles, ``commands``
+(motions sent) stops growing, and the watchdog allows ``idle_timeout`` between
+features.  Before the first valid features a lost sample is reported as
+``waiting`` (for :data:`WAITING_GRACE` s), not ``features_lost``.
+
 One robot obeys one controller: while ``features`` has more than one
 publisher (``allow_multiple_publishers`` false) every answer is a zero twist
 with status ``conflict`` (level ERROR) naming the publishers.  Before the
@@ -60,6 +66,9 @@ TOPIC_CMD_DRY_RUN = TOPIC_CMD + '_dry_run'
 
 #: shortest interval between two status messages with the same status (s)
 STATUS_PERIOD = 0.1
+
+#: a lost sample before any valid one is reported as ``waiting`` this long after the first (s)
+WAITING_GRACE = 2.0
 
 #: the graph is searched for a simulator this long after the first features (s)
 LIMITS_CHECK_DELAY = 3.0
@@ -129,6 +138,8 @@ class ControllerNode(Node):
         self._last_valid = None          # monotonic time of the last valid features
         self._last_stamp = -np.inf       # newest accepted feature stamp (s)
         self._stale_reported = False
+        self.holding = False     # converged, commanding a zero twist: the loop idles
+        self._first_features = None    # monotonic time of the first features message
         self._warn_once = WarnOnce(self.get_logger())
         self.last_output: ServoOutput | None = None
         self.commands = 0        # non-zero twists sent so far
@@ -141,7 +152,11 @@ class ControllerNode(Node):
     # ----------------------------------------------------------------- params
     def _configure_stage(self) -> None:
         # the typed law part, as the engine builds it (one validation path: the specs)
-        self.stage.configure(**servo_options(LawConfig.from_params(self.params.values)))
+        opts = servo_options(LawConfig.from_params(self.params.values))
+        # a converged loop holds still and idles (the core runner stops at its stop rule)
+        opts['stop_on_convergence'] = opts['stop_on_convergence'] or bool(
+            self.params['idle_on_convergence'])
+        self.stage.configure(**opts)
 
     def _check(self, values: dict) -> str | None:
         """Cross-parameter checks: the law takes the features held; jplus needs a J⊕ (once)."""
@@ -319,13 +334,23 @@ class ControllerNode(Node):
         out = self.stage.step(sample)
         if sample is None and self.stage.desired is not None:
             out = ServoOutput(out.twist, out.status, out.error_norm, out.cond, out.rank, reason)
-        if out.status is not ServoStatus.FEATURES_LOST:
+        now = time.monotonic()
+        self._first_features = self._first_features or now
+        if (out.status is ServoStatus.FEATURES_LOST and self._last_valid is None
+                and now - self._first_features < WAITING_GRACE):
+            # nothing valid yet, the pipeline is starting (the first measurements can beat
+            # the camera_info or s*): waiting, not lost; lost if it lasts
+            out = ServoOutput(out.twist, ServoStatus.WAITING, out.error_norm, out.cond, out.rank,
+                              f'waiting for the first valid features ({out.reason})')
+        if out.status not in (ServoStatus.FEATURES_LOST, ServoStatus.WAITING):
             self._last_valid = time.monotonic()
             self._stale_reported = False
         self._publish(out, msg.header)
 
     def _watchdog(self) -> None:
-        timeout = self.params['feature_timeout']
+        # holding still after convergence, the controller asked for idle: the simulator's
+        # frames come at its idle heartbeat, and a late one commands nothing new
+        timeout = self.params['idle_timeout' if self.holding else 'feature_timeout']
         if self._last_valid is None:
             return  # no valid features yet: nothing was ever commanded (a lost sample got 0)
         if time.monotonic() - self._last_valid <= timeout:
@@ -357,7 +382,8 @@ class ControllerNode(Node):
             # measurement that converged (this output's twist is not counted)
             self.iterations = self.commands
         if out.twist.any():
-            self.commands += 1
+            self.commands += 1      # motions only: a converged loop holding still adds none
+        self.holding = out.status is ServoStatus.CONVERGED and not out.twist.any()
         self._publish_status(out, msg.header.stamp if self._stamped else None)
 
     def _publish_status(self, out: ServoOutput, stamp) -> None:
@@ -374,7 +400,7 @@ class ControllerNode(Node):
         st = DiagnosticStatus()
         st.name = 'vs_ros/controller'
         st.hardware_id = 'visual_servo'
-        ok = out.status in (ServoStatus.RUNNING, ServoStatus.CONVERGED)
+        ok = out.status in (ServoStatus.RUNNING, ServoStatus.CONVERGED, ServoStatus.WAITING)
         st.level = (DiagnosticStatus.OK if ok else DiagnosticStatus.ERROR
                     if out.status is ServoStatus.CONFLICT else DiagnosticStatus.WARN)
         st.message = out.reason or out.status.value
