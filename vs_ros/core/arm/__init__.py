@@ -1,6 +1,8 @@
 """
-Serial robot arms: kinematics, shipped models, the camera-twist-to-joints step,
-joint-limit avoidance and a kinematic arm simulator (pure numpy, no ROS).
+Serial robot arms for visual servoing (pure numpy, no ROS).
+
+Kinematics, shipped models, the camera-twist-to-joints step, joint-limit
+avoidance and a kinematic arm simulator.
 
 Conventions as in :mod:`vs_ros.core.geometry.se3`: ``aTb`` maps frame-b
 coordinates to frame a, a twist is ``(v, ω)`` translation first.  ``b`` is the

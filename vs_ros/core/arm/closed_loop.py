@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..features.points import PointsXY
-from ..geometry.se3 import inv
 from .simulated import SimulatedArm
 from .twist_to_joints import TwistToJoints
+from ..features.points import PointsXY
+from ..geometry.se3 import inv
 
 __all__ = ['ArmRun', 'run_point_servo', 'square_corners']
 

@@ -66,7 +66,7 @@ class IterativeAvoidance:
 
     def __init__(self, q_min, q_max, rho: float = 0.1, rho1: float = 0.3,
                  lambda_tune: float = 0.7):
-        """Thresholds: ``rho`` ∈ (0, 0.5) of the range, ``rho1`` ∈ (0, 1], ``lambda_tune`` ∈ [0, 1]."""
+        """Set ``rho`` ∈ (0, 0.5) of the range, ``rho1`` ∈ (0, 1], ``lambda_tune`` ∈ [0, 1]."""
         self.q_min = np.asarray(q_min, dtype=float)
         self.q_max = np.asarray(q_max, dtype=float)
         self.rho = _check_fraction('rho', rho, 0.49)
@@ -86,7 +86,7 @@ class IterativeAvoidance:
         return 1.0 / (1.0 + math.exp(-12.0 * x + 6.0))
 
     def velocity(self, q: np.ndarray, qdot1: np.ndarray, P: np.ndarray) -> np.ndarray:
-        """Return ``q̇₂`` for joint positions ``q``, main-task velocity ``q̇₁`` and projector ``P``."""
+        """Return ``q̇₂`` for joints ``q``, main-task velocity ``q̇₁`` and projector ``P``."""
         n = q.shape[0]
         l0_min, l0_max, l1_min, l1_max = activation_thresholds(
             self.q_min, self.q_max, self.rho, self.rho1)
@@ -107,7 +107,7 @@ class IterativeAvoidance:
 
 
 class GradientProjection:
-    """Gradient projection of a joint-limit cost active past ``rho`` of the range (Liégeois 1977)."""
+    """Gradient projection of a joint-limit cost active past ``rho`` of the range (Liégeois)."""
 
     name = 'gradient'
 

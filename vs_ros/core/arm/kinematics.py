@@ -103,7 +103,7 @@ class SerialArm:
 
     @property
     def n(self) -> int:
-        """Number of joints."""
+        """Return the number of joints."""
         return self.dh.shape[0]
 
     @property

@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kinematics import _rigid, SerialArm
+from .twist_to_joints import camera_jacobian, check_hand_eye, MOUNTS, scale_to_limits
 from ..geometry.se3 import inv
-from .kinematics import SerialArm, _rigid
-from .twist_to_joints import MOUNTS, camera_jacobian, check_hand_eye, scale_to_limits
 
 __all__ = ['SimulatedArm', 'LimitHit']
 
@@ -41,7 +41,7 @@ class SimulatedArm:
 
     def __init__(self, arm: SerialArm, q0, mount: str = 'eye_in_hand', eTc=None, oTb=None,
                  bTc=None, eTo=None, velocity_fraction: float = 1.0):
-        """Place the arm at ``q0`` (inside its limits) with its camera mount (ValueError if bad)."""
+        """Place the arm at ``q0`` (inside its limits) with its mount (ValueError if bad)."""
         if mount not in MOUNTS:
             raise ValueError(f'mount must be one of {MOUNTS}, got {mount!r}')
         self.arm = arm
@@ -117,7 +117,7 @@ class SimulatedArm:
 
     @property
     def twist(self) -> np.ndarray:
-        """The camera twist (relative to the target, camera frame) of the last applied q̇."""
+        """Return the camera velocity relative to the target that the last applied q̇ made."""
         return self.camera_jacobian() @ self._qdot
 
     # --- motion ---------------------------------------------------------------

@@ -37,8 +37,8 @@ import math
 
 import numpy as np
 
+from .kinematics import _rigid, SerialArm
 from ..geometry.se3 import adjoint, inv
-from .kinematics import SerialArm, _rigid
 
 __all__ = ['MOUNTS', 'JointCommand', 'TwistToJoints', 'damped_least_squares',
            'scale_to_limits', 'camera_jacobian', 'check_hand_eye']
@@ -183,7 +183,7 @@ class TwistToJoints:
         return camera_jacobian(self.arm, q, self.mount, self.cTe, self.cTb)
 
     def zero(self, error: str, twist=None) -> JointCommand:
-        """A zero command carrying ``error``."""
+        """Return a zero command carrying ``error``."""
         z = np.zeros(self.arm.n)
         tw = np.zeros(6) if twist is None else np.asarray(twist, dtype=float).reshape(-1)
         return JointCommand(z, z.copy(), z.copy(), error=error,
