@@ -66,3 +66,18 @@ def test_parameters_are_validated():
             IterativeAvoidance(arm.q_min, arm.q_max, **kw)
     with pytest.raises(ValueError, match='gain'):
         GradientProjection(arm.q_min, arm.q_max, gain=0.0)
+
+
+def test_visp_gate_skips_a_joint_the_null_space_barely_moves():
+    """Check: max_ratio=1 (ViSP) leaves a joint with b ≥ 1 alone; the paper's form does not."""
+    arm, q, J, P = _setup()
+    q = q.copy()
+    q[0] = arm.q_max[0] - 0.02 * (arm.q_max[0] - arm.q_min[0])
+    J = arm.jacobian(q)
+    P = null_space_projector(J, np.linalg.pinv(J))
+    qd1 = np.zeros(7)
+    qd1[0] = 2.0 * P[0, 0]              # b = 2
+    gated = IterativeAvoidance(arm.q_min, arm.q_max, max_ratio=1.0).velocity(q, qd1, P)
+    assert not gated.any()
+    full = IterativeAvoidance(arm.q_min, arm.q_max).velocity(q, qd1, P)
+    assert np.isclose(qd1[0] + full[0], -0.7 * qd1[0])

@@ -15,9 +15,13 @@ Two schemes, both added to the main task's joint velocity ``q̇₁``:
       q̇₂ += −λ_l (1 + λ_tune) |q̇₁,i| / |(P g_i)_i| · P g_i,
 
   which cancels the main task's motion of joint i toward the limit and
-  reverses it by ``λ_tune`` (the gain ``b = |q̇₁,i| / |(P g_i)_i|`` is applied
-  only when ``b < 1``, as in ViSP); ``λ_l`` rises from 0 at ``q_l0`` to 1 at
+  reverses it by ``λ_tune``; ``λ_l`` rises from 0 at ``q_l0`` to 1 at
   ``q_l1`` along the sigmoid ``1 / (1 + exp(−12 (q − q_l0)/(q_l1 − q_l0) + 6))``.
+  ViSP skips a joint whose ratio ``b = |q̇₁,i| / |(P g_i)_i|`` is 1 or more
+  (``max_ratio=1``); the paper has no such gate (``max_ratio=inf``, the
+  default here): a joint that the null space can move only a little gets a
+  large q̇₂, and the whole command is then slowed by the velocity limits
+  rather than the joint left to run into its limit.
 * :class:`GradientProjection` — Liégeois 1977: ``q̇₂ = −k P ∇h`` with the cost
   ``h = ½ Σ_i (q_i − q_l0,i)²`` over the joints past their activation
   threshold ``q_l0`` (zero inside), so its gradient pushes those joints back
@@ -65,7 +69,7 @@ class IterativeAvoidance:
     name = 'iterative'
 
     def __init__(self, q_min, q_max, rho: float = 0.1, rho1: float = 0.3,
-                 lambda_tune: float = 0.7):
+                 lambda_tune: float = 0.7, max_ratio: float = float('inf')):
         """Set ``rho`` ∈ (0, 0.5) of the range, ``rho1`` ∈ (0, 1], ``lambda_tune`` ∈ [0, 1]."""
         self.q_min = np.asarray(q_min, dtype=float)
         self.q_max = np.asarray(q_max, dtype=float)
@@ -75,6 +79,10 @@ class IterativeAvoidance:
         if not (math.isfinite(lt) and 0.0 <= lt <= 1.0):
             raise ValueError(f'lambda_tune must be in [0, 1], got {lambda_tune}')
         self.lambda_tune = lt
+        mr = float(max_ratio)
+        if not mr > 0:
+            raise ValueError(f'max_ratio must be > 0, got {max_ratio}')
+        self.max_ratio = mr
 
     def _weight(self, qi, l0_min, l0_max, l1_min, l1_max) -> float:
         if qi < l1_min or qi > l1_max:
@@ -99,7 +107,7 @@ class IterativeAvoidance:
             if abs(Pg[i]) < 1e-12:      # this joint cannot move in the null space
                 continue
             b = abs(qdot1[i]) / abs(Pg[i])
-            if b >= 1.0:
+            if b >= self.max_ratio:
                 continue
             w = self._weight(q[i], l0_min[i], l0_max[i], l1_min[i], l1_max[i])
             q2 -= w * (1.0 + self.lambda_tune) * b * Pg

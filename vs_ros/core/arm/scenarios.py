@@ -9,14 +9,17 @@ eye-in-hand, ``bTc`` for eye-to-hand), and the start ``q0`` rotates the view
 by about 45° about the optical axis:
 
 * ``eye_in_hand``: UR5e, camera on the flange 5 cm off its axis; ``q0`` is
-  ``q_goal`` with 45° more on the wrist-3 joint and a few degrees on the others.
+  ``q_goal`` with 45° more on the wrist-3 joint and a few degrees on three
+  others: the view turned by 45.0° about the optical axis, 5° and 2° about x, y.
 * ``eye_to_hand``: UR5e holding the target 5 cm past its flange, in front of a
   fixed camera; the same joint offsets.
 * ``joint_limits``: Panda (7-DOF), camera on the flange; ``q0`` moved along the
-  self-motion so that the plain law drives joints 3 and 7 into their upper
-  limits, where the feature error stops decreasing (0.047, from 0.27, for
-  thousands of iterations); with the Chaumette–Marchand secondary task it
-  converges with every joint inside its range.  Found by a search over
+  self-motion so that the plain law drives joint 7 (iteration 12), then joint
+  3 (~205) into their upper limits, after which the feature error stops
+  decreasing (0.047, from 0.27, for thousands of iterations: 5 free joints
+  for a 6-DOF task); with the Chaumette–Marchand secondary task it
+  converges with every joint inside its range (joint 7 stays 7 % of its range
+  from its limit).  Found by a search over
   goals near a limit and self-motion offsets, then rounded to 4 decimals.
 """
 
@@ -37,7 +40,10 @@ HAND_EYE = make_pose(np.eye(3), [0.0, 0.05, 0.02])
 TARGET_ON_FLANGE = make_pose(np.eye(3), [0.0, 0.0, 0.05])
 
 _UR_GOAL = (0.0, -1.9, 1.9, -1.57, -1.57, 0.0)
-_UR_START_OFFSET = (0.15, -0.1, 0.2, 0.1, -0.1, np.pi / 4)
+#: eye-in-hand: the view turns 45.0° about the optical axis (and 5°, 2° about x, y)
+_UR_EIH_OFFSET = (0.0, -0.05, 0.1, 0.05, 0.0, np.pi / 4)
+#: eye-to-hand: the target turns ~45° in the view and moves off-centre
+_UR_ETH_OFFSET = (0.15, -0.1, 0.2, 0.1, -0.1, np.pi / 4)
 
 
 @dataclass(frozen=True)
@@ -67,9 +73,9 @@ class ArmScenario:
 
 ARM_SCENARIOS = {
     'eye_in_hand': ArmScenario('ur5e', 'eye_in_hand', _UR_GOAL,
-                               tuple(np.add(_UR_GOAL, _UR_START_OFFSET))),
+                               tuple(np.add(_UR_GOAL, _UR_EIH_OFFSET))),
     'eye_to_hand': ArmScenario('ur5e', 'eye_to_hand', _UR_GOAL,
-                               tuple(np.add(_UR_GOAL, _UR_START_OFFSET))),
+                               tuple(np.add(_UR_GOAL, _UR_ETH_OFFSET))),
     'joint_limits': ArmScenario(
         'panda', 'eye_in_hand',
         (-0.444, -0.1684, 0.5839, -2.7382, 0.1709, 0.4291, 2.8258),

@@ -23,7 +23,7 @@ from .kinematics import _rigid, SerialArm
 from .twist_to_joints import camera_jacobian, check_hand_eye, MOUNTS, scale_to_limits
 from ..geometry.se3 import inv
 
-__all__ = ['SimulatedArm', 'LimitHit']
+__all__ = ['SimulatedArm', 'LimitHit', 'limits_summary']
 
 
 class LimitHit(tuple):
@@ -154,3 +154,22 @@ class SimulatedArm:
         if m[2] < self.min_margin[2]:
             self.min_margin = m
         return self.pose
+
+
+def limits_summary(arm: SerialArm, min_margin, hits) -> str:
+    """
+    Return the run summary's joint-limit part: the closest approach and the limits reached.
+
+    ``min_margin`` is ``(joint, rad, fraction)`` (:attr:`SimulatedArm.min_margin`), ``hits``
+    the ``(step, joint, side)`` records (first per joint and side reported).
+    """
+    j, rad, frac = min_margin
+    text = (f'closest approach to a joint limit: {arm.joint_names[j]} {rad:.4f} rad '
+            f'({100 * frac:.2f} % of its range)')
+    first = {}
+    for step, joint, side in hits:
+        first.setdefault((joint, side), step)
+    if not first:
+        return text + ', no limit reached'
+    return text + ', limits reached: ' + ', '.join(
+        f'{arm.joint_names[jt]} ({side}) at step {st}' for (jt, side), st in first.items())

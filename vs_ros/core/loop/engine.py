@@ -156,9 +156,11 @@ class Result:
 
     def summary(self) -> str:
         """One line: converged yes/no, iterations, final pose error (controlled DOF)."""
-        return summary_line(self.converged, self.iterations, self.translation_error,
+        line = summary_line(self.converged, self.iterations, self.translation_error,
                             self.rotation_error, self.status.value, self.dof,
                             self.controlled_error)
+        arm = self.extra.get('arm_summary')       # robot.type arm: its joint limits
+        return line if not arm else f'{line}; {arm}'
 
 
 def summary_line(converged: bool, iterations, translation_error: float,

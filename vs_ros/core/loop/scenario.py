@@ -18,8 +18,10 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
+from .arm_limits import ArmJointLimits
 from .engine import Observer, Result, run_loop, Step
 from .stops import ErrorGrowth, PoseTolerance, StopRule, ThroughPlane
+from ..arm.config import ArmSetup
 from ..control.status import ServoStatus
 from ..features.base import FeatureError
 from ..geometry.se3 import inv, log_so3
@@ -30,7 +32,7 @@ from ..stages.control_features import ControlFeatureStage
 from ..stages.extraction import make_extraction
 from ..stages.learned import configure_learned
 from ..stages.servo import servo_options, ServoStage
-from ..stages.simulation import pose_param, SimulationStage
+from ..stages.simulation import arm_setup, pose_param, SimulationStage
 
 MEASUREMENTS = ('image', 'geometry')
 
@@ -43,7 +45,8 @@ def build_stages(params: Mapping[str, Mapping[str, Any]], scenario: Scenario | N
     """
     s = Scenario.from_nodes(params) if scenario is None else scenario
     sim = SimulationStage(s.camera, s.target, s.robot, s.render,
-                          FeaturesConfig.from_params(params['sim_robot']).desired_pose)
+                          FeaturesConfig.from_params(params['sim_robot']).desired_pose,
+                          arm_setup(params['sim_robot'], s.robot))
     cTo_star = pose_param(s.features.desired_pose)
     feats = ControlFeatureStage.from_config(s.features, sim.target, sim.camera_estimate)
     extract = make_extraction(s.extraction, sim.target, sim.camera_estimate, cTo_star)
@@ -81,6 +84,16 @@ class ScenarioLoop:
         #: the DOF the features control (the pose error that must vanish) and the free ones
         self.dof = controlled_dof(self.servo.desired.L, list(sc.law.dof))
         self.full_rank = self.dof.full
+        #: an arm: the controller's twist-to-joints step (its arm.* parameters), as the
+        #: controller node runs it; the last command (damping, nearest joint to a limit)
+        self.arm_step = None
+        self.arm_command = None
+        if self.sim.arm is not None:
+            cp = params['controller']
+            if not cp.get('arm.model'):
+                raise ValueError('robot.type arm: the controller needs arm.model too (put the '
+                                 "arm's description in the /** section)")
+            self.arm_step = ArmSetup.from_params(cp).twist_to_joints(cp)
 
     @property
     def pose(self) -> np.ndarray:
@@ -119,7 +132,13 @@ class ScenarioLoop:
 
     def apply(self, step: Step) -> None:
         """Move the simulated robot by the step's twist for ``dt`` (and tell the tracker)."""
-        self.sim.step(step.twist, self.dt)
+        if self.arm_step is not None:
+            cmd = self.arm_command = self.arm_step.command(self.sim.robot.q, step.twist)
+            if not cmd.ok:
+                raise ValueError(f'arm command refused: {cmd.error}')
+            self.sim.step(cmd.qdot, self.dt)
+        else:
+            self.sim.step(step.twist, self.dt)
         if self.predict_dt and hasattr(self.extract, 'command'):
             self.extract.command(step.twist, self.predict_dt)
 
@@ -204,5 +223,6 @@ def run(scenario: Mapping[str, Mapping[str, Any]], start_pose=None, measurement:
     stop = [PoseTolerance()] if stop is None else (
         [stop] if isinstance(stop, StopRule) else list(stop))
     rules = (default_guards() if guards is None else list(guards)) + stop
-    return run_loop(loop, rules, [_ControlledDofResult(), *observers],
+    extra = [ArmJointLimits()] if loop.arm_step is not None else []
+    return run_loop(loop, rules, [_ControlledDofResult(), *extra, *observers],
                     max_iterations=max_iterations, record=record)

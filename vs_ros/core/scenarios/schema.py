@@ -18,6 +18,7 @@ from typing import Any, Mapping
 
 import yaml
 
+from ..arm.config import ARM_COMMAND_PARAMS, ARM_PARAMS
 from ..cameras.factory import MODELS
 from ..control import partitioned
 from ..kinds import EXTRACTORS, FAMILIES, IMAGE_POINT_FAMILIES, KINDS, TARGET_TYPE
@@ -81,8 +82,9 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('initial_pose', [0.0, 0.0, 3.0, 0.0, 0.0, 0.7853981633974483],
               'initial pose ' + POSE_HELP, length=6),
     ParamSpec('robot.type', 'free_flying', 'free_flying: a 6-DOF camera; unicycle: a mobile '
-              'base carrying the camera (thesis §3.1), driven through robot.dof',
-              choices=('free_flying', 'unicycle')),
+              'base carrying the camera (thesis §3.1), driven through robot.dof; arm: a '
+              'serial arm (arm.*) driven by joint velocities (joint_commands)',
+              choices=('free_flying', 'unicycle', 'arm')),
     ParamSpec('robot.base_pose', [0.0, 0.0, 0.0], 'unicycle: initial base [x, y, yaw] in the '
               'world (m, rad); replaces initial_pose', length=3),
     ParamSpec('robot.mount', [0.5, 0.0, 0.0], 'unicycle: camera mount [height (m), tilt of the '
@@ -137,7 +139,7 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('allow_multiple_publishers', False, 'obey cmd_twist even when several nodes '
               'publish it; false = stop (no motion, error naming them) while there is more '
               'than one (one robot obeys one controller)', dynamic=True),
-])
+] + list(ARM_PARAMS))
 
 FEATURE_EXTRACTOR = ParamSchema([
     ParamSpec('extractor', 'auto', 'which extractor runs; auto = from target.type (dots for '
@@ -248,7 +250,7 @@ CONTROLLER = ParamSchema([
     ParamSpec('allow_multiple_publishers', False, 'act on features even when several nodes '
               'publish them; false = zero twist and status error naming them while there is '
               'more than one', dynamic=True),
-])
+] + list(ARM_PARAMS) + list(ARM_COMMAND_PARAMS))
 
 JPLUS_LEARNER = ParamSchema([
     ParamSpec('learn.samples', 60, 'number of random displacements around the reference',

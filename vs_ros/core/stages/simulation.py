@@ -2,7 +2,9 @@
 Stage 0: the simulated robot and camera (what the ``sim_robot`` node wraps).
 
 A free-flying camera (:class:`sim.robots.FreeFlyingCamera`, exact
-integration of the camera-frame twist) looking at the scenario's target,
+integration of the camera-frame twist), a unicycle, or a serial arm
+(``robot.type: arm``, :class:`arm.simulated.SimulatedArm`, driven by joint
+velocities) looking at the scenario's target,
 rendered through the configured camera model (:class:`sim.render.Renderer`):
 perspective, unified catadioptric or fish-eye.  The camera the other stages
 are told about (the published CameraInfo) may carry calibration errors
@@ -16,6 +18,7 @@ from typing import Any, Mapping
 import cv2
 import numpy as np
 
+from ..arm.config import ArmSetup
 from ..cameras.base import CameraModel
 from ..cameras.calibration_error import with_calibration_error
 from ..cameras.factory import make_camera
@@ -89,15 +92,26 @@ class SimulationStage:
     """
 
     def __init__(self, camera: CameraConfig, target: TargetConfig, robot: RobotConfig,
-                 render: RenderConfig, desired_pose):
-        """Build the camera models, the target, the robot and the renderer(s)."""
+                 render: RenderConfig, desired_pose, arm: ArmSetup | None = None):
+        """
+        Build the camera models, the target, the robot and the renderer(s).
+
+        ``arm``: the arm setup of ``robot.type: arm`` (:meth:`ArmSetup.from_params`).
+        """
         self.camera = make_camera(camera_spec(camera))
         self.camera_estimate = estimated_camera(self.camera, camera)
         self.target = make_target(target)
         self.oTc_desired = inv(pose_param(desired_pose))
         limits = {'max_linear': robot.limits_max_linear or None,
                   'max_angular': robot.limits_max_angular or None}
-        if robot.type == 'unicycle':
+        self.arm = None
+        if robot.type == 'arm':
+            if arm is None:
+                raise ValueError('robot.type arm needs the arm.* parameters (arm.model, ...)')
+            self.arm = arm
+            self.robot = arm.simulator()
+            self.robot_dof = None
+        elif robot.type == 'unicycle':
             x, y, yaw = robot.base_pose
             h, tilt, azimuth = robot.mount
             self.robot = UnicycleRobot(x, y, yaw, bTc=UnicycleRobot.mount(h, tilt, azimuth),
@@ -132,9 +146,10 @@ class SimulationStage:
     @classmethod
     def from_params(cls, p: Mapping[str, Any]) -> 'SimulationStage':
         """Parse ``sim_robot`` parameters into the typed parts (validated once) and build."""
+        robot = RobotConfig.from_params(p)
         return cls(CameraConfig.from_params(p), TargetConfig.from_params(p),
-                   RobotConfig.from_params(p), RenderConfig.from_params(p),
-                   FeaturesConfig.from_params(p).desired_pose)
+                   robot, RenderConfig.from_params(p),
+                   FeaturesConfig.from_params(p).desired_pose, arm_setup(p, robot))
 
     def configure(self, render: RenderConfig, robot: RobotConfig) -> None:
         """
@@ -145,6 +160,8 @@ class SimulationStage:
         the scene or the robot and are fixed at construction.
         """
         self.noise_sigma = render.noise_sigma
+        if self.arm is not None:        # joint limits: the arm's own
+            return
         self.robot.max_linear = robot.limits_max_linear or None
         self.robot.max_angular = robot.limits_max_angular or None
 
@@ -206,8 +223,14 @@ class SimulationStage:
         return out.reshape(r.height, r.width)
 
     def step(self, twist: np.ndarray, dt: float) -> np.ndarray:
-        """Apply a camera twist for ``dt`` seconds (exact); return the new pose."""
+        """
+        Apply a camera twist for ``dt`` seconds (exact); return the new pose.
+
+        An arm (``robot.type: arm``) takes joint velocities instead (rad/s, one per joint).
+        """
         self.steps += 1
+        if self.arm is not None:
+            return self.robot.step(twist, dt)
         if self.robot_dof is not None:      # the base realises two camera DOF (thesis §3.1)
             twist = np.asarray(twist, dtype=float)
             if twist.shape != (6,) or not np.isfinite(twist).all():
@@ -218,6 +241,12 @@ class SimulationStage:
     def pose_error(self) -> tuple[float, float]:
         """Return the translation (m) and rotation (rad) error to the desired pose."""
         return pose_error(self.robot.pose, self.oTc_desired)
+
+
+def arm_setup(p: Mapping[str, Any], robot: RobotConfig | None = None) -> ArmSetup | None:
+    """Return the :class:`ArmSetup` of ``sim_robot`` parameters with ``robot.type: arm``."""
+    robot = RobotConfig.from_params(p) if robot is None else robot
+    return ArmSetup.from_params(p) if robot.type == 'arm' else None
 
 
 def _to_mono8(values: np.ndarray) -> np.ndarray:
