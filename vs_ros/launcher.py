@@ -186,11 +186,62 @@ class RunOutcome:
     dof: ControlledDof | None = None
     controlled_error: tuple[float, float] | None = None
     namespace: str = ''
+    #: robot.type arm: the closest approach to a joint limit seen on joint_states
+    arm: str = ''
 
     def summary(self) -> str:
         """One line: converged yes/no, iterations, final pose error (in the controlled DOF)."""
-        return summary_line(self.converged, self.iterations, self.translation_error,
+        line = summary_line(self.converged, self.iterations, self.translation_error,
                             self.rotation_error, self.reason, self.dof, self.controlled_error)
+        return f'{line}; {self.arm}' if self.arm else line
+
+
+class ArmWatch:
+    """The monitor's view of an arm's joints: the closest approach to a limit, the limits hit."""
+
+    def __init__(self, arm):
+        """Watch the joints of ``arm`` (a :class:`~.core.arm.kinematics.SerialArm`)."""
+        self.arm = arm
+        self.min_margin = None          # (joint, rad, fraction)
+        self.hits: list = []            # (frame, joint, side), first frame per joint and side
+        self.frames = 0
+
+    @classmethod
+    def for_params(cls, params) -> 'ArmWatch | None':
+        """Return a watch when the scenario's robot is an arm, else None."""
+        sp = params['sim_robot']
+        if sp.get('robot.type') != 'arm':
+            return None
+        from .core.arm.models import make_arm
+        return cls(make_arm(sp['arm.model']))
+
+    def on_joint_states(self, msg) -> None:
+        """Record one joint state (names in any order; a malformed one is skipped)."""
+        index = {n: i for i, n in enumerate(msg.name)}
+        try:
+            q = np.array([msg.position[index[n]] for n in self.arm.joint_names], dtype=float)
+        except (KeyError, IndexError):
+            return
+        if not np.isfinite(q).all():
+            return
+        self.frames += 1
+        m = self.arm.nearest_limit(q)
+        if self.min_margin is None or m[2] < self.min_margin[2]:
+            self.min_margin = m
+        seen = {(j, s) for _, j, s in self.hits}
+        for j in np.flatnonzero(q <= self.arm.q_min):
+            if (int(j), 'min') not in seen:
+                self.hits.append((self.frames, int(j), 'min'))
+        for j in np.flatnonzero(q >= self.arm.q_max):
+            if (int(j), 'max') not in seen:
+                self.hits.append((self.frames, int(j), 'max'))
+
+    def summary(self) -> str:
+        """Return the summary's joint-limit part (as ``vs-ros sim`` prints it)."""
+        if self.min_margin is None:
+            return 'no joint_states seen'
+        from .core.arm.simulated import limits_summary
+        return limits_summary(self.arm, self.min_margin, [(f - 1, j, s) for f, j, s in self.hits])
 
 
 #: topics published by the nodes other than the simulator (what a recorder must see first)
@@ -268,6 +319,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped
+    from sensor_msgs.msg import JointState
     from rcl_interfaces.msg import Log
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -332,6 +384,10 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
                 state['iterations'] = int(vals['iterations'] or 0)
 
     node.create_subscription(PoseStamped, 'camera/pose', on_pose, RELIABLE)
+    arm_watch = ArmWatch.for_params(params)
+    if arm_watch is not None:
+        node.create_subscription(JointState, 'joint_states', arm_watch.on_joint_states,
+                                 RELIABLE)
     node.create_subscription(DiagnosticArray, 'status', on_status, STATUS_IN)   # latest too
     rosout_qos = keep_last(1000, latched=True)
     node.create_subscription(Log, '/rosout', messages.on_log, rosout_qos)
@@ -356,7 +412,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
         ctrl = (dof.error(state['pose'], oTc_star) if state['pose'] is not None
                 else None)
         return RunOutcome(converged, state['iterations'] or state['commands'] or 0, t_err,
-                          r_err, reason, dof, ctrl, ns)
+                          r_err, reason, dof, ctrl, ns,
+                          arm_watch.summary() if arm_watch is not None else '')
 
     try:
         order = (('compose',) if single_process else

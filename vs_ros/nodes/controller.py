@@ -24,6 +24,11 @@ current features ``s*`` (taught > ``desired.file`` > the model topic, see
 ``desired.source``); ``~/save_desired`` writes ``s*`` to ``desired.save_path``
 (YAML).  ``dry_run``: the twist goes to ``cmd_twist_dry_run`` and nothing to
 ``cmd_twist`` (one zero twist there when dry run is switched on).
+
+Arm (``arm.model`` set, :mod:`.arm_output`): every twist is also turned into
+joint velocities, published on ``<arm.controller_name>/commands``
+(Float64MultiArray, for ros2_control) and ``joint_commands`` (JointState);
+the status adds the damping and the joint nearest to its limit.
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
+from .arm_output import ArmOutput
 from .runtime import (main_for, TOPIC_CMD, TOPIC_DESIRED, TOPIC_FEATURES, TOPIC_STATUS,
                       WarnOnce)
 from ..core.control.status import ServoStatus
@@ -135,8 +141,10 @@ class ControllerNode(Node):
         self.iterations: int | None = None    # commands sent until the first convergence
         self._last_status: tuple | None = None
         self._last_status_time = -np.inf
+        self.arm = ArmOutput(self, p.values) if p['arm.model'] else None
         self.create_timer(1.0 / p['watchdog_rate_hz'], self._watchdog)
-        self.get_logger().info(f'controller ready: law={p["law"]} λ={p["lambda"]}')
+        self.get_logger().info(f'controller ready: law={p["law"]} λ={p["lambda"]}'
+                               + (f', joints of {p["arm.model"]}' if self.arm else ''))
 
     # ----------------------------------------------------------------- params
     def _configure_stage(self) -> None:
@@ -193,6 +201,8 @@ class ControllerNode(Node):
 
     def _on_params(self, changed: dict) -> None:
         self._configure_stage()
+        if self.arm is not None and any(k.startswith('arm.') for k in changed):
+            self.arm.configure(self.params.values)
         self.get_logger().info(f'parameters changed: {changed}')
         if changed.get('dry_run') is True:      # stop the robot once, then stay silent
             out = ServoOutput(np.zeros(6), ServoStatus.FEATURES_LOST, float('nan'),
@@ -352,6 +362,8 @@ class ControllerNode(Node):
             msg = twist_to_msg(out.twist, stamped=False)
         dry = self.params['dry_run'] and not force_cmd
         (self.pub_dry if dry else self.pub_cmd).publish(msg)
+        if self.arm is not None and not dry:
+            self.arm.publish(out.twist, msg.header if self._stamped else None)
         if out.status is ServoStatus.CONVERGED and self.iterations is None:
             # the engine's definition (core/loop/engine.py): the commands applied before the
             # measurement that converged (this output's twist is not counted)
@@ -392,6 +404,8 @@ class ControllerNode(Node):
                      KeyValue(key='iterations', value=str(self.iterations
                                                           if self.iterations is not None
                                                           else self.commands))]
+        if self.arm is not None:
+            st.values += self.arm.status_values()
         arr.status = [st]
         self.pub_status.publish(arr)
 

@@ -33,6 +33,15 @@ ignored (realtime: zero velocity; lockstep: the frame waits), an error naming
 the publishers is logged and published on ``~/status``
 (``diagnostic_msgs/DiagnosticArray``, level ERROR; OK once resolved).
 
+Arm (``robot.type: arm``): the robot obeys joint velocities on
+``joint_commands`` (``sensor_msgs/JointState`` velocities by joint name, stamped
+with the frame they answer; the controller's arm output) instead of
+``cmd_twist``, with the same lockstep and realtime rules, and publishes
+``joint_states`` (positions and the applied velocities, the frame's stamp)
+with every frame; a joint that reaches a limit stops there and a warning names
+it.  ``arm/markers`` (MarkerArray: the links and joints, a joint on its limit
+red) goes with the frustum.
+
 For RViz (all in ``frames.world``, the target's frame): ``target/markers``
 (``visualization_msgs/MarkerArray`` of the target model and the camera
 frustum at the desired pose, transient local: published once, a late RViz
@@ -51,10 +60,12 @@ from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Path
 import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import CameraInfo, Image, JointState
 from visualization_msgs.msg import MarkerArray
 
+from .arm_output import TOPIC_JOINT_COMMANDS, TOPIC_JOINT_STATES
 from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
+from ..core.arm.markers import arm_markers
 from ..core.kinds import target_markers
 from ..core.scenarios.schema import node_schema
 from ..core.scenarios.typed import RenderConfig, RobotConfig
@@ -72,6 +83,7 @@ from ..ros.qos import LATCHED, LATEST, RELIABLE, RELIABLE_OUT, SENSOR
 TOPIC_TARGET_MARKERS = 'target/markers'
 TOPIC_FRUSTUM = 'camera/frustum'
 TOPIC_PATH = 'camera/path'
+TOPIC_ARM_MARKERS = 'arm/markers'
 
 
 #: an unanswered lockstep frame is re-stamped (all stages compute it again) after this (s)
@@ -94,8 +106,17 @@ class SimRobotNode(Node):
         self.pub_info = self.create_publisher(CameraInfo, TOPIC_CAMERA_INFO, SENSOR)
         self.pub_pose = self.create_publisher(PoseStamped, TOPIC_POSE, RELIABLE_OUT)
         stamped = p['cmd_type'] == 'twist_stamped'
-        self.sub_cmd = self.create_subscription(TwistStamped if stamped else Twist, TOPIC_CMD,
-                                                self._on_cmd, LATEST)
+        self.arm = self.stage.robot if self.stage.arm is not None else None
+        self.cmd_topic = TOPIC_CMD if self.arm is None else TOPIC_JOINT_COMMANDS
+        if self.arm is None:
+            self.sub_cmd = self.create_subscription(TwistStamped if stamped else Twist,
+                                                    TOPIC_CMD, self._on_cmd, LATEST)
+        else:
+            self.sub_cmd = self.create_subscription(JointState, TOPIC_JOINT_COMMANDS,
+                                                    self._on_cmd, LATEST)
+            self.pub_joints = self.create_publisher(JointState, TOPIC_JOINT_STATES,
+                                                    RELIABLE_OUT)
+            self._hits_reported = 0
         self._lockstep = p['mode'] == 'lockstep'
         self._frame_stamp = None      # builtin_interfaces/Time of the current frame
         self._frame_wall = 0.0        # when its image was last sent
@@ -105,10 +126,10 @@ class SimRobotNode(Node):
         self._slowest_answer = 0.0    # longest render-to-command time seen (s)
         self._frame_msgs = None       # the current frame's (image, camera_info, pose)
         self._resend_after = 0.0      # seconds since the last send before the next re-send
-        self._cmd = np.zeros(6)
+        self._cmd = np.zeros(6 if self.arm is None else self.arm.arm.n)
         self._cmd_wall = -np.inf
         self._last_tick = time.monotonic()
-        self.commanders = SinglePublisher(self, TOPIC_CMD)
+        self.commanders = SinglePublisher(self, self.cmd_topic)
         self.pub_status = self.create_publisher(DiagnosticArray, '~/status', RELIABLE_OUT)
         self.conflict: str | None = None      # the error while cmd_twist has several publishers
         self._conflict_logged = 0.0
@@ -135,6 +156,8 @@ class SimRobotNode(Node):
                                                 clear=True))
         self.pub_frustum = self.create_publisher(MarkerArray, TOPIC_FRUSTUM, RELIABLE)
         self.pub_path = self.create_publisher(Path, TOPIC_PATH, RELIABLE)
+        self.pub_arm_markers = (self.create_publisher(MarkerArray, TOPIC_ARM_MARKERS, RELIABLE)
+                                if self.arm is not None else None)
         self.path = CameraPath(world, p['rviz.path_length'])
         self._rviz_rate = RateLimit(p['rviz.rate_hz'])
 
@@ -145,7 +168,9 @@ class SimRobotNode(Node):
             return
         want_path = self.pub_path.get_subscription_count() > 0
         want_frustum = self.pub_frustum.get_subscription_count() > 0
-        if not (want_path or want_frustum) or not self._rviz_rate.due(
+        want_arm = (self.pub_arm_markers is not None
+                    and self.pub_arm_markers.get_subscription_count() > 0)
+        if not (want_path or want_frustum or want_arm) or not self._rviz_rate.due(
                 stamp_to_sec(pose.header.stamp)):
             return
         if want_path:
@@ -155,6 +180,9 @@ class SimRobotNode(Node):
                                   self.params['rviz.frustum_depth'])
             self.pub_frustum.publish(specs_to_array([spec], self.params['frames.world'],
                                                     pose.header.stamp))
+        if want_arm:
+            self.pub_arm_markers.publish(specs_to_array(
+                arm_markers(self.arm), self.params['frames.world'], pose.header.stamp))
 
     def _on_params(self, changed: dict) -> None:
         p = self.params
@@ -201,8 +229,36 @@ class SimRobotNode(Node):
         self._frame_stamps.add((stamp.sec, stamp.nanosec))
         self._stamp_wall = time.monotonic()
         self._resend_after = 0.9 / self.params['rate_hz']
+        if self.arm is not None:    # the joints of this frame, before its image is answered
+            self._publish_joints(stamp)
         self._send_frame()
         self.pub_pose.publish(pose)
+
+    def _publish_joints(self, stamp) -> None:
+        js = JointState()
+        js.header.stamp = stamp
+        js.name = list(self.arm.arm.joint_names)
+        js.position = [float(x) for x in self.arm.q]
+        js.velocity = [float(x) for x in self.arm.qdot]
+        self.pub_joints.publish(js)
+        hits = self.arm.limit_hits
+        if len(hits) > self._hits_reported:
+            names = self.arm.arm.joint_names
+            new = {(names[j], side) for _, j, side in hits[self._hits_reported:]}
+            self.get_logger().warning('joint limit reached: ' + ', '.join(
+                f'{n} ({side})' for n, side in sorted(new)), throttle_duration_sec=2.0)
+            self._hits_reported = len(hits)
+
+    def _command_from(self, msg) -> np.ndarray:
+        """Return the command of a message: a twist, or the arm's joint velocities."""
+        if self.arm is None:
+            return msg_to_twist(msg)
+        names = self.arm.arm.joint_names
+        index = {n: i for i, n in enumerate(msg.name)}
+        missing = [n for n in names if n not in index]
+        if missing or len(msg.velocity) != len(msg.name):
+            raise ValueError(f'joint command lacks {", ".join(missing) or "velocities"}')
+        return np.array([msg.velocity[index[n]] for n in names], dtype=float)
 
     def _send_frame(self) -> None:
         """Publish the current image and camera_info (again on a re-send: same stamp)."""
@@ -220,7 +276,7 @@ class SimRobotNode(Node):
                 self.get_logger().error(err)
                 self._conflict_logged = now
             elif self.conflict:
-                self.get_logger().info('one publisher on cmd_twist again: obeying it')
+                self.get_logger().info(f'one publisher on {self.cmd_topic} again: obeying it')
             self._publish_status(err)
         self.conflict = err
         return err is None
@@ -230,7 +286,7 @@ class SimRobotNode(Node):
         arr.header.stamp = self.get_clock().now().to_msg()
         st = DiagnosticStatus(name='vs_ros/sim_robot', hardware_id='sim_robot')
         st.level = DiagnosticStatus.ERROR if err else DiagnosticStatus.OK
-        st.message = err or 'one publisher on cmd_twist'
+        st.message = err or f'one publisher on {self.cmd_topic}'
         arr.status = [st]
         self.pub_status.publish(arr)
 
@@ -239,7 +295,7 @@ class SimRobotNode(Node):
             self._refused = True    # several controllers: obey none
             return
         try:
-            twist = msg_to_twist(msg)
+            twist = self._command_from(msg)
             if not np.isfinite(twist).all():
                 raise ValueError('command contains NaN or inf')
         except ValueError as exc:
@@ -248,7 +304,7 @@ class SimRobotNode(Node):
         if self._lockstep:
             key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
             stale = self._frame_stamp is None or key not in self._frame_stamps
-            if isinstance(msg, TwistStamped) and stale:
+            if isinstance(msg, (TwistStamped, JointState)) and stale:
                 return  # answers an older frame (or a watchdog zero): not this step
             if self.frames > 1 and len(self._frame_stamps) == 1:   # not start-up, not lost
                 self._slowest_answer = max(self._slowest_answer,
@@ -278,12 +334,13 @@ class SimRobotNode(Node):
             for i in self.get_subscriptions_info_by_topic(self.pub_pose.topic_name))
         if min(have.values()) >= need and commanders >= 1 and watched >= 1:
             self.get_logger().info(f'first frame: {need} subscriber(s) on every frame topic, '
-                                   f'{commanders} publisher(s) on {TOPIC_CMD}')
+                                   f'{commanders} publisher(s) on {self.cmd_topic}')
             return True
         self.get_logger().info(
-            f'waiting for {need} subscriber(s) and a {TOPIC_CMD} publisher before the first '
+            f'waiting for {need} subscriber(s) and a {self.cmd_topic} publisher before the '
+            'first '
             'frame: ' + ', '.join(f'{t} {n}' for t, n in have.items())
-            + f', {TOPIC_CMD} {commanders}'
+            + f', {self.cmd_topic} {commanders}'
             + (f', {TOPIC_POSE} by {watcher} {watched}' if watcher else ''),
             throttle_duration_sec=5.0)
         return False
@@ -311,7 +368,8 @@ class SimRobotNode(Node):
         dt = (now - self._last_tick) * self.params['time_scale']
         self._last_tick = now
         fresh = now - self._cmd_wall <= self.params['cmd_timeout']
-        twist = self._cmd if fresh and self._check_commanders() else np.zeros(6)
+        twist = (self._cmd if fresh and self._check_commanders()
+                 else np.zeros_like(self._cmd))
         if self.frames:
             self.stage.step(twist, dt)
         self.publish_frame()
