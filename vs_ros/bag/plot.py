@@ -21,6 +21,9 @@ result, machine):
 * ``camera_velocity`` — v (m/s) and ω (rad/s) of ``cmd_twist``.
 * ``condition_number`` — cond(L̂): the controller's (``status``) and that of
   the interaction matrix carried by each ``features`` message.
+* ``joint_limits`` — an arm's joints (``joint_states``, the joint names of a
+  shipped model) against their limits: ``(q − q_min)/(q_max − q_min)`` per
+  joint, the limits at 0 and 1, the closest approach in the title.
 * ``image_trajectories`` — the initial and the final image (the first and last
   recorded frames; without frames, the target rendered at the first and last
   recorded pose when the bag carries the scenario), the measured trails, one
@@ -61,8 +64,8 @@ __all__ = ['FIGURES', 'feature_errors', 'math_label', 'plot_bag', 'read_csv', 'R
 
 #: laws that switch between sub-laws (their active one is shaded)
 SWITCHING_LAWS = ('jplus_bank', 'hybrid', 'partitioned', 'switching', 'bank')
-FIGURES = ('feature_error', 'camera_velocity', 'condition_number', 'image_trajectories',
-           'camera_path')
+FIGURES = ('feature_error', 'camera_velocity', 'condition_number', 'joint_limits',
+           'image_trajectories', 'camera_path')
 
 
 # -- active law ------------------------------------------------------------------------
@@ -198,6 +201,39 @@ def _velocity(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
     return save_figure(fig, out, 'camera_velocity', cols)
 
 
+def _joints(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
+    """Joint positions against their limits (an arm whose joint names a shipped model has)."""
+    from ..core.arm.models import ARM_MODELS
+    js = data.joints
+    if js is None or not len(js):
+        return None
+    arm = next((m() for m in ARM_MODELS.values() if m().joint_names == js.names), None)
+    if arm is None:
+        return None
+    keep = axis.keep(js.stamp_ns)
+    q, st = js.position[keep], js.stamp_ns[keep]
+    x = axis.x(st)
+    frac = (q - arm.q_min) / (arm.q_max - arm.q_min)
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    style = {'drawstyle': 'steps-post'} if axis.kind == 'iteration' else {}
+    for j, name in enumerate(arm.joint_names):
+        ax.plot(x, frac[:, j], label=name.replace('_joint', '').replace('panda', 'q'), **style)
+    ax.axhline(0.0, color='k', lw=1.0)
+    ax.axhline(1.0, color='k', lw=1.0)
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_ylabel(r'$(q - q_{min}) / (q_{max} - q_{min})$')
+    m = np.min(np.minimum(frac, 1 - frac)) if len(frac) else np.nan
+    ax.set_title(f'{arm.name} joints against their limits (closest: {100 * m:.2f} % of '
+                 'the range)')
+    ax.legend(ncol=4, loc='lower right', fontsize='small')
+    axis.setup(ax)
+    _shade([ax], spans)
+    fig.tight_layout()
+    cols = {'stamp_ns': st, 't': (st - axis.t0) * 1e-9, 'x': x}
+    cols.update({n: q[:, j] for j, n in enumerate(arm.joint_names)})
+    return _save(fig, out, 'joint_limits', cols)
+
+
 def _condition(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
     s, f = data.status, data.features
     have_status = s is not None and len(s)
@@ -295,7 +331,7 @@ def plot_bag(path, out_dir, namespace: str | None = None, log=None, report=None,
         info['note'] = 'the controller does not report its active law: not shaded'
     pngs: list[Path] = []
     with plt.rc_context(STYLE):
-        for make in (_feature_error, _velocity, _condition):
+        for make in (_feature_error, _velocity, _condition, _joints):
             png = make(data, out, axis, spans)
             if png is not None:
                 pngs.append(png)

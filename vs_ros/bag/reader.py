@@ -162,6 +162,14 @@ class StatusSeries(_Series):
 
 
 @dataclass
+class JointStateSeries(_Series):
+    """``joint_states`` (an arm): joint ``names`` and ``position`` (N, n) in rad."""
+
+    names: tuple[str, ...]
+    position: np.ndarray
+
+
+@dataclass
 class CameraInfoSeries(_Series):
     """``camera/camera_info``: stamps plus the calibration of the last message."""
 
@@ -210,6 +218,7 @@ class BagData:
     status: StatusSeries | None = None
     camera_info: CameraInfoSeries | None = None
     images: ImageSeries | None = None
+    joints: JointStateSeries | None = None
     skipped: dict[str, int] = field(default_factory=dict)
     salvage: SalvageReport | None = None   # set when the MCAP was not finalised
     unfinalised: bool = False               # no metadata.yaml / no MCAP footer
@@ -495,6 +504,8 @@ def _collect(rel: str, col: _Collector, msg) -> None:
         col.rows.append(({kv.key: kv.value for kv in st.values} if st else {},
                          int(st.level[0] if isinstance(st.level, bytes) else st.level)
                          if st else -1, st.message if st else ''))
+    elif rel == T.JOINT_STATES:
+        col.rows.append((tuple(msg.name), np.asarray(msg.position, dtype=float)))
     elif rel == T.CAMERA_INFO:
         col.rows.append(msg)  # only the last one is kept
         if len(col.rows) > 1:
@@ -524,6 +535,13 @@ def _build(data: BagData, cols: dict[str, _Collector], frames, head) -> None:
             data.status = StatusSeries(c.topic, t, st, [r[0] for r in c.rows],
                                        np.array([r[1] for r in c.rows], dtype=int),
                                        [r[2] for r in c.rows])
+        elif rel == T.JOINT_STATES:
+            names = c.rows[0][0]
+            keep = [i for i, r in enumerate(c.rows) if r[0] == names and len(r[1]) == len(names)]
+            data.skipped[c.topic] = len(c.rows) - len(keep)
+            data.joints = JointStateSeries(
+                c.topic, t[keep], st[keep], names,
+                np.array([c.rows[i][1] for i in keep], dtype=float).reshape(len(keep), -1))
         elif rel == T.CAMERA_INFO:
             m = c.rows[-1]
             data.camera_info = CameraInfoSeries(

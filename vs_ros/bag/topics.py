@@ -32,6 +32,7 @@ FEATURES = 'features'
 DESIRED = 'features/desired'
 CMD = 'cmd_twist'
 STATUS = 'status'
+JOINT_STATES = 'joint_states'
 
 TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     TopicSpec(IMAGE, 'sensor_msgs/msg/Image', 'sensor'),
@@ -42,6 +43,7 @@ TOPICS: dict[str, TopicSpec] = {t.name: t for t in (
     TopicSpec(DESIRED, 'sensor_msgs/msg/JointState', 'latched'),
     TopicSpec(CMD, None, 'reliable'),
     TopicSpec(STATUS, 'diagnostic_msgs/msg/DiagnosticArray', 'reliable'),
+    TopicSpec(JOINT_STATES, 'sensor_msgs/msg/JointState', 'reliable'),
 )}
 
 #: accepted types for ``cmd_twist``
