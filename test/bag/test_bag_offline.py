@@ -177,7 +177,7 @@ def test_topic_table_matches_runtime():
     runtime = pytest.importorskip('vs_ros.nodes.runtime')
     assert {runtime.TOPIC_IMAGE, runtime.TOPIC_CAMERA_INFO, runtime.TOPIC_POSE,
             runtime.TOPIC_MEASUREMENTS, runtime.TOPIC_FEATURES, runtime.TOPIC_DESIRED,
-            runtime.TOPIC_CMD, runtime.TOPIC_STATUS} == set(T.TOPICS)
+            runtime.TOPIC_CMD, runtime.TOPIC_STATUS, runtime.TOPIC_JOINT_STATES} == set(T.TOPICS)
     assert T.resolve('features', '/vs') == '/vs/features'
     assert T.resolve('features', '/') == '/features'
     assert T.resolve('/abs', '/vs') == '/abs'
@@ -201,3 +201,29 @@ def test_argument_errors(tmp_path):
         replay.replay_bag(None, tmp_path / 'b')
     assert record.record_main([str(tmp_path / 'b')]) == 2  # exists: refused before rclpy.init
     assert replay.replay_main([str(tmp_path / 'missing')]) == 2
+
+
+def test_plot_draws_an_arm_s_joints_against_their_limits(tmp_path):
+    """Check: joint_states of a Panda give joint_limits.png and the positions in its CSV."""
+    from vs_ros.core.arm.models import panda
+    arm = panda()
+    names = arm.joint_names
+    mid = (arm.q_min + arm.q_max) / 2
+
+    def q(i):
+        out = mid.copy()
+        out[6] = mid[6] + (arm.q_max[6] - mid[6]) * i / (N - 1)     # joint 7 ends on its limit
+        return out
+    with Writer(tmp_path / 'arm', version=8, storage_plugin=StoragePlugin.SQLITE3) as w:
+        c = w.add_connection('/robot1/joint_states', 'sensor_msgs/msg/JointState', typestore=TS)
+        f = w.add_connection('/robot1/cmd_twist', 'geometry_msgs/msg/Twist', typestore=TS)
+        for i in range(N):
+            w.write(c, R.stamp_ns(i) + 1000, TS.serialize_cdr(_joint(i, names, q(i)),
+                                                                'sensor_msgs/msg/JointState'))
+            w.write(f, R.stamp_ns(i) + 1000, TS.serialize_cdr(_twist(i),
+                                                                'geometry_msgs/msg/Twist'))
+    pngs = plot_bag(tmp_path / 'arm', tmp_path / 'out')
+    assert 'joint_limits.png' in [p.name for p in pngs]
+    cols = read_csv(tmp_path / 'out' / 'joint_limits.csv')
+    assert np.allclose(cols['panda_joint7'], [q(i)[6] for i in range(N)])
+    assert np.isclose(cols['panda_joint7'][-1], arm.q_max[6])

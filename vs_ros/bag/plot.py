@@ -225,7 +225,7 @@ def _joints(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
     m = np.min(np.minimum(frac, 1 - frac)) if len(frac) else np.nan
     ax.set_title(f'{arm.name} joints against their limits (closest: {100 * m:.2f} % of '
                  'the range)')
-    ax.legend(ncol=4, loc='lower right', fontsize='small')
+    ax.legend(loc='upper left', bbox_to_anchor=(1.0, 1.0), fontsize='small')
     axis.setup(ax)
     _shade([ax], spans)
     fig.tight_layout()

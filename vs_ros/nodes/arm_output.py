@@ -30,14 +30,13 @@ import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from .runtime import TOPIC_JOINT_COMMANDS, TOPIC_JOINT_STATES
 from ..core.arm.config import ArmSetup, configure_step
 from ..core.arm.twist_to_joints import JointCommand
 from ..ros.qos import RELIABLE, RELIABLE_OUT
 
 __all__ = ['ArmOutput', 'TOPIC_JOINT_STATES', 'TOPIC_JOINT_COMMANDS', 'joint_positions']
 
-TOPIC_JOINT_STATES = 'joint_states'
-TOPIC_JOINT_COMMANDS = 'joint_commands'
 #: longest wait for the joint state of a twist's stamp (s)
 WAIT_FOR_JOINTS = 0.5
 _KEEP = 32

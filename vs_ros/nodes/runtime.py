@@ -25,6 +25,9 @@ TOPIC_FEATURES = 'features'
 TOPIC_DESIRED = 'features/desired'
 TOPIC_CMD = 'cmd_twist'
 TOPIC_STATUS = 'status'
+#: an arm's joint positions (sim_robot, or ros2_control) and the controller's joint velocities
+TOPIC_JOINT_STATES = 'joint_states'
+TOPIC_JOINT_COMMANDS = 'joint_commands'
 
 #: environment variable that picks the executor: ``events`` (default) or ``single``
 EXECUTOR_ENV = 'VS_ROS_EXECUTOR'

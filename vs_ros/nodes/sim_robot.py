@@ -63,8 +63,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from visualization_msgs.msg import MarkerArray
 
-from .arm_output import TOPIC_JOINT_COMMANDS, TOPIC_JOINT_STATES
-from .runtime import main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_POSE
+from .runtime import (main_for, TOPIC_CAMERA_INFO, TOPIC_CMD, TOPIC_IMAGE, TOPIC_JOINT_COMMANDS,
+                      TOPIC_JOINT_STATES, TOPIC_POSE)
 from ..core.arm.markers import arm_markers
 from ..core.kinds import target_markers
 from ..core.scenarios.schema import node_schema
