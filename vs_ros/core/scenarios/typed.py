@@ -16,6 +16,7 @@ parameter, its default the spec's default:
                               ``tracker.*``, ``sphere.*``, ``lines.*``, ``tags.*``)
 :class:`FeaturesConfig`       ``feature``, ``depth.*``, ``radius.estimate``, ``point_cloud.*``,
                               ``desired_pose``
+:class:`ArmConfig`            ``arm.*`` (declared in :mod:`vs_ros.core.arm.config`)
 :class:`LawConfig`            ``law``, ``lambda`` → ``gain``, ``blend_k``, ``sv_threshold``,
                               ``max_linear``, ``max_angular``, ``dof``, ``convergence_tolerance``,
                               ``stop_on_convergence``, ``partial_features``, ``partitioned.*``,
@@ -85,8 +86,13 @@ LawConfig = _part('LawConfig', 'Stage 3: the control law and its options (J⊕ l
                   + _with_prefix('partitioned.', 'jplus.'),
                   renames={'lambda': 'gain'})
 
+ArmConfig = _part('ArmConfig', 'A serial arm (robot.type arm, and the joint output of the '
+                  'controller): model, mount, placement, start, the twist-to-joints step and its '
+                  'secondary task (declared in core/arm/config.py).', _with_prefix('arm.'),
+                  'arm.')
+
 PARTS = (CameraConfig, TargetConfig, RobotConfig, RenderConfig, ExtractionConfig,
-         FeaturesConfig, LawConfig)
+         FeaturesConfig, LawConfig, ArmConfig)
 
 
 @dataclass(frozen=True)
