@@ -220,7 +220,8 @@ def test_plot_draws_an_arm_s_joints_against_their_limits(tmp_path):
         for i in range(N):
             js = TS.serialize_cdr(_joint(i, names, q(i)), 'sensor_msgs/msg/JointState')
             w.write(c, R.stamp_ns(i) + 1000, js)
-            w.write(f, R.stamp_ns(i) + 1000, TS.serialize_cdr(_twist(i), 'geometry_msgs/msg/Twist'))
+            tw = TS.serialize_cdr(_twist(i), 'geometry_msgs/msg/Twist')
+            w.write(f, R.stamp_ns(i) + 1000, tw)
     pngs = plot_bag(tmp_path / 'arm', tmp_path / 'out')
     assert 'joint_limits.png' in [p.name for p in pngs]
     cols = read_csv(tmp_path / 'out' / 'joint_limits.csv')
