@@ -17,13 +17,14 @@ def _displays():
 def test_rviz_config_shows_the_published_topics():
     # topic names as the nodes declare them (relative → the default namespace)
     from vs_ros.nodes.runtime import TOPIC_IMAGE
-    from vs_ros.nodes.sim_robot import TOPIC_FRUSTUM, TOPIC_PATH, TOPIC_TARGET_MARKERS
+    from vs_ros.nodes.sim_robot import (TOPIC_ARM_MARKERS, TOPIC_FRUSTUM, TOPIC_PATH,
+                                        TOPIC_TARGET_MARKERS)
     from vs_ros.ros.overlay import TOPIC_OVERLAY
     doc, displays = _displays()
     topics = {d['Class'].split('/')[-1] + ' ' + d['Topic']['Value']
               for d in displays.values() if 'Topic' in d}
     assert topics == {f'MarkerArray /{TOPIC_TARGET_MARKERS}', f'MarkerArray /{TOPIC_FRUSTUM}',
-                      f'Path /{TOPIC_PATH}',
+                      f'Path /{TOPIC_PATH}', f'MarkerArray /{TOPIC_ARM_MARKERS}',
                       'Image /feature_extractor/' + TOPIC_OVERLAY.removeprefix('~/'),
                       f'Image /{TOPIC_IMAGE}'}
     # the target markers are latched: RViz must ask for transient local to get them
