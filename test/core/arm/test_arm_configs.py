@@ -52,3 +52,19 @@ def test_joint_limit_config_stalls_without_the_secondary_task():
     # joint 7 at iteration 12, joint 3 at ~205; from ~300 on ‖e‖ is flat at 0.047
     assert e[-1] > 0.02 and abs(e[-1] - e[-100]) < 1e-3 * e[-1]
     assert 'limits reached: panda_joint' in res.summary()
+
+
+def test_bad_arm_parameters_are_refused_with_a_clear_error():
+    """Check: wrong-length or out-of-range joints, no model: ParameterError naming it."""
+    from vs_ros.core.arm.config import ArmSetup
+    from vs_ros.core.params import ParameterError
+    base = {'arm.model': 'ur5e', 'desired_pose': [0, 0, 0.5, 0, 0, 0]}
+    for extra, match in (({'arm.goal_joints': [0.1] * 5}, 'arm.goal_joints must have 6'),
+                         ({'arm.initial_joints': [0, 0, 4.0, 0, 0, 0]}, 'elbow_joint'),
+                         ({'arm.initial_joints': [0, 0, np.nan, 0, 0, 0]}, 'finite'),
+                         ({'arm.model': ''}, 'arm.model is not set'),
+                         ({'arm.hand_eye': [0, 0, 30.0, 0, 0, 0]}, 'reachable')):
+        with pytest.raises(ParameterError, match=match):
+            ArmSetup.from_params({**base, **extra})
+    with pytest.raises(ValueError, match='initial_joints must give 6'):
+        ArmSetup.from_params(base).simulator()

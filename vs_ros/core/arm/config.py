@@ -25,9 +25,9 @@ from .joint_limits import GradientProjection, IterativeAvoidance
 from .kinematics import SerialArm
 from .models import ARM_MODELS, make_arm
 from .simulated import SimulatedArm
-from .twist_to_joints import MOUNTS, TwistToJoints
+from .twist_to_joints import check_hand_eye, MOUNTS, TwistToJoints
 from ..geometry.se3 import inv, pose_from_tu
-from ..params import ParamSpec
+from ..params import ParameterError, ParamSpec
 
 __all__ = ['ARM_PARAMS', 'ARM_COMMAND_PARAMS', 'ArmSetup', 'AVOIDANCE']
 
@@ -47,8 +47,7 @@ ARM_PARAMS = (
               'target frame in the flange frame, eTo = ' + _POSE, length=6),
     ParamSpec('arm.goal_joints', [0.0], 'joint positions (rad) at which the camera sees the '
               'target at desired_pose: places the base (eye_in_hand) or the fixed camera '
-              '(eye_to_hand); [] or [0] with another length than the arm = use '
-              'arm.base_pose / arm.camera_pose'),
+              '(eye_to_hand); [0] = unset, use arm.base_pose / arm.camera_pose'),
     ParamSpec('arm.base_pose', [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 'eye_in_hand without '
               'arm.goal_joints: the base in the target frame, oTb = ' + _POSE, length=6),
     ParamSpec('arm.camera_pose', [0.0, 0.0, 1.0, 3.141592653589793, 0.0, 0.0], 'eye_to_hand '
@@ -92,6 +91,18 @@ def _pose(values, name: str) -> np.ndarray:
     return pose_from_tu(v[:3], v[3:])
 
 
+def _joints(arm: SerialArm, values, name: str) -> np.ndarray | None:
+    """Joint positions of a parameter: None when unset (``[]`` or the default ``[0]``)."""
+    v = np.asarray(values, dtype=float).reshape(-1)
+    if v.size == 0 or (v.size == 1 and v[0] == 0.0):
+        return None
+    q = arm.check_q(v, name)
+    if not arm.in_limits(q):
+        bad = [arm.joint_names[i] for i in np.flatnonzero((q < arm.q_min) | (q > arm.q_max))]
+        raise ValueError(f'{name} is outside the joint limits at {", ".join(bad)}')
+    return q
+
+
 @dataclass
 class ArmSetup:
     """An arm, its mount and its transforms, resolved from the parameters."""
@@ -106,7 +117,16 @@ class ArmSetup:
 
     @classmethod
     def from_params(cls, p: Mapping[str, Any]) -> 'ArmSetup':
-        """Resolve ``arm.*`` (and ``desired_pose``) parameters; ValueError says what is wrong."""
+        """Resolve ``arm.*`` (and ``desired_pose``) parameters; ParameterError says why not."""
+        try:
+            return cls._from_params(p)
+        except ParameterError:
+            raise
+        except ValueError as exc:
+            raise ParameterError(f'arm: {exc}') from None
+
+    @classmethod
+    def _from_params(cls, p: Mapping[str, Any]) -> 'ArmSetup':
         model = p.get('arm.model', '')
         if not model:
             raise ValueError('arm.model is not set (ur5e or panda)')
@@ -114,24 +134,26 @@ class ArmSetup:
         mount = p.get('arm.mount', 'eye_in_hand')
         if mount not in MOUNTS:
             raise ValueError(f'arm.mount must be one of {MOUNTS}, got {mount!r}')
-        goal = np.asarray(p.get('arm.goal_joints', [0.0]), dtype=float)
+        goal = _joints(arm, p.get('arm.goal_joints', [0.0]), 'arm.goal_joints')
         cTo_star = _pose(p.get('desired_pose', [0, 0, 3.0, 0, 0, 0]), 'desired_pose')
-        q0 = np.asarray(p.get('arm.initial_joints', [0.0]), dtype=float)
-        q0 = arm.check_q(q0, 'arm.initial_joints') if q0.size == arm.n else None
+        q0 = _joints(arm, p.get('arm.initial_joints', [0.0]), 'arm.initial_joints')
         if mount == 'eye_in_hand':
-            eTc = _pose(p.get('arm.hand_eye', [0.0] * 6), 'arm.hand_eye')
-            if goal.size == arm.n:
-                bTe = arm.fk(arm.check_q(goal, 'arm.goal_joints'))
+            eTc = check_hand_eye(_pose(p.get('arm.hand_eye', [0.0] * 6), 'arm.hand_eye'), arm,
+                                 'arm.hand_eye')
+            if goal is not None:
+                bTe = arm.fk(goal)
                 oTb = inv(cTo_star) @ inv(bTe @ eTc)
             else:
                 oTb = _pose(p.get('arm.base_pose', [0.0] * 6), 'arm.base_pose')
             return cls(arm, mount, eTc=eTc, oTb=oTb, initial_joints=q0)
-        eTo = _pose(p.get('arm.target_on_flange', [0, 0, 0.05, 0, 0, 0]), 'arm.target_on_flange')
-        if goal.size == arm.n:
-            bTc = arm.fk(arm.check_q(goal, 'arm.goal_joints')) @ eTo @ inv(cTo_star)
+        eTo = check_hand_eye(_pose(p.get('arm.target_on_flange', [0, 0, 0.05, 0, 0, 0]),
+                                   'arm.target_on_flange'), arm, 'arm.target_on_flange')
+        if goal is not None:
+            bTc = arm.fk(goal) @ eTo @ inv(cTo_star)
         else:
             bTc = _pose(p.get('arm.camera_pose', [0, 0, 1.0, np.pi, 0, 0]), 'arm.camera_pose')
-        return cls(arm, mount, bTc=bTc, eTo=eTo, initial_joints=q0)
+        return cls(arm, mount, bTc=check_hand_eye(bTc, arm, 'the camera pose bTc'), eTo=eTo,
+                   initial_joints=q0)
 
     def simulator(self) -> SimulatedArm:
         """Return the simulated arm at ``arm.initial_joints`` (ValueError if not given)."""
