@@ -231,7 +231,7 @@ def _joints(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:
     fig.tight_layout()
     cols = {'stamp_ns': st, 't': (st - axis.t0) * 1e-9, 'x': x}
     cols.update({n: q[:, j] for j, n in enumerate(arm.joint_names)})
-    return _save(fig, out, 'joint_limits', cols)
+    return save_figure(fig, out, 'joint_limits', cols)
 
 
 def _condition(data: BagData, out: Path, axis: RunAxis, spans) -> Path | None:

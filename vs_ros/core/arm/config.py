@@ -1,6 +1,8 @@
 """
 The arm's parameters, declared once, and the setup they describe.
 
+The specs are declared here once, with the typed part they generate
+(:class:`ArmConfig`, as the kinds' ``config.py`` do for theirs);
 :data:`ARM_PARAMS` (the arm, its mount and its start) are declared by the
 ``sim_robot`` node (``robot.type: arm``) and by the ``controller``, which
 turns its twist into joint velocities when ``arm.model`` is set;
@@ -28,8 +30,9 @@ from .simulated import SimulatedArm
 from .twist_to_joints import check_hand_eye, MOUNTS, TwistToJoints
 from ..geometry.se3 import inv, pose_from_tu
 from ..params import ParameterError, ParamSpec
+from ..parts import make_part
 
-__all__ = ['ARM_PARAMS', 'ARM_COMMAND_PARAMS', 'ArmSetup', 'AVOIDANCE']
+__all__ = ['ARM_PARAMS', 'ARM_COMMAND_PARAMS', 'ArmConfig', 'ArmSetup', 'AVOIDANCE']
 
 _POSE = '[tx, ty, tz, θux, θuy, θuz] (m, rad)'
 AVOIDANCE = ('none', 'iterative', 'gradient')
@@ -82,6 +85,13 @@ ARM_COMMAND_PARAMS = (
     ParamSpec('arm.gradient_gain', 1.0, 'gradient: gain (1/s) of the push back inside the '
               'thresholds', min=0.0, min_exclusive=True, dynamic=True),
 )
+
+#: the arm's typed part (``arm.model`` → ``model``, …), generated from the specs above as the
+#: kinds generate theirs; the scenario layer lists it among its parts
+ArmConfig = make_part('ArmConfig', 'A serial arm (robot.type arm, and the joint output of the '
+                      'controller): model, mount, placement, start, the twist-to-joints step '
+                      'and its secondary task.', ARM_PARAMS + ARM_COMMAND_PARAMS, 'arm.',
+                      module=__name__)
 
 
 def _pose(values, name: str) -> np.ndarray:

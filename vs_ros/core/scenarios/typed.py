@@ -16,7 +16,7 @@ parameter, its default the spec's default:
                               ``tracker.*``, ``sphere.*``, ``lines.*``, ``tags.*``)
 :class:`FeaturesConfig`       ``feature``, ``depth.*``, ``radius.estimate``, ``point_cloud.*``,
                               ``desired_pose``
-:class:`ArmConfig`            ``arm.*`` (declared in :mod:`vs_ros.core.arm.config`)
+:class:`ArmConfig`            ``arm.*`` (the arm's own part, :mod:`vs_ros.core.arm.config`)
 :class:`LawConfig`            ``law``, ``lambda`` → ``gain``, ``blend_k``, ``sv_threshold``,
                               ``max_linear``, ``max_angular``, ``dof``, ``convergence_tolerance``,
                               ``stop_on_convergence``, ``partial_features``, ``partitioned.*``,
@@ -39,6 +39,7 @@ from dataclasses import dataclass, fields
 from typing import Any, Mapping
 
 from .schema import kind_params, NODE_SCHEMAS, SHARED
+from ..arm.config import ArmConfig
 from ..params import ParamSpec
 from ..parts import ConfigPart, make_part
 
@@ -85,11 +86,6 @@ LawConfig = _part('LawConfig', 'Stage 3: the control law and its options (J⊕ l
                                  'stop_on_convergence', 'partial_features']
                   + _with_prefix('partitioned.', 'jplus.'),
                   renames={'lambda': 'gain'})
-
-ArmConfig = _part('ArmConfig', 'A serial arm (robot.type arm, and the joint output of the '
-                  'controller): model, mount, placement, start, the twist-to-joints step and its '
-                  'secondary task (declared in core/arm/config.py).', _with_prefix('arm.'),
-                  'arm.')
 
 PARTS = (CameraConfig, TargetConfig, RobotConfig, RenderConfig, ExtractionConfig,
          FeaturesConfig, LawConfig, ArmConfig)
