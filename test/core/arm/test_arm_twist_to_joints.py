@@ -163,3 +163,23 @@ def test_dls_projector_is_the_exact_null_space():
     _, _, _, P = damped_least_squares(J, np.zeros(6), 0.0, 0.0)
     assert np.allclose(J @ P, 0, atol=1e-12) and np.allclose(P @ P, P, atol=1e-12)
     assert np.isclose(np.trace(P), 1.0)
+
+
+def test_a_task_that_leaves_camera_dof_free_lends_them_to_the_secondary_task():
+    """Check: with L of rank 3, the 6-DOF UR5e's joint-limit task moves and L J_c q̇ is kept."""
+    from vs_ros.core.arm.joint_limits import IterativeAvoidance
+    arm = ur5e()
+    step = TwistToJoints(arm, 'eye_in_hand', eTc=HAND_EYE,
+                         avoidance=IterativeAvoidance(arm.q_min, arm.q_max))
+    q = np.array([0.0, -1.9, 3.05, -1.57, -1.57, 0.0])     # elbow 0.09 rad from its limit π
+    L = np.hstack([np.eye(3), np.zeros((3, 3))])           # controls v only (3 DOF)
+    J = step.camera_jacobian(q)
+    # a twist whose joint motion drives the elbow up, toward its limit
+    v = J @ np.array([0.0, 0.0, 0.05, 0.0, 0.0, 0.0])
+    plain = step.command(q, v)
+    assert not plain.qdot_secondary.any()      # 6-DOF arm, 6-DOF twist: no null space
+    free = step.command(q, v, task_matrix=L)
+    assert free.qdot_secondary[2] < 0          # the elbow is pushed back
+    assert np.allclose(L @ J @ free.qdot_secondary, 0, atol=1e-12)   # L's rows untouched
+    bad = step.command(q, v, task_matrix=np.ones((3, 5)))
+    assert not bad.ok and 'task_matrix' in bad.error and not bad.qdot.any()

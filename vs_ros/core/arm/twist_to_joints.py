@@ -189,8 +189,14 @@ class TwistToJoints:
         return JointCommand(z, z.copy(), z.copy(), error=error,
                             twist=tw if tw.shape == (6,) else np.zeros(6))
 
-    def command(self, q, twist) -> JointCommand:
-        """Joint velocities realising the camera twist ``(v, ω)`` at ``q`` (zero on bad input)."""
+    def command(self, q, twist, task_matrix=None) -> JointCommand:
+        """
+        Joint velocities realising the camera twist ``(v, ω)`` at ``q`` (zero on bad input).
+
+        ``task_matrix``: the interaction matrix ``L`` (k, 6) of the main task, when it
+        leaves camera DOF free (e.g. 3-DOF sphere features): the secondary task then
+        moves in the null space of ``L J_c`` (those free DOF included), not of ``J_c``.
+        """
         try:
             q = self.arm.check_q(q, 'joint positions')
         except ValueError as exc:
@@ -200,6 +206,12 @@ class TwistToJoints:
             return self.zero(f'twist must be 6 finite values (v, w), got {tw!r}')
         J = self.camera_jacobian(q)
         q1, mu, sv, P = damped_least_squares(J, tw, self.sigma_threshold, self.damping_max)
+        if task_matrix is not None and self.avoidance is not None:
+            L = np.asarray(task_matrix, dtype=float)
+            if L.ndim != 2 or L.shape[1] != 6 or not np.isfinite(L).all():
+                return self.zero(f'task_matrix must be a finite (k, 6) array, got {L.shape}',
+                                 tw)
+            _, _, _, P = damped_least_squares(L @ J, np.zeros(L.shape[0]), 0.0, 0.0)
         q2 = np.zeros(self.arm.n)
         if self.avoidance is not None:
             q2 = self.avoidance.velocity(q, q1, P)
