@@ -22,7 +22,8 @@ stamp of the current frame is obeyed, once;
 elapsed wall time × ``time_scale``.  A command older than ``cmd_timeout``
 counts as zero velocity: the robot stops when its command stream stops.
 With ``wait_for_subscribers`` = n > 0 the first frame waits until the image,
-camera_info and pose topics each have n matched subscriptions (a recorder
+camera_info and pose topics (and an arm's joint_states) each have n matched
+subscriptions (a recorder
 then records the run from its first frame), ``cmd_twist`` a matched
 publisher (the first command is not lost) and, when ``wait_for_node`` names
 one, that node a subscription on the pose (``vs-ros run``'s monitor).
@@ -323,6 +324,8 @@ class SimRobotNode(Node):
         have = {t: pub.get_subscription_count() for t, pub in (
             (TOPIC_IMAGE, self.pub_image), (TOPIC_CAMERA_INFO, self.pub_info),
             (TOPIC_POSE, self.pub_pose))}
+        if self.arm is not None:    # the controller needs the joints of the first frame too
+            have[TOPIC_JOINT_STATES] = self.pub_joints.get_subscription_count()
         # and someone to answer: a command sent before its publisher is matched is lost, and
         # the frame it answers then waits a whole re-stamp (the controller's watchdog fires)
         commanders = self.sub_cmd.get_publisher_count()
