@@ -16,6 +16,7 @@ parameter, its default the spec's default:
                               ``tracker.*``, ``sphere.*``, ``lines.*``, ``tags.*``)
 :class:`FeaturesConfig`       ``feature``, ``depth.*``, ``radius.estimate``, ``point_cloud.*``,
                               ``desired_pose``
+:class:`ArmConfig`            ``arm.*`` (the arm's own part, :mod:`vs_ros.core.arm.config`)
 :class:`LawConfig`            ``law``, ``lambda`` → ``gain``, ``blend_k``, ``sv_threshold``,
                               ``max_linear``, ``max_angular``, ``dof``, ``convergence_tolerance``,
                               ``stop_on_convergence``, ``partial_features``, ``partitioned.*``,
@@ -38,6 +39,7 @@ from dataclasses import dataclass, fields
 from typing import Any, Mapping
 
 from .schema import kind_params, NODE_SCHEMAS, SHARED
+from ..arm.config import ArmConfig
 from ..params import ParamSpec
 from ..parts import ConfigPart, make_part
 
@@ -86,7 +88,7 @@ LawConfig = _part('LawConfig', 'Stage 3: the control law and its options (J⊕ l
                   renames={'lambda': 'gain'})
 
 PARTS = (CameraConfig, TargetConfig, RobotConfig, RenderConfig, ExtractionConfig,
-         FeaturesConfig, LawConfig)
+         FeaturesConfig, LawConfig, ArmConfig)
 
 
 @dataclass(frozen=True)
