@@ -156,16 +156,37 @@ def test_scenario_c1_d02_is_ill_conditioned_and_d23_is_not():
     assert path02 > 5 * path23     # a long detour of the camera
 
 
+#: where the d02 run below ends with numpy's OpenBLAS on its Haswell kernel (issue 29)
+FALSE_GOAL = np.array([
+    [9.6590180608082876e-01, -2.5555994603354198e-01, 4.1506806587880085e-02,
+     -6.9033931893416087e-04],
+    [-2.5590023831651865e-01, -9.1796254664370236e-01, 3.0308386791275410e-01,
+     -4.8191893556765152e-04],
+    [-3.9354403048963704e-02, -3.0337085710848954e-01, -9.5205953281185218e-01,
+     8.4999096182423750e-01],
+    [0.0, 0.0, 0.0, 1.0]])
+
+
 def test_scenario_c1_d02_false_goal_is_the_mirror_image():
     """
-    With exact depths d02 ends where s ≈ s* but 0.62 m / 2.8 rad from the goal (digest §4.2).
+    With exact depths d02 has a false goal: s = s* 0.62 m / 2.8 rad from the goal (digest §4.2).
 
     The image there is the mirror of the desired one in the plane (C, p0s, p1s):
     r, every d_ij and ζ built on (P0, P1) are invariant under that reflection.
+    Which of the two goals the run reaches is decided by rounding (issue 29): it passes
+    where cond(L_v) ~ 3e4, and with OpenBLAS's Sandybridge kernel instead of Haswell it ends
+    at the true goal.  So the run is held to s ≈ s* (either goal), and the false goal is
+    checked where the Haswell run ends (FALSE_GOAL), which is rounding-proof.
     """
-    e02, t02, r02, _, _, oTc = _servo_c1(((0, 1), (0, 2)), k=1.0)
-    assert e02 < 1e-3 and t02 > 0.3 and r02 > 2.0
-    ps = spherical_projection(_camera_points(oTc, CA))
+    e02, t02, r02, _, _, _ = _servo_c1(((0, 1), (0, 2)), k=1.0)
+    assert e02 < 1e-3 and (t02 > 0.3 and r02 > 2.0 or t02 < 1e-6 and r02 < 1e-5)
+    cTo_star = pose_from_tu([0, 0, .25], [0, 0, 0])
+    feat = PointCloudDecoupled(4, ((0, 1), (0, 2)))
+    s_star = feat.set_desired(_camera_points(inv(cTo_star), CA))
+    ps = spherical_projection(_camera_points(FALSE_GOAL, CA))
+    assert np.linalg.norm(feat.error(feat.from_sphere(ps), s_star)) < 1e-4
+    t_err, r_err = pose_error(inv(FALSE_GOAL), cTo_star)
+    assert t_err == pytest.approx(0.617, abs=1e-3) and r_err == pytest.approx(2.83, abs=1e-2)
     ps_star = spherical_projection(CA + np.array([0.0, 0.0, 0.25]))
     n = np.cross(ps_star[0], ps_star[1])
     n /= np.linalg.norm(n)
