@@ -1,6 +1,7 @@
 """The reproduction suite (issue 6): the quick set's key outcomes and the committed report."""
 
 from pathlib import Path
+import re
 
 import pytest
 
@@ -128,14 +129,20 @@ def test_the_report_prints_no_figure_below_the_floor_nor_beyond_three_digits():
     text = REPORT.read_text(encoding='utf-8')
     tables = [row for rows in _report_rows(text).values() for row in rows.values()]
     assert len(tables) > 50
+    drops = 0
     for row in tables:
+        rank = re.search(r'rank (\d+) at start, min (\d+)', row)
+        drop = bool(rank) and int(rank.group(2)) < int(rank.group(1))
+        drops += drop
+        want = reproduce.RANK_DROP_DIGITS if drop else DIGITS
         for cell in row.strip('| ').split(' | ')[2:]:      # iterations … notes
             for f in figures_in(cell):
                 if f in ('0', f'< {FLOOR:.0e}', 'nan', 'inf', '-inf') or f.isdigit():
                     continue            # zero, dust, counts (and floats of 100-999)
                 assert FLOOR <= abs(float(f)), (f, row)
                 digits = f.split('e')[0].lstrip('-').replace('.', '').lstrip('0')
-                assert len(digits) == DIGITS, (f, row)
+                assert len(digits) == want, (f, row)
+    assert drops >= 1           # 'R CS exact', whose path another OpenBLAS kernel moves by 1 %
 
 
 def test_expectation_checks_parse_and_compare():

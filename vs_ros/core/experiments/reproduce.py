@@ -70,6 +70,7 @@ RUN_OPTIONS = ('engine', 'measurement', 'max_iterations', 'depth_scale', 'fov', 
                'seed',
                'paper.feature', 'paper.start', 'paper.law', 'paper.convention')
 _OPS = ('==', '!=', '<=', '>=', '<', '>')
+RANK_DROP_DIGITS = 2
 
 
 # ------------------------------------------------------------------------------ model
@@ -395,6 +396,13 @@ def _value(term: str, by: dict):
 
 
 # --------------------------------------------------------------------------- report
+def _fmt_rank_drop(x) -> str:
+    # a run whose L loses rank on the way: at the singular poses the pseudo-inverse's rank
+    # decision is rounding's, and another OpenBLAS kernel moves the run by ~1 % (issue 29:
+    # 'R CS exact', path 0.0371 against 0.0374 m with Sandybridge): 2 significant digits
+    return _fmt(x, digits=RANK_DROP_DIGITS)
+
+
 def format_rows(outcomes: list[Outcome]) -> list[str]:
     """Markdown rows of the results table (what the CI test compares with the report)."""
     rows = []
@@ -407,15 +415,16 @@ def format_rows(outcomes: list[Outcome]) -> list[str]:
                         f"{_fmt(m['mean_iterations'])} (mean) | | | "
                         f"{_fmt(m['mean_path'])} (mean) | | | {extra} |")
             continue
+        fig = _fmt if m.get('min_rank', 0) >= m.get('initial_rank', 0) else _fmt_rank_drop
         extra = []
         if 'initial_rank' in m:
             extra.append(f"rank {m['initial_rank']} at start, min {m['min_rank']}")
-            extra.append(f"max twist jump {_fmt(m['max_jump'])}")
+            extra.append(f"max twist jump {fig(m['max_jump'])}")
         if 'min_axis_deg' in m:
-            extra.append(f"min angle of O to the axis {_fmt(m['min_axis_deg'])}°")
-        rows.append(f"| {o.label} | {m['status']} | {m['iterations']} | {_fmt(m['t_err'])} | "
-                    f"{_fmt(m['r_err'])} | {_fmt(m['path'])} | {_fmt(m['excursion'])} | "
-                    f"{_fmt(m['min_depth'])} | {'; '.join(extra)} |")
+            extra.append(f"min angle of O to the axis {fig(m['min_axis_deg'])}°")
+        rows.append(f"| {o.label} | {m['status']} | {m['iterations']} | {fig(m['t_err'])} | "
+                    f"{fig(m['r_err'])} | {fig(m['path'])} | {fig(m['excursion'])} | "
+                    f"{fig(m['min_depth'])} | {'; '.join(extra)} |")
     return rows
 
 
@@ -437,8 +446,10 @@ def report(results: list[tuple[Experiment, list[Outcome]]], quick: bool,
              'Fomena 2008 (thesis), **[L]** Lapresté, Jurie, Dhome, Chaumette (J⊕ paper).  '
              'Metrics are defined in `vs_ros/core/experiments/reproduce.py`.  Figures have '
              f'{DIGITS} significant digits and a magnitude below {FLOOR:.0e} (rounding dust, or '
-             f'an exact 0) reads `< {FLOOR:.0e}` (`vs_ros/core/report_format.py`): the report '
-             'is the same on any IEEE-754 machine.', '',
+             f'an exact 0) reads `< {FLOOR:.0e}` (`vs_ros/core/report_format.py`), '
+             f'{RANK_DROP_DIGITS} in a run whose rank drops (its path through the singular '
+             'poses is decided by rounding): the report is the same on any IEEE-754 machine.',
+             '',
              '## Claims', '', '| experiment | claim | source | verdict |', '|---|---|---|---|']
     for exp, outs in results:
         for c in exp.claims:
