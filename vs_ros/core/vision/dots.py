@@ -47,7 +47,9 @@ class DotDetections:
     ``touches_border`` (K,) bool; ``bbox`` (K, 4) int ``(u0, v0, width,
     height)`` of the thresholded blob; ``background`` (K,) local level;
     ``contrast`` (K,) peak minus background; ``snr`` (K,) contrast over the
-    local noise (robust std of the background ring; ``inf`` when noise-free).
+    local noise (robust std of the background ring; ``inf`` when noise-free);
+    ``ellipticity`` (K,) overlap of the blob with its moment ellipse, when the
+    detector measured it (:mod:`.local_dots`), else None.
     """
 
     centroids: np.ndarray
@@ -59,6 +61,7 @@ class DotDetections:
     contrast: np.ndarray
     snr: np.ndarray
     threshold: float | None = None
+    ellipticity: np.ndarray | None = None
 
     def __len__(self) -> int:
         """Return the number of blobs."""
@@ -80,7 +83,8 @@ class DotDetections:
         """Return the detections selected by a boolean mask or index array."""
         return DotDetections(self.centroids[keep], self.areas[keep], self.touches_border[keep],
                              self.mass[keep], self.bbox[keep], self.background[keep],
-                             self.contrast[keep], self.snr[keep], self.threshold)
+                             self.contrast[keep], self.snr[keep], self.threshold,
+                             None if self.ellipticity is None else self.ellipticity[keep])
 
 
 def _oriented(img: np.ndarray, polarity: str) -> np.ndarray:

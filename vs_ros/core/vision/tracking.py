@@ -24,7 +24,10 @@ Identity tracking of a constellation of N dots from frame to frame.
 **Tracking**: every id is predicted with the similarity that moved the
 constellation between the two previous frames (constant velocity in the
 similarity group, so a fast roll or zoom is followed), then a Hungarian
-assignment with a gate of ``max_jump_px`` around each prediction.  A caller
+assignment with a gate of ``max_jump_px`` around each prediction, narrowed to
+``neighbour_gate`` × the distance to the nearest other id's prediction (so
+that an id whose dot is missed cannot take its neighbour's: lost, not
+swapped).  A caller
 that knows how the camera moved since the last frame passes its own
 prediction (``update(det, predicted_uv=…)``, e.g.
 :func:`~.motion_prediction.predict_pixels` from the commanded twist): the gate
@@ -126,7 +129,8 @@ class DotTracker:
                  reference_uv: np.ndarray | None = None, max_jump_px: float = 30.0,
                  area_jump_ratio: float = 1.7, init_area_ratio: float = 2.5,
                  area_memory: float = 0.8,
-                 order_fn: Callable[[np.ndarray], np.ndarray] | None = None):
+                 order_fn: Callable[[np.ndarray], np.ndarray] | None = None,
+                 neighbour_gate: float = 0.5):
         """Configure the tracker; ``reference_uv`` (N, 2) desired pixel positions."""
         if int(n_targets) < 1:
             raise ValueError(f'n_targets must be >= 1, got {n_targets}')
@@ -152,6 +156,9 @@ class DotTracker:
             raise ValueError(f'area_memory must be in [0, 1), got {area_memory}')
         self.area_memory = float(area_memory)
         self.order_fn = order_fn if order_fn is not None else angular_order
+        if not 0 <= neighbour_gate <= 1:
+            raise ValueError(f'neighbour_gate must be in [0, 1], got {neighbour_gate}')
+        self.neighbour_gate = float(neighbour_gate)
         self.reset()
 
     def reset(self) -> None:
@@ -289,6 +296,55 @@ class DotTracker:
         self.reset()
         return self.update(detections)
 
+    def start(self, detections: DotDetections, assign: np.ndarray,
+              ambiguous: bool = False) -> TrackResult:
+        """
+        Begin tracking from a given first assignment (``assign`` (N,): blob index per id, −1 none).
+
+        Used by callers that choose the blobs themselves (e.g.
+        :func:`~.acquisition.acquire`); the result's status is ``'init'``, or
+        ``'ambiguous'`` when ``ambiguous`` (a symmetric layout's order was a tie).
+        """
+        det = detections
+        assign = np.asarray(assign, dtype=np.int64).reshape(-1)
+        if assign.shape != (self.n,) or (assign >= len(det)).any():
+            raise ValueError(f'assign must hold {self.n} blob indices (or -1)')
+        self.reset()
+        reasons = ['ok' if a >= 0 else 'missing' for a in assign]
+        ok = assign >= 0
+        # relative areas among the assigned blobs (as update() does), not the whole frame's
+        rel = np.full(self.n, np.nan)
+        if ok.sum() >= 2:
+            rel[ok] = self._relative_areas(det.areas[assign[ok]].astype(float))
+        if self.reference_uv is not None and ok.any():
+            sim = fit_similarity(self.reference_uv[ok], det.centroids[assign[ok]])
+            predicted = apply_similarity(sim, self.reference_uv)
+        elif ok.all():
+            predicted = det.centroids[assign]
+        else:
+            predicted = np.where(ok[:, None], det.centroids[np.maximum(assign, 0)], np.nan)
+        self._valid[:] = False
+        self._commit(assign, reasons, det, rel, predicted)
+        return self._result(assign, reasons, det, 'ambiguous' if ambiguous else 'init')
+
+    def reject(self, ids, estimates: np.ndarray) -> None:
+        """
+        Take back this frame's match of ``ids`` (a caller's check refused it).
+
+        They become lost at this frame, their internal positions the given
+        ``estimates`` (len(ids), 2), so that their gates look there next frame.
+        """
+        ids = np.asarray(ids, dtype=np.int64).reshape(-1)
+        est = np.asarray(estimates, dtype=float).reshape(-1, 2)
+        if est.shape[0] != ids.size:
+            raise ValueError('one estimate per rejected id')
+        self._valid[ids] = False
+        self._pos[ids] = est
+
+    def predicted(self) -> np.ndarray:
+        """Where the constant-velocity guess puts every id in the next frame, (N, 2)."""
+        return apply_similarity(self._motion, self._pos)
+
     @property
     def positions(self) -> np.ndarray:
         """Return the last estimate of every id (measured, or predicted when lost), (N, 2)."""
@@ -311,28 +367,15 @@ class DotTracker:
                 raise ValueError(f'predicted_uv must be ({self.n}, 2), got {predicted_uv.shape}')
         det = detections
         areas = det.areas.astype(float)
-        rel_all = self._relative_areas(areas)
         if not self.initialised:
             init = self._initial(det)
             if init is None:
                 return TrackResult(np.full((self.n, 2), np.nan), np.zeros(self.n, dtype=bool),
                                    'searching', ('missing',) * self.n,
                                    np.full(self.n, -1, dtype=np.int64), np.zeros(self.n))
-            assign, ambiguous = init
-            reasons = ['ok' if a >= 0 else 'missing' for a in assign]
-            rel = np.where(assign >= 0, rel_all[np.maximum(assign, 0)], np.nan)
-            predicted = np.full((self.n, 2), np.nan)
-            if self.reference_uv is not None:
-                ok = assign >= 0
-                sim = fit_similarity(self.reference_uv[ok], det.centroids[assign[ok]])
-                predicted = apply_similarity(sim, self.reference_uv)
-            else:
-                predicted = det.centroids[assign]
-            self._valid[:] = False
-            self._commit(assign, reasons, det, rel, predicted)
-            return self._result(assign, reasons, det, 'ambiguous' if ambiguous else 'init')
+            return self.start(det, *init)
 
-        predicted = apply_similarity(self._motion, self._pos)
+        predicted = self.predicted()
         if predicted_uv is not None:
             given = np.isfinite(predicted_uv).all(axis=1)
             predicted[given] = predicted_uv[given]
@@ -340,7 +383,14 @@ class DotTracker:
         if len(det):
             d = predicted[:, None, :] - det.centroids[None, :, :]
             cost = np.hypot(d[..., 0], d[..., 1])
-            gated = np.where(cost <= self.max_jump_px, cost, _BIG)
+            gate = np.full(self.n, self.max_jump_px)
+            if self.neighbour_gate > 0 and self.n > 1:
+                dp = np.linalg.norm(predicted[:, None, :] - predicted[None, :, :], axis=2)
+                np.fill_diagonal(dp, np.inf)
+                near = np.nanmin(np.where(np.isfinite(dp), dp, np.inf), axis=1)
+                gate = np.minimum(gate, np.where(np.isfinite(near),
+                                                 self.neighbour_gate * near, gate))
+            gated = np.where(cost <= gate[:, None], cost, _BIG)
             rows, cols = linear_sum_assignment(gated)
             ok = gated[rows, cols] < _BIG
             assign[rows[ok]] = cols[ok]

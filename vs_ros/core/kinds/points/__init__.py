@@ -47,13 +47,32 @@ def make_extraction(e: PointExtractionConfig, target: Target, camera,
     return ExtractionStage(target.n_points, ref, e.tracker_initial,
                            threshold=e.dots_threshold, min_area=e.dots_min_area,
                            max_area=e.dots_max_area, max_jump_px=e.tracker_max_jump_px,
-                           camera=camera, reference_distances=dist)
+                           camera=camera, reference_distances=dist, planar=_planar(target),
+                           **_detection(e))
+
+
+def _planar(target: Target) -> bool:
+    """Return True when the target's points lie in one plane (1e-9 of their spread)."""
+    P = np.asarray(target.camera_points(np.eye(4)), dtype=float)
+    if P.shape[0] < 4:
+        return True
+    s = np.linalg.svd(P - P.mean(axis=0), compute_uv=False)
+    return bool(s[-1] <= 1e-9 * max(s[0], 1e-12))
+
+
+def _detection(e: PointExtractionConfig) -> dict:
+    """Return the dots detector's settings (``dots.detector``, ``dots.polarity``, …)."""
+    r = [float(x) for x in e.dots_roi]
+    roi = tuple(r) if len(r) == 4 and r[2] > r[0] and r[3] > r[1] else None
+    return {'detector': e.dots_detector, 'polarity': e.dots_polarity,
+            'min_contrast': e.dots_min_contrast, 'roi': roi}
 
 
 def configure_extraction(stage: ExtractionStage, e: PointExtractionConfig) -> None:
     """Apply the live-changeable ``feature_extractor`` parameters."""
     stage.configure(threshold=e.dots_threshold, min_area=e.dots_min_area,
-                    max_area=e.dots_max_area, max_jump_px=e.tracker_max_jump_px)
+                    max_area=e.dots_max_area, max_jump_px=e.tracker_max_jump_px,
+                    **_detection(e))
 
 
 def lost_measurement(target: Target) -> Measurement:
