@@ -20,7 +20,7 @@ from typing import Mapping
 
 import numpy as np
 
-from . import circle, lines, marked_sphere, points, polygon, sphere, tags
+from . import circle, lines, marked_sphere, points, polygon, sphere, tags, texture
 from .base.family import ControlFamily, DEPTH_SOURCES
 from .base.kind import TargetKind
 from .base.target import Target
@@ -30,7 +30,7 @@ from ..parts import ConfigPart
 #: THE table of target kinds, in the order of the schema's choices
 KINDS: dict[str, TargetKind] = {k.name: k for k in (
     points.KIND, sphere.KIND, marked_sphere.KIND, circle.KIND, lines.KIND, polygon.KIND,
-    tags.KIND)}
+    tags.KIND, texture.KIND)}
 
 #: every ``target.type`` value, kind by kind
 TARGET_TYPES: tuple[str, ...] = tuple(t for k in KINDS.values() for t in k.types)
@@ -50,7 +50,8 @@ TARGET_TYPE = ParamSpec('target.type', TARGET_TYPES[0], "target model: the paper
                         'na), a sphere, a marked sphere (thesis §3.4), a 3D circle (thesis '
                         '§2.5), 3D lines (§2.2), a planar polygon region (§2.4), one '
                         'AprilTag/ArUco tag or a board of tags (their corners are the points, '
-                        'docs/TAGS.md)', choices=TARGET_TYPES)
+                        'docs/TAGS.md), or a textured plane (photometric servoing, '
+                        'docs/PHOTOMETRIC_PBVS.md)', choices=TARGET_TYPES)
 
 _TARGET_SPECS = {s.name: s for k in KINDS.values() for s in k.target_params}
 _KIND_OF_TYPE = {t: k for k in KINDS.values() for t in k.types}

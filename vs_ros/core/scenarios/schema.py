@@ -129,6 +129,11 @@ SIM_ROBOT = ParamSchema([
     ParamSpec('render.seed', 0, 'noise seed', min=0),
     ParamSpec('render.blur_sigma', 0.0, 'Gaussian blur of the rendered image before the noise '
               '(px; defocus)', min=0.0, max=20.0),
+    ParamSpec('render.lighting', [1.0, 0.0], 'texture target: lighting change of the current '
+              'images, I = gain·I + offset ([gain, offset]; the desired image has none)',
+              length=2),
+    ParamSpec('render.occluder', [0.0], 'texture target: a pixel rectangle [u0, v0, u1, v1, '
+              'grey] painted over the current images (partial occlusion); [0.0] = none'),
     ParamSpec('rviz.path_length', 1000, 'camera poses kept in the camera/path Path (one per '
               'frame that moved the camera, oldest dropped)', min=1, max=100000, dynamic=True),
     ParamSpec('rviz.path_min_step', 1e-4, 'a pose joins camera/path only when the camera moved '
@@ -181,6 +186,10 @@ SPHERICAL_FEATURES = ParamSchema([
     ParamSpec('depth.constant', 0.8, 'constant depth estimate |P̂z| (m; thesis §3.1.2 uses '
               '0.8); spherical families use the distance |P̂z|/|p_sz| along each ray', min=0.0,
               min_exclusive=True, dynamic=True),
+    ParamSpec('lm.mu', [0.01, 0.0001, 89.0], 'luminance families: the Levenberg–Marquardt '
+              'damping [μ of the first commands, μ after, commands before the switch] of '
+              "v = −λ (μ diag(H) + H)⁻¹ Mᵀe (ViSP's 0.01, 1e-4, 89); [0, 0, 0] = Gauss–Newton",
+              length=3),
     ParamSpec('depth.scale', 1.0, 'depth.source desired: |P̂zi| = k |P*zi| (thesis §3.2 uses '
               'k = 0.5 and 2)', min=0.0, min_exclusive=True, dynamic=True),
     ParamSpec('radius.estimate', 0.0, 'sphere radius estimate R̂ in L (m); 0 = the true '

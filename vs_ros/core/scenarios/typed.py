@@ -77,7 +77,7 @@ ExtractionConfig = _part('ExtractionConfig', 'Stage 1: the extractor and its det
                          ['extractor'] + [p.name for p in kind_params('extraction_params')])
 FeaturesConfig = _part('FeaturesConfig', 'Stage 2: the feature family, its estimates in L, '
                        'the desired pose.', ['feature', 'radius.estimate', 'desired_pose']
-                       + _with_prefix('depth.', 'point_cloud.'))
+                       + _with_prefix('depth.', 'point_cloud.', 'lm.'))
 LawConfig = _part('LawConfig', 'Stage 3: the control law and its options (J⊕ learning '
                   'included).', ['law', 'lambda', 'blend_k', 'sv_threshold', 'max_linear',
                                  'max_angular', 'dof', 'convergence_tolerance',

@@ -192,6 +192,10 @@ class TexturedPlaneRenderer:
                              f'{occluder}')
         self.occluder = (u0, v0, u1, v1, g)
 
+    def dots_only(self) -> bool:
+        """Return False: not a scene of image-space dots (:class:`.render.Renderer`'s API)."""
+        return False
+
     def _sample_rays(self):
         """Rays (H·W, s², 3) and validity of every pixel's samples (cached)."""
         if self._samples is None:

@@ -26,6 +26,7 @@ from ..scenarios.typed import (CameraConfig, FeaturesConfig, RenderConfig, Robot
 from ..sim.render import Renderer
 from ..sim.robots import FreeFlyingCamera, UnicycleRobot
 from ..sim.scene import PointSet
+from ..sim.textured_plane import TexturedPlaneRenderer
 
 _UNIFIED = ('unified', 'paracatadioptric', 'hyperbolic')
 
@@ -112,7 +113,13 @@ class SimulationStage:
         mark = render.mark_radius_px
         self._mark_renderer = None
         scene = self.target.scene_object
-        if self.target.kind == 'points' and mark > 0 and self.target.n_points > 1:
+        if self.target.kind == 'texture':      # photometric: bilinear texture reads
+            gain, offset = render.lighting
+            occ = [float(x) for x in render.occluder]
+            self.renderer = TexturedPlaneRenderer(
+                self.camera, scene, gain=gain, offset=offset,
+                occluder=occ if len(occ) == 5 else None, **self.target.render_options)
+        elif self.target.kind == 'points' and mark > 0 and self.target.n_points > 1:
             # point 0 is drawn larger (the target's mark): two renderers, composited
             pts = self.target.points_o
             self.renderer = Renderer(self.camera, PointSet(pts[1:], scene.radius),

@@ -27,6 +27,7 @@ from . import view
 from .config import BOARD, TAG_TYPES, TagExtractionConfig, TagTargetConfig
 from .extraction import detector_settings, TagExtractionStage
 from .families import TAG_FAMILIES, TagPointFamily
+from .pose_families import TAG_POSE_FAMILIES, TagPoseFamily
 from ..base.kind import TargetKind
 from ..base.target import Target
 from ...params import ParameterError
@@ -34,8 +35,8 @@ from ...sim.tag_scene import TagBoard
 from ...vision.measurement import Measurement
 
 
-__all__ = ['BOARD', 'KIND', 'TAG_FAMILIES', 'TAG_TYPES', 'TagExtractionStage', 'TagPointFamily',
-           'detector_settings', 'target_tag_ids']
+__all__ = ['BOARD', 'KIND', 'TAG_FAMILIES', 'TAG_POSE_FAMILIES', 'TAG_TYPES', 'TagExtractionStage',
+           'TagPointFamily', 'TagPoseFamily', 'detector_settings', 'target_tag_ids']
 
 
 def build_target(kind: str, t: TagTargetConfig) -> Target:
@@ -98,7 +99,8 @@ def in_view(target: Target, camera, cTo: np.ndarray) -> bool:
     return bool(np.all(camera.visible(target.camera_points(cTo))))
 
 
-KIND = TargetKind('tags', TAG_TYPES, build_target, (TagPointFamily,), 'tags', make_extraction,
+KIND = TargetKind('tags', TAG_TYPES, build_target, (TagPointFamily, TagPoseFamily), 'tags',
+                  make_extraction,
                   configure_extraction, lost_measurement, target_distance, in_view=in_view,
                   outline=view.outline, markers=view.markers,
                   target_config=TagTargetConfig, extraction_config=TagExtractionConfig)
