@@ -1,10 +1,11 @@
-# 2.5D visual servoing (Malis, Chaumette & Boudet 1999) on one AprilTag: s = (x, y) of the tag centre,
-# (vpFeatureTranslation cdMc + vpFeatureThetaU cdRc, s = (c*t_c, θu), s* = 0, L = [[c*R_c, 0],
-# [0, L_ω]], λ = 1, dt = 0.04 s; start cMo = (0.1, 0.2, 2, θu = (20°, 10°, 50°)), goal
-# cdMo = (0, 0, 1)). The pose comes from the tag's four corners every frame (cv2.solvePnP,
-# SOLVEPNP_IPPE_SQUARE, through the camera model of the CameraInfo). The camera centre moves on
-# a straight line: path / chord <= 1.02 (docs/PHOTOMETRIC_PBVS.md).
-# `vs-ros sim config/pbvs_tag.yaml`, `vs-ros run config/pbvs_tag.yaml`.
+# 2.5D visual servoing (Malis, Chaumette & Boudet 1999) on one AprilTag: s = (x, y) of the tag
+# centre, log(Z/Z*) (ViSP vpFeatureDepth, L = [0, 0, −1/Z, −y, x, 0]) and θu of c*R_c
+# (vpFeatureThetaU cdRc), the pose from the tag's corners every frame (cv2.solvePnP,
+# SOLVEPNP_IPPE_SQUARE, through the camera model of the CameraInfo). ViSP's servoSimu3D start
+# cMo = (0.1, 0.2, 2, θu = (20°, 10°, 50°)), the goal 0.6 m in front (the tag 333 px wide: its
+# tilt is then measured to ~0.5 mrad), λ = 1, dt = 0.04 s. The tag centre moves on a straight
+# line in the image and stays in view (PBVS from the same start with this goal loses the tag).
+# `vs-ros sim config/hybrid_2d5.yaml`, `vs-ros run config/hybrid_2d5.yaml`.
 /**:
   ros__parameters:
     target.type: tag

@@ -11,7 +11,7 @@
     target.tag_dictionary: apriltag_36h11
     target.tag_id: 0
     target.tag_side: 0.25
-    desired_pose: [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]
+    desired_pose: [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
     frames.camera: camera_optical_frame
     frames.world: world
 
