@@ -1,4 +1,4 @@
-"""Tag pose families (PBVS, 2.5D): PnP through every camera model, L vs finite differences, loops."""
+"""Tag pose families (PBVS, 2.5D): PnP through every model, L vs finite differences, loops."""
 
 from hypothesis import given, settings
 from hypothesis import strategies as st

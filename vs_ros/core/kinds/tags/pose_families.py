@@ -41,7 +41,7 @@ _LABELS = {'pbvs': ('tx', 'ty', 'tz', 'tux', 'tuy', 'tuz'),
 
 
 def _canonical_order(points_o: np.ndarray):
-    """Indices of one tag's corners in OpenCV's IPPE_SQUARE order, or None if not that square."""
+    """Return the indices of one tag's corners in IPPE_SQUARE's order, or None (not that square)."""
     if len(points_o) != 4 or np.abs(points_o[:, 2]).max() > 1e-12:
         return None
     h = 0.5 * (points_o[:, 0].max() - points_o[:, 0].min())
@@ -135,7 +135,7 @@ class TagPoseFamily(ControlFamily):
 
     @property
     def feature(self):
-        """Return the six stacked components as one feature (labels, angular mask)."""
+        """Return the stacked six components as one feature: labels and angular mask."""
         return self._feature
 
     def uses_pose(self) -> bool:

@@ -1,5 +1,5 @@
 """
-Stage 1 for textured targets: image → the reduced photometric system (the ``photometric`` extractor).
+Stage 1 for textured targets: image → the reduced photometric system (``photometric``).
 
 The dense feature (:mod:`vs_ros.core.features.luminance`: ``luminance`` or
 ``luminance_spherical``, ``photometric.feature``) is computed here, where the
@@ -66,7 +66,7 @@ class PhotometricExtractionStage:
         self.law = law
         self.camera = camera
         self.plane = plane
-        self._render = dict(supersample=supersample, background=background)
+        self._render = {'supersample': supersample, 'background': background}
         self.feature = FEATURES[feature](camera, depth=depth, border=border)
         self.labels = system_labels(feature)
         self.set_desired_pose(cTo_desired)
