@@ -41,7 +41,7 @@ _LABELS = {'pbvs': ('tx', 'ty', 'tz', 'tux', 'tuy', 'tuz'),
 
 
 def _canonical_order(points_o: np.ndarray):
-    """Return the indices of one tag's corners in IPPE_SQUARE's order, or None (not that square)."""
+    """Return the indices of one tag's corners in IPPE_SQUARE's order, or None (not one)."""
     if len(points_o) != 4 or np.abs(points_o[:, 2]).max() > 1e-12:
         return None
     h = 0.5 * (points_o[:, 0].max() - points_o[:, 0].min())
