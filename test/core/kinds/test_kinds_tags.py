@@ -11,7 +11,7 @@ from vs_ros.core.features.base import FeatureError
 from vs_ros.core.features.finite_difference import numeric_interaction_matrix
 from vs_ros.core.geometry import se3
 from vs_ros.core.kinds import kind_of_type, KINDS, make_family, make_target
-from vs_ros.core.kinds.tags import BOARD, TAG_FAMILIES
+from vs_ros.core.kinds.tags import BOARD, TAG_FAMILIES, TAG_POSE_FAMILIES
 from vs_ros.core.loop.scenario import run
 from vs_ros.core.params import ParameterError
 from vs_ros.core.scenarios.schema import load_parameter_file, scenario_parameters
@@ -46,7 +46,7 @@ def test_the_kind_is_registered():
     """Both target types are the ``tags`` kind, with its extractor and families."""
     assert KINDS['tags'].types == ('tag', 'tag_board')
     assert kind_of_type('tag_board').extractor == 'tags'
-    assert set(KINDS['tags'].families) == set(TAG_FAMILIES)
+    assert set(KINDS['tags'].families) == set(TAG_FAMILIES) | set(TAG_POSE_FAMILIES)
     t = make_target(TAG)
     assert t.kind == 'tags' and t.n_points == 4
     assert np.allclose(t.points_o, [[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0],
