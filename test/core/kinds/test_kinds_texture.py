@@ -17,7 +17,7 @@ from vs_ros.core.scenarios.schema import load_scenario
 from vs_ros.core.scenarios.typed import ExtractionConfig
 from vs_ros.core.sim.textured_plane import TexturedPlaneRenderer
 from vs_ros.core.stages.control_features import ControlFeatureStage
-from vs_ros.core.stages.measurement import Measurement
+from vs_ros.core.vision.measurement import Measurement
 
 ROOT = Path(__file__).resolve().parents[3]
 TEXTURE = {'target.type': 'texture', 'target.texture': 'procedural:blobs',
