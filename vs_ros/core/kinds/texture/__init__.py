@@ -15,6 +15,7 @@ MANIFEST) works in a checkout; ``procedural:blobs`` needs no file.
 from __future__ import annotations
 
 import os
+
 import numpy as np
 
 from .config import TEXTURE_TYPES, TextureExtractionConfig, TextureTargetConfig
