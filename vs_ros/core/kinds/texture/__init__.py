@@ -18,6 +18,7 @@ import os
 
 import numpy as np
 
+from . import view
 from .config import TEXTURE_TYPES, TextureExtractionConfig, TextureTargetConfig
 from .extraction import lost_system, PhotometricExtractionStage
 from .families import LuminanceFamily, TEXTURE_FAMILIES
@@ -84,5 +85,6 @@ def family_options(features, camera) -> dict:
 
 KIND = TargetKind('texture', TEXTURE_TYPES, build_target, (LuminanceFamily,), 'photometric',
                   make_extraction, configure_extraction, lost_measurement, target_distance,
-                  family_options=family_options, target_config=TextureTargetConfig,
+                  family_options=family_options, outline=view.outline, markers=view.markers,
+                  target_config=TextureTargetConfig,
                   extraction_config=TextureExtractionConfig)
