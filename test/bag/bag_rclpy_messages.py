@@ -47,6 +47,21 @@ def measurements(i: int) -> JointState:
                       velocity=list(q))
 
 
+#: an arm's joints (``joint_states``; published by sim_robot with robot.type arm)
+JOINT_NAMES = tuple(f'joint_{k}' for k in range(1, 7))
+
+
+def joint_positions(i: int) -> list[float]:
+    """Joint positions of iteration ``i`` (rad): exact binary fractions."""
+    return [0.125 * k + 0.0078125 * i for k in range(len(JOINT_NAMES))]
+
+
+def joint_states(i: int) -> JointState:
+    """Joint states of iteration ``i`` (an arm's ``joint_states``)."""
+    return JointState(header=header(i, 'base_link'), name=list(JOINT_NAMES),
+                      position=joint_positions(i))
+
+
 def twist_stamped(i: int) -> TwistStamped:
     """Build the TwistStamped of iteration ``i``."""
     return TwistStamped(header=header(i), twist=twist(i))

@@ -81,6 +81,7 @@ MAKERS = {  # relative topic → (type, QoS, message of iteration i)
     'features': (JointState, RELIABLE, M.features),
     'cmd_twist': (M.TwistStamped, RELIABLE, M.twist_stamped),
     'status': (M.DiagnosticArray, RELIABLE, M.status),
+    'joint_states': (JointState, RELIABLE, M.joint_states),
 }
 
 
@@ -187,6 +188,8 @@ def test_read_bag_values(run):
     np.testing.assert_array_equal(data.status.numeric('condition_number'),
                                   [10.0 + 0.5 * i for i in range(N)])
     np.testing.assert_array_equal(data.camera_info.K, R.K)
+    assert tuple(data.joints.names) == M.JOINT_NAMES
+    np.testing.assert_array_equal(data.joints.position, [M.joint_positions(i) for i in range(N)])
     np.testing.assert_array_equal(data.images.stamp_ns, stamps)
     np.testing.assert_array_equal(data.images.first, R.image(0))
     np.testing.assert_array_equal(data.images.last, R.image(N - 1))
