@@ -223,6 +223,9 @@ def write_scenario(path: Path, width: int, height: int, mode: str, rate_hz: floa
                'camera.u0': (width - 1) / 2.0, 'camera.v0': (height - 1) / 2.0,
                'camera.fu': 500.0 * scale, 'camera.fv': 500.0 * scale,
                'mode': mode, 'rate_hz': float(rate_hz),
+               # the loop's throughput after convergence too: no idle heartbeat (issue 32's
+               # idling is measured by bench_idle.py)
+               'idle_rate_hz': 0.0,
                'render.dot_radius_px': 4.0 * scale, 'render.mark_radius_px': 6.0 * scale})
     path.write_text(yaml.safe_dump(doc, sort_keys=False))
 

@@ -84,7 +84,9 @@ def run_loop(seconds: float, rate: float) -> dict:
     def write(path, width, height, mode, rate_hz):
         doc = yaml.safe_load(CONFIG.read_text())
         sp = doc['sim_robot']['ros__parameters']
-        sp.update({'mode': mode, 'rate_hz': float(rate_hz)})
+        # the servoing phase's throughput: no idle heartbeat once it converges (the window
+        # can reach the convergence, ~8 s after the first command); bench_idle measures idling
+        sp.update({'mode': mode, 'rate_hz': float(rate_hz), 'idle_rate_hz': 0.0})
         doc['/**']['ros__parameters']['target.texture'] = str(
             ROOT / 'test' / 'data' / 'textures' / 'Klimt.pgm')
         path.write_text(yaml.safe_dump(doc, sort_keys=False))

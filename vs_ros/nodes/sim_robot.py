@@ -145,6 +145,9 @@ class SimRobotNode(Node):
         # idling (a zero twist: the pose cannot change): lockstep, when the next frame is due
         self._idle_until: float | None = None
         self.idle_frames = 0      # frames sent as idle heartbeats
+        #: a non-zero command was obeyed: before the first motion the zeros are start-up
+        #: (the controller waiting for its first features), not a loop holding still
+        self._moved = False
         self.frames = 0
         self._timer = self.create_timer(1.0 / p['rate_hz'], self._on_timer)
         self._init_rviz()
@@ -339,8 +342,11 @@ class SimRobotNode(Node):
         self._cmd_wall = time.monotonic()
 
     def _idles(self, twist: np.ndarray) -> bool:
-        """Return True when ``twist`` holds the camera still and idling is on."""
-        return self.params['idle_rate_hz'] > 0 and self.frames > 0 and not twist.any()
+        """Return True when ``twist`` holds the camera still after a motion, and idling is on."""
+        if twist.any():
+            self._moved = True
+            return False
+        return self.params['idle_rate_hz'] > 0 and self.frames > 0 and self._moved
 
     def _listened_to(self) -> bool:
         """Return True once every frame topic has ``wait_for_subscribers`` subscriptions."""
