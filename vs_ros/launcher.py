@@ -319,7 +319,7 @@ def _wait_for_publishers(executor, node, topics, timeout: float) -> bool:
     while time.monotonic() - t0 < timeout:
         if all(node.count_publishers(t) > 0 for t in topics):
             return True
-        executor.spin_once(timeout_sec=0.05)
+        _spin_once(executor)
     return False
 
 
@@ -329,7 +329,7 @@ def _wait_until(executor, done, timeout: float) -> bool:
     while time.monotonic() - t0 < timeout:
         if done():
             return True
-        executor.spin_once(timeout_sec=0.05)
+        _spin_once(executor)
     return False
 
 
@@ -409,6 +409,8 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     # SIGINT / SIGTERM: a KeyboardInterrupt here, even when started with SIGINT ignored (a
     # background job of a script); the handlers in force before come back at the end
+    global _interrupted
+    _interrupted = None
     old_handlers = {sig: signal.signal(sig, _interrupt)
                     for sig in (signal.SIGINT, signal.SIGTERM)}
     node = rclpy.create_node(MONITOR_NODE, namespace=ns)
@@ -500,7 +502,7 @@ def run_scenario(config: str | Path, timeout: float = 120.0, log_dir: Path | Non
         t0 = time.monotonic()
         last_print = 0.0
         while time.monotonic() - t0 < timeout:
-            executor.spin_once(timeout_sec=0.05)
+            _spin_once(executor)
             dead = procs.dead()
             if dead:
                 outcome.reason = f'node(s) exited: {", ".join(dead)}'
@@ -564,9 +566,32 @@ def _controlled_dof(params) -> ControlledDof:
         return controlled_dof(np.eye(6))
 
 
+#: the signal :func:`_interrupt` received (None: none yet)
+_interrupted: signal.Signals | None = None
+
+
 def _interrupt(signum, frame):
     """SIGINT / SIGTERM handler of :func:`run_scenario`: stop as Ctrl-C does."""
-    raise KeyboardInterrupt(signal.Signals(signum).name)
+    global _interrupted
+    _interrupted = signal.Signals(signum)
+    raise KeyboardInterrupt(_interrupted.name)
+
+
+def _spin_once(executor, timeout: float = 0.05) -> None:
+    """
+    Spin ``executor`` once; an interrupt that lands inside rclpy still stops as Ctrl-C does.
+
+    A ``KeyboardInterrupt`` raised by :func:`_interrupt` while rclpy's C++ layer is converting
+    a message (``take_message``) comes out as pybind11's ``RuntimeError: Unable to convert
+    call argument …`` (seen in CI on a Ctrl-C mid-run): with a signal received, that error is
+    the interrupt.
+    """
+    try:
+        executor.spin_once(timeout_sec=timeout)
+    except RuntimeError:
+        if _interrupted is not None:
+            raise KeyboardInterrupt(_interrupted.name) from None
+        raise
 
 
 def _log_tail(path: Path, lines: int = 12) -> str:

@@ -20,8 +20,11 @@ ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.dds
 
 
-@pytest.mark.parametrize('config, single_process', [('photometric.yaml', False),
-                                                    ('pbvs_tag.yaml', True)])
+# photometric.yaml as four processes (the dense reduced system over DDS); every config,
+# pbvs_tag.yaml and hybrid_2d5.yaml included, also runs composed against the core's
+# iterations in test_nodes_lockstep.py (pbvs_tag composed here too cost 56 s of CI for the
+# same check)
+@pytest.mark.parametrize('config, single_process', [('photometric.yaml', False)])
 def test_the_config_converges_through_the_nodes_as_in_the_core(tmp_path, config,
                                                                single_process):
     out = run_scenario(ROOT / 'config' / config, timeout=300.0, log_dir=tmp_path / 'logs',

@@ -41,7 +41,12 @@ def test_pnp_recovers_the_pose_through_every_model(cam_name, p):
     P = Po @ cTo[:3, :3].T + cTo[:3, 3]
     T = pose_from_corners(Po, cam.lift(cam.project(P)))
     dt, dr = se3.pose_error(T, cTo)
-    assert dt < 1e-9 * max(1.0, p[2]) and dr < 1e-9
+    # exact corners; the refinement (solvePnPRefineLM) stops on a step below 1e-12, and near a
+    # fronto-parallel view the pose is ill-conditioned (a tilt about an in-plane axis trades
+    # against a shift: cond ~1e3-1e5), so the error reaches ~2e-9 there (hypothesis found
+    # 1.7e-9 m at a 6e-8 rad tilt, on Python 3.12). 1e-7 keeps five orders below any real
+    # error (a flipped corner or sign is > 1e-2 off).
+    assert dt < 1e-7 * max(1.0, p[2]) and dr < 1e-7
 
 
 def test_an_exactly_fronto_parallel_view_has_a_pose():
