@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from ..geometry.se3 import checked_pose
+
 __all__ = ['SerialArm', 'dh_standard', 'dh_modified']
 
 
@@ -45,17 +47,6 @@ def dh_modified(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
                      [st * ca, ct * ca, -sa, -sa * d],
                      [st * sa, ct * sa, ca, ca * d],
                      [0.0, 0.0, 0.0, 1.0]])
-
-
-def _rigid(T, name: str) -> np.ndarray:
-    T = np.array(T, dtype=float)
-    if T.shape != (4, 4) or not np.isfinite(T).all():
-        raise ValueError(f'{name} must be a finite 4x4 pose, got shape {T.shape}')
-    R = T[:3, :3]
-    if (not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) <= 0
-            or not np.allclose(T[3], [0, 0, 0, 1])):
-        raise ValueError(f'{name} is not a rigid transform (rotation not orthonormal)')
-    return T
 
 
 class SerialArm:
@@ -97,8 +88,8 @@ class SerialArm:
         self.convention = convention
         self.q_min, self.q_max, self.qd_max = q_min, q_max, qd_max
         self.joint_names = names
-        self.flange = np.eye(4) if flange is None else _rigid(flange, 'flange')
-        self.base = np.eye(4) if base is None else _rigid(base, 'base')
+        self.flange = np.eye(4) if flange is None else checked_pose(flange, 'flange')
+        self.base = np.eye(4) if base is None else checked_pose(base, 'base')
         self._link = dh_standard if convention == 'standard' else dh_modified
 
     @property

@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import _rigid, SerialArm
+from .kinematics import SerialArm
 from .twist_to_joints import camera_jacobian, check_hand_eye, MOUNTS, scale_to_limits
-from ..geometry.se3 import inv
+from ..geometry.se3 import checked_pose, inv
 
 __all__ = ['SimulatedArm', 'LimitHit', 'limits_summary']
 
@@ -56,7 +56,7 @@ class SimulatedArm:
         self.velocity_fraction = float(velocity_fraction)
         if mount == 'eye_in_hand':
             self.eTc = check_hand_eye(np.eye(4) if eTc is None else eTc, arm, 'eTc')
-            self.oTb = _rigid(np.eye(4) if oTb is None else oTb, 'oTb')
+            self.oTb = checked_pose(np.eye(4) if oTb is None else oTb, 'oTb')
         else:
             if bTc is None:
                 raise ValueError('eye_to_hand needs the fixed camera pose bTc')

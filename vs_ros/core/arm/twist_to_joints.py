@@ -37,8 +37,8 @@ import math
 
 import numpy as np
 
-from .kinematics import _rigid, SerialArm
-from ..geometry.se3 import adjoint, inv
+from .kinematics import SerialArm
+from ..geometry.se3 import adjoint, checked_pose, inv
 
 __all__ = ['MOUNTS', 'JointCommand', 'TwistToJoints', 'damped_least_squares',
            'scale_to_limits', 'camera_jacobian', 'check_hand_eye']
@@ -77,7 +77,7 @@ def check_hand_eye(T, arm: SerialArm, name: str) -> np.ndarray:
     camera mounted farther than that is a unit or frame error (mm for m, a
     world pose for a flange one), not a mount — ValueError either way.
     """
-    T = _rigid(T, name)
+    T = checked_pose(T, name)
     d = float(np.linalg.norm(T[:3, 3]))
     if d > 2.0 * arm.reach:
         raise ValueError(f'{name} puts the camera {d:.3g} m away, beyond twice the '

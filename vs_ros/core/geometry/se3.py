@@ -22,7 +22,7 @@ import numpy as np
 __all__ = [
     'skew', 'vee', 'exp_so3', 'log_so3', 'exp_se3', 'log_se3', 'inv',
     'make_pose', 'pose_from_tu', 'rotx', 'roty', 'rotz', 'integrate_twist',
-    'pose_error', 'L_omega', 'L_omega_minus', 'adjoint', 'rotation_angle',
+    'pose_error', 'L_omega', 'L_omega_minus', 'adjoint', 'rotation_angle', 'checked_pose',
 ]
 
 _EPS = 1e-12
@@ -170,6 +170,22 @@ def inv(T: np.ndarray) -> np.ndarray:
     out[:3, 3] = -Rt @ T[:3, 3]
     out[3, 3] = 1.0
     return out
+
+
+def checked_pose(T, name: str) -> np.ndarray:
+    """
+    Return ``T`` as a float 4×4 rigid transform, or raise ``ValueError`` naming ``name``.
+
+    Finite, ``[R t; 0 1]`` with ``R`` orthonormal (to 1e-6) and ``det R > 0``.
+    """
+    T = np.array(T, dtype=float)
+    if T.shape != (4, 4) or not np.isfinite(T).all():
+        raise ValueError(f'{name} must be a finite 4x4 pose, got shape {T.shape}')
+    R = T[:3, :3]
+    if (not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) <= 0
+            or not np.allclose(T[3], [0, 0, 0, 1])):
+        raise ValueError(f'{name} is not a rigid transform (rotation not orthonormal)')
+    return T
 
 
 def make_pose(R: np.ndarray, t: np.ndarray) -> np.ndarray:

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vs_ros.core.geometry.se3 import adjoint, exp_se3, inv, make_pose, rotx, rotz
+from vs_ros.core.geometry.se3 import (adjoint, checked_pose, exp_se3, inv, make_pose, rotx,
+                                      rotz)
 
 __all__ = ['FreeFlyingCamera', 'UnicycleRobot', 'DEFAULT_BASE_T_CAMERA']
 
@@ -29,17 +30,6 @@ def _check_limit(name: str, value) -> float | None:
     if not np.isfinite(value) or value <= 0:
         raise ValueError(f'{name} must be a positive finite number or None, got {value}')
     return value
-
-
-def _check_pose(T, name: str) -> np.ndarray:
-    T = np.array(T, dtype=float)
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-        raise ValueError(f'{name} must be a finite 4x4 pose, got shape {T.shape}')
-    R = T[:3, :3]
-    if (not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) <= 0
-            or not np.allclose(T[3], [0, 0, 0, 1])):
-        raise ValueError(f'{name} is not a rigid transform (rotation not orthonormal)')
-    return T
 
 
 def _check_dt(dt) -> float:
@@ -84,7 +74,7 @@ class FreeFlyingCamera:
     def __init__(self, oTc, max_linear=None, max_angular=None,
                  max_linear_acc=None, max_angular_acc=None):
         """Start at pose ``oTc`` at rest; limits in m/s, rad/s, m/s², rad/s² (None: none)."""
-        self._pose = _check_pose(oTc, 'oTc')
+        self._pose = checked_pose(oTc, 'oTc')
         self.max_linear = _check_limit('max_linear', max_linear)
         self.max_angular = _check_limit('max_angular', max_angular)
         self.max_linear_acc = _check_limit('max_linear_acc', max_linear_acc)
@@ -104,7 +94,7 @@ class FreeFlyingCamera:
 
     def reset(self, oTc, twist=None) -> None:
         """Teleport to ``oTc`` and set the current velocity (default: at rest)."""
-        pose = _check_pose(oTc, 'oTc')
+        pose = checked_pose(oTc, 'oTc')
         tw = np.zeros(6) if twist is None else self._check_twist(twist)
         self._pose, self._twist = pose, tw
 
@@ -174,7 +164,7 @@ class UnicycleRobot:
         if not np.all(np.isfinite(vals)):
             raise ValueError(f'x, y, yaw must be finite, got {vals}')
         self._x, self._y, self._yaw = (float(a) for a in vals)
-        self.bTc = _check_pose(DEFAULT_BASE_T_CAMERA if bTc is None else bTc, 'bTc')
+        self.bTc = checked_pose(DEFAULT_BASE_T_CAMERA if bTc is None else bTc, 'bTc')
         self.max_linear = _check_limit('max_linear', max_linear)
         self.max_angular = _check_limit('max_angular', max_angular)
         self.max_linear_acc = _check_limit('max_linear_acc', max_linear_acc)
