@@ -319,6 +319,7 @@ class SimRobotNode(Node):
         except ValueError as exc:
             self.get_logger().warning(f'ignoring command: {exc}', throttle_duration_sec=5.0)
             return
+        self._moved = self._moved or bool(twist.any())
         if self._lockstep:
             key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
             stale = self._frame_stamp is None or key not in self._frame_stamps
@@ -343,10 +344,8 @@ class SimRobotNode(Node):
 
     def _idles(self, twist: np.ndarray) -> bool:
         """Return True when ``twist`` holds the camera still after a motion, and idling is on."""
-        if twist.any():
-            self._moved = True
-            return False
-        return self.params['idle_rate_hz'] > 0 and self.frames > 0 and self._moved
+        return (self.params['idle_rate_hz'] > 0 and self.frames > 0 and self._moved
+                and not twist.any())
 
     def _listened_to(self) -> bool:
         """Return True once every frame topic has ``wait_for_subscribers`` subscriptions."""
