@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import Feature, FeatureError
-from ..geometry.se3 import L_omega, log_so3, skew
+from ..geometry.se3 import checked_pose, L_omega, log_so3, skew
 
 __all__ = ['PoseTranslation', 'PoseThetaU', 'Hybrid2D5', 'TRANSLATION_TYPES', 'THETAU_TYPES']
 
@@ -36,13 +36,11 @@ THETAU_TYPES = ('cdRc', 'cRcd')
 
 
 def _pose(T, what: str) -> np.ndarray:
-    T = np.asarray(T, dtype=float)
-    if T.shape != (4, 4) or not np.isfinite(T).all():
-        raise FeatureError(f'{what} must be a finite 4x4 pose, got shape {T.shape}')
-    R = T[:3, :3]
-    if np.abs(R.T @ R - np.eye(3)).max() > 1e-6:
-        raise FeatureError(f'{what}: the rotation is not orthonormal')
-    return T
+    """:func:`~vs_ros.core.geometry.se3.checked_pose`, its refusal as a :class:`FeatureError`."""
+    try:
+        return checked_pose(T, what)
+    except ValueError as exc:
+        raise FeatureError(str(exc)) from None
 
 
 class PoseTranslation(Feature):
