@@ -85,11 +85,24 @@ def _twist(m):
                      t.angular.z])
 
 
-def test_a_video_drives_the_nodes_in_dry_run_with_the_overlay(tmp_path):
+def _start_chain(probe, procs, ns: str, cfg: Path, tmp_path: Path, extra: list) -> None:
+    """Subscribe the probe to the chain's topics in ``ns``, then start the three nodes."""
     from geometry_msgs.msg import TwistStamped
     from sensor_msgs.msg import CameraInfo, Image, JointState
-    from vs_ros.ros.conversions import image_to_numpy
     from vs_ros.ros.qos import RELIABLE, SENSOR
+    for topic, kind, qos in (('measurements', JointState, RELIABLE),
+                             ('cmd_twist_dry_run', TwistStamped, RELIABLE),
+                             ('cmd_twist', TwistStamped, RELIABLE),
+                             ('feature_extractor/overlay', Image, RELIABLE),
+                             ('camera/image_raw', Image, SENSOR),
+                             ('camera/camera_info', CameraInfo, SENSOR)):
+        probe.subscribe(kind, f'{ns}/{topic}', qos)
+    for node in ('feature_extractor', 'spherical_features', 'controller'):
+        procs.start(node, cfg, tmp_path, extra)
+
+
+def test_a_video_drives_the_nodes_in_dry_run_with_the_overlay(tmp_path):
+    from vs_ros.ros.conversions import image_to_numpy
     video, calib, truth, k = _recording(tmp_path)
     ns = '/video_cam'
     extra = ['-r', f'__ns:={ns}']
@@ -102,15 +115,7 @@ def test_a_video_drives_the_nodes_in_dry_run_with_the_overlay(tmp_path):
     probe = Probe()
     procs = NodeProcesses()
     try:
-        for topic, kind, qos in (('measurements', JointState, RELIABLE),
-                                 ('cmd_twist_dry_run', TwistStamped, RELIABLE),
-                                 ('cmd_twist', TwistStamped, RELIABLE),
-                                 ('feature_extractor/overlay', Image, RELIABLE),
-                                 ('camera/image_raw', Image, SENSOR),
-                                 ('camera/camera_info', CameraInfo, SENSOR)):
-            probe.subscribe(kind, f'{ns}/{topic}', qos)
-        for node in ('feature_extractor', 'spherical_features', 'controller'):
-            procs.start(node, cfg, tmp_path, extra)
+        _start_chain(probe, procs, ns, cfg, tmp_path, extra)
         assert probe.wait_heard(f'{ns}/measurements', f'{ns}/cmd_twist_dry_run',
                                 f'{ns}/feature_extractor/overlay', timeout=TIMEOUT), \
             'the nodes did not come up'
@@ -254,24 +259,13 @@ def _twelve_dot_config(path: Path) -> Path:
 
 def test_the_real_video_runs_through_the_nodes(tmp_path):
     """The cube.mpeg of ViSP at its own 25 fps: every node answers real frames, 12 dots each."""
-    from geometry_msgs.msg import TwistStamped
-    from sensor_msgs.msg import CameraInfo, Image, JointState
-    from vs_ros.ros.qos import RELIABLE, SENSOR
     cfg = _twelve_dot_config(tmp_path / 'cube.yaml')
     ns = '/video_real'
     extra = ['-r', f'__ns:={ns}']
     probe = Probe()
     procs = NodeProcesses()
     try:
-        for topic, kind, qos in (('measurements', JointState, RELIABLE),
-                                 ('cmd_twist', TwistStamped, RELIABLE),
-                                 ('cmd_twist_dry_run', TwistStamped, RELIABLE),
-                                 ('feature_extractor/overlay', Image, RELIABLE),
-                                 ('camera/image_raw', Image, SENSOR),
-                                 ('camera/camera_info', CameraInfo, SENSOR)):
-            probe.subscribe(kind, f'{ns}/{topic}', qos)
-        for node in ('feature_extractor', 'spherical_features', 'controller'):
-            procs.start(node, cfg, tmp_path, extra)
+        _start_chain(probe, procs, ns, cfg, tmp_path, extra)
         assert probe.wait_heard(f'{ns}/measurements', f'{ns}/feature_extractor/overlay',
                                 timeout=TIMEOUT), 'the nodes did not come up'
         cam = procs.start('video_camera', cfg, tmp_path, extra + [
